@@ -1,0 +1,23 @@
+"""Immutable components as JAX pytrees.
+
+``@pytree_dataclass`` makes a frozen dataclass whose fields are pytree leaves, except fields
+declared with ``static()`` (Python values that select code paths, traced as compile-time
+constants).
+"""
+
+import dataclasses
+
+import jax
+
+
+def static(default=dataclasses.MISSING):
+    """A dataclass field that is part of the pytree structure, not a traced leaf."""
+    return dataclasses.field(default=default, metadata={"static": True})
+
+
+def pytree_dataclass(cls):
+    cls = dataclasses.dataclass(frozen=True)(cls)
+    fields = dataclasses.fields(cls)
+    meta = [f.name for f in fields if f.metadata.get("static")]
+    data = [f.name for f in fields if not f.metadata.get("static")]
+    return jax.tree_util.register_dataclass(cls, data_fields=data, meta_fields=meta)

@@ -1,0 +1,1 @@
+"""Environmental disturbance torques."""

@@ -1,0 +1,17 @@
+"""Gravity-gradient torque.
+
+    T_gg = 3 mu / |r|^5  r_b x (I r_b)
+
+with r_b the position from the Earth's centre in body axes. For a circular orbit
+mu / |r|^3 = w0^2 and r_b / |r| = -o3, which is Gießelmann (2006) eq. 2.30:
+T_gg = 3 w0^2 (o3 x I o3).
+"""
+
+import jax.numpy as jnp
+
+from adcskit.ephemeris.constants import MU_EARTH
+
+
+def gravity_gradient_torque(inertia, r_body, mu=MU_EARTH):
+    r2 = jnp.sum(r_body**2)
+    return 3.0 * mu / (r2 * r2 * jnp.sqrt(r2)) * jnp.cross(r_body, inertia @ r_body)

@@ -1,0 +1,108 @@
+"""Attitude conventions, written once.
+
+Quaternions are scalar-last, ``q = [q1, q2, q3, q4]`` with ``q4 = cos(phi/2)``, and describe
+the attitude matrix ``A_BN`` that maps inertial components to body components
+(Markley & Crassidis 2014; Gießelmann 2006, eq. 2.9-2.11):
+
+    A(q) = (q4^2 - |q_v|^2) I + 2 q_v q_v^T - 2 q4 [q_v x]
+
+with the cross-product matrix ``[a x] b = a x b`` (Gießelmann 2006, eq. 2.12). The kinematics
+(Gießelmann 2006, eq. 2.14-2.15) are ``q' = 1/2 Omega(w) q`` with ``w = w_bn_body``. Every
+function accepts leading batch dimensions.
+"""
+
+import jax.numpy as jnp
+
+
+def cross_matrix(a):
+    """[a x], so that ``cross_matrix(a) @ b == cross(a, b)`` (Gießelmann 2006, eq. 2.12)."""
+    a1, a2, a3 = a[..., 0], a[..., 1], a[..., 2]
+    z = jnp.zeros_like(a1)
+    return jnp.stack(
+        [
+            jnp.stack([z, -a3, a2], -1),
+            jnp.stack([a3, z, -a1], -1),
+            jnp.stack([-a2, a1, z], -1),
+        ],
+        -2,
+    )
+
+
+def attitude_matrix(q):
+    """A_BN(q) = (q4^2 - |q_v|^2) I + 2 q_v q_v^T - 2 q4 [q_v x]  (Gießelmann 2006, eq. 2.11)."""
+    qv, q4 = q[..., :3], q[..., 3]
+    eye = jnp.eye(3, dtype=q.dtype)
+    return (
+        (q4**2 - jnp.sum(qv**2, -1))[..., None, None] * eye
+        + 2.0 * qv[..., :, None] * qv[..., None, :]
+        - 2.0 * q4[..., None, None] * cross_matrix(qv)
+    )
+
+
+def omega_matrix(w):
+    """Omega(w) of q' = 1/2 Omega(w) q for scalar-last q (Gießelmann 2006, eq. 2.15)."""
+    w1, w2, w3 = w[..., 0], w[..., 1], w[..., 2]
+    z = jnp.zeros_like(w1)
+    return jnp.stack(
+        [
+            jnp.stack([z, w3, -w2, w1], -1),
+            jnp.stack([-w3, z, w1, w2], -1),
+            jnp.stack([w2, -w1, z, w3], -1),
+            jnp.stack([-w1, -w2, -w3, z], -1),
+        ],
+        -2,
+    )
+
+
+def quaternion_derivative(q, w_body):
+    """q' = 1/2 Omega(w) q  (Gießelmann 2006, eq. 2.14)."""
+    return 0.5 * jnp.einsum("...ij,...j->...i", omega_matrix(w_body), q)
+
+
+def quaternion_multiply(p, q):
+    """Composition in the A(q) convention: A(p ⊗ q) = A(p) A(q)."""
+    pv, p4 = p[..., :3], p[..., 3]
+    qv, q4 = q[..., :3], q[..., 3]
+    vec = p4[..., None] * qv + q4[..., None] * pv - jnp.cross(pv, qv)
+    return jnp.concatenate([vec, (p4 * q4 - jnp.sum(pv * qv, -1))[..., None]], -1)
+
+
+def quaternion_conjugate(q):
+    return jnp.concatenate([-q[..., :3], q[..., 3:]], -1)
+
+
+def quaternion_from_axis_angle(axis, angle_rad):
+    """q = [a sin(phi/2), cos(phi/2)] (Gießelmann 2006, eq. 2.9); A(q) rotates frames by phi."""
+    axis = jnp.asarray(axis, dtype=float)
+    axis = axis / jnp.linalg.norm(axis, axis=-1, keepdims=True)
+    half = 0.5 * jnp.asarray(angle_rad, dtype=float)
+    return jnp.concatenate([axis * jnp.sin(half)[..., None], jnp.cos(half)[..., None]], -1)
+
+
+def quaternion_from_matrix(A):
+    """Scalar-last quaternion of an attitude matrix (Shepperd's method), with q4 >= 0."""
+    A = jnp.asarray(A)
+    tr = jnp.trace(A, axis1=-2, axis2=-1)
+    d = jnp.stack([A[..., 0, 0], A[..., 1, 1], A[..., 2, 2], tr], -1)
+    # Four candidate (unnormalised) quaternions, each well conditioned when its pivot is largest.
+    c0 = jnp.stack(
+        [1 + 2 * A[..., 0, 0] - tr, A[..., 0, 1] + A[..., 1, 0], A[..., 0, 2] + A[..., 2, 0],
+         A[..., 1, 2] - A[..., 2, 1]], -1)
+    c1 = jnp.stack(
+        [A[..., 1, 0] + A[..., 0, 1], 1 + 2 * A[..., 1, 1] - tr, A[..., 1, 2] + A[..., 2, 1],
+         A[..., 2, 0] - A[..., 0, 2]], -1)
+    c2 = jnp.stack(
+        [A[..., 2, 0] + A[..., 0, 2], A[..., 2, 1] + A[..., 1, 2], 1 + 2 * A[..., 2, 2] - tr,
+         A[..., 0, 1] - A[..., 1, 0]], -1)
+    c3 = jnp.stack(
+        [A[..., 1, 2] - A[..., 2, 1], A[..., 2, 0] - A[..., 0, 2], A[..., 0, 1] - A[..., 1, 0],
+         1 + tr], -1)
+    cands = jnp.stack([c0, c1, c2, c3], -2)
+    idx = jnp.argmax(d, -1)
+    q = jnp.take_along_axis(cands, idx[..., None, None], -2)[..., 0, :]
+    q = q / jnp.linalg.norm(q, axis=-1, keepdims=True)
+    return q * jnp.where(q[..., 3:] < 0, -1.0, 1.0)
+
+
+def normalize(q):
+    return q / jnp.linalg.norm(q, axis=-1, keepdims=True)

@@ -1,0 +1,166 @@
+"""Geomagnetic field: IGRF-14 spherical-harmonic model and the dipole models of Gießelmann (2006).
+
+IGRF: the potential V = a sum_n (a/r)^(n+1) sum_m (g_n^m cos m phi + h_n^m sin m phi) P_n^m(cos theta)
+with Schmidt semi-normalised P_n^m, and B = -grad V (Gießelmann 2006, eq. 3.11-3.13):
+
+    B_r     =  sum (a/r)^(n+2) (n+1) sum (g cos m phi + h sin m phi) P_n^m
+    B_theta = -sum (a/r)^(n+2)       sum (g cos m phi + h sin m phi) dP_n^m/dtheta
+    B_phi   = -1/sin(theta) sum (a/r)^(n+2) sum m (-g sin m phi + h cos m phi) P_n^m
+
+in geocentric spherical coordinates (r, colatitude theta, east longitude phi), a = 6371.2 km.
+Coefficients come from the official IAGA file ``IGRF14.shc`` shipped with the package; they
+are linear in time between the 5-year epochs (secular variation, eq. 3.12), valid 1900-2030.
+"""
+
+from functools import lru_cache
+from importlib import resources
+
+import erfa
+import numpy as np
+
+from adcskit.ephemeris.constants import R_EARTH_IGRF
+
+MAX_DEGREE = 13
+
+
+class FieldModelError(ValueError):
+    """A request outside what the field model covers."""
+
+
+@lru_cache(maxsize=1)
+def coefficients():
+    """(epoch_jd (T,), g (T, 14, 14), h (T, 14, 14)) in nT from IGRF14.shc."""
+    text = resources.files("adcskit.ephemeris").joinpath("data/IGRF14.shc").read_text()
+    rows = [ln.split() for ln in text.splitlines() if ln.strip() and not ln.startswith("#")]
+    years = np.array([float(y) for y in rows[1]])
+    g = np.zeros((len(years), MAX_DEGREE + 1, MAX_DEGREE + 1))
+    h = np.zeros_like(g)
+    for row in rows[2:]:
+        n, m = int(row[0]), int(row[1])
+        vals = np.array([float(v) for v in row[2:]])
+        if m >= 0:
+            g[:, n, m] = vals
+        else:
+            h[:, n, -m] = vals
+    epoch_jd = np.array([sum(erfa.cal2jd(int(y), 1, 1)) for y in years])
+    return epoch_jd, g, h
+
+
+def coefficients_at(jd):
+    """g, h (N, 14, 14) [nT] at Julian dates, linear in time between epochs (eq. 3.12)."""
+    epoch_jd, g, h = coefficients()
+    jd = np.atleast_1d(np.asarray(jd, dtype=float))
+    if np.any(jd < epoch_jd[0]) or np.any(jd > epoch_jd[-1]):
+        raise FieldModelError(
+            f"date JD {jd.min():.1f}..{jd.max():.1f} is outside IGRF-14 (1900.0-2030.0); "
+            "expected a date in 1900-2030"
+        )
+    k = np.clip(np.searchsorted(epoch_jd, jd, side="right") - 1, 0, len(epoch_jd) - 2)
+    f = ((jd - epoch_jd[k]) / (epoch_jd[k + 1] - epoch_jd[k]))[:, None, None]
+    return g[k] + f * (g[k + 1] - g[k]), h[k] + f * (h[k + 1] - h[k])
+
+
+def schmidt_legendre(theta, nmax):
+    """Schmidt semi-normalised P_n^m(cos theta) and dP_n^m/dtheta, each (nmax+1, nmax+1, N)."""
+    c, s = np.cos(theta), np.sin(theta)
+    P = np.zeros((nmax + 1, nmax + 1) + theta.shape)
+    dP = np.zeros_like(P)
+    P[0, 0] = 1.0
+    if nmax >= 1:
+        P[1, 0], dP[1, 0] = c, -s
+        P[1, 1], dP[1, 1] = s, c
+    for n in range(2, nmax + 1):
+        k = np.sqrt((2 * n - 1) / (2 * n))
+        P[n, n] = k * s * P[n - 1, n - 1]
+        dP[n, n] = k * (c * P[n - 1, n - 1] + s * dP[n - 1, n - 1])
+        for m in range(n):
+            a = np.sqrt(n * n - m * m)
+            b = np.sqrt((n - 1) ** 2 - m * m)
+            P[n, m] = ((2 * n - 1) * c * P[n - 1, m] - b * P[n - 2, m]) / a
+            dP[n, m] = ((2 * n - 1) * (c * dP[n - 1, m] - s * P[n - 1, m]) - b * dP[n - 2, m]) / a
+    return P, dP
+
+
+def igrf_spherical(r_m, theta, phi, jd, max_degree=MAX_DEGREE):
+    """IGRF (B_r, B_theta, B_phi) [T] at geocentric radius [m], colatitude and longitude [rad]."""
+    if not 1 <= int(max_degree) <= MAX_DEGREE:
+        raise FieldModelError(f"max_degree = {max_degree}: expected an integer 1..{MAX_DEGREE}")
+    nmax = int(max_degree)
+    r_m, theta, phi, jd = np.broadcast_arrays(*(np.asarray(x, float) for x in (r_m, theta, phi, jd)))
+    shape = r_m.shape
+    r_m, theta, phi, jd = (x.ravel() for x in (r_m, theta, phi, jd))
+    g, h = coefficients_at(jd)
+    P, dP = schmidt_legendre(theta, nmax)
+    ratio = R_EARTH_IGRF / r_m
+    br, bt, bp = (np.zeros_like(r_m) for _ in range(3))
+    cos_m = [np.cos(m * phi) for m in range(nmax + 1)]
+    sin_m = [np.sin(m * phi) for m in range(nmax + 1)]
+    for n in range(1, nmax + 1):
+        rn = ratio ** (n + 2)
+        for m in range(n + 1):
+            gc = g[:, n, m] * cos_m[m] + h[:, n, m] * sin_m[m]
+            br += rn * (n + 1) * gc * P[n, m]
+            bt -= rn * gc * dP[n, m]
+            bp -= rn * m * (-g[:, n, m] * sin_m[m] + h[:, n, m] * cos_m[m]) * P[n, m]
+    bp /= np.where(np.abs(np.sin(theta)) < 1e-12, 1e-12, np.sin(theta))
+    return tuple(1e-9 * x.reshape(shape) for x in (br, bt, bp))
+
+
+def spherical_to_ecef(theta, phi, b_r, b_theta, b_phi):
+    """Rotate (B_r, B_theta, B_phi) to ECEF Cartesian components."""
+    st, ct, sp, cp = np.sin(theta), np.cos(theta), np.sin(phi), np.cos(phi)
+    return np.stack(
+        [
+            b_r * st * cp + b_theta * ct * cp - b_phi * sp,
+            b_r * st * sp + b_theta * ct * sp + b_phi * cp,
+            b_r * ct - b_theta * st,
+        ],
+        -1,
+    )
+
+
+def igrf_ecef(r_ecef, jd, max_degree=MAX_DEGREE):
+    """IGRF field vector [T] in ECEF at ECEF positions [m] (N, 3)."""
+    r_ecef = np.asarray(r_ecef, float)
+    r = np.linalg.norm(r_ecef, axis=-1)
+    theta = np.arccos(np.clip(r_ecef[..., 2] / r, -1.0, 1.0))
+    phi = np.arctan2(r_ecef[..., 1], r_ecef[..., 0])
+    return spherical_to_ecef(theta, phi, *igrf_spherical(r, theta, phi, jd, max_degree))
+
+
+def centred_dipole_ecef(r_ecef, jd):
+    """Tilted centred dipole from g_1^0, g_1^1, h_1^1 (the degree-1 IGRF, Gießelmann 2006,
+    §3.3.3): B = (a/r)^3 [3 (m . r_hat) r_hat - m] with m = (g_1^1, h_1^1, g_1^0)."""
+    g, h = coefficients_at(jd)
+    m = 1e-9 * np.stack([g[:, 1, 1], h[:, 1, 1], g[:, 1, 0]], -1)
+    r = np.linalg.norm(r_ecef, axis=-1, keepdims=True)
+    rh = r_ecef / r
+    return (R_EARTH_IGRF / r) ** 3 * (3 * np.sum(m * rh, -1, keepdims=True) * rh - m)
+
+
+def dipole_parameters(jd):
+    """B0 [T], dipole co-elevation theta_m and east longitude phi_m [rad] of the degree-1 field
+    (Gießelmann 2006, eq. 3.16-3.18): B0 = sqrt(g10^2 + g11^2 + h11^2),
+    theta_m = acos(g10 / B0), phi_m = atan2(h11, g11)."""
+    g, h = coefficients_at(jd)
+    g10, g11, h11 = g[:, 1, 0], g[:, 1, 1], h[:, 1, 1]
+    b0 = np.sqrt(g10**2 + g11**2 + h11**2)
+    return 1e-9 * b0, np.arccos(g10 / b0), np.arctan2(h11, g11)
+
+
+def dipole_field_strength(r_m, magnetic_latitude, b0_t):
+    """|B| = B0 (R_E / R)^3 sqrt(1 + 3 sin^2 lambda_m)  (Gießelmann 2006, eq. 3.6)."""
+    return b0_t * (R_EARTH_IGRF / np.asarray(r_m)) ** 3 * np.sqrt(
+        1 + 3 * np.sin(magnetic_latitude) ** 2
+    )
+
+
+def orbit_dipole_field(u, r_m, incl_mag, b0_t):
+    """Periodic dipole field in the orbit frame (o1 along-track, o2 anti-orbit-normal, o3 nadir),
+    for a circular orbit at argument of latitude u measured from the magnetic ascending node
+    (Gießelmann 2006, eq. 5.24): B_o = M/R^3 [cos u sin i_m, -cos i_m, 2 sin u sin i_m]."""
+    k = b0_t * (R_EARTH_IGRF / np.asarray(r_m)) ** 3
+    return np.stack(
+        [k * np.cos(u) * np.sin(incl_mag), -k * np.cos(incl_mag) * np.ones_like(u),
+         2 * k * np.sin(u) * np.sin(incl_mag)], -1,
+    )

@@ -1,0 +1,186 @@
+"""Truth orbits: two-body Kepler (closed form and the true-anomaly ODE), J2 secular drift, SGP4.
+
+All return position and velocity in ECI (GCRS) [m, m/s] at elapsed times ``t_s`` from epoch.
+"""
+
+from dataclasses import dataclass
+
+import erfa
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from adcskit.ephemeris import time as timescales
+from adcskit.ephemeris.constants import J2_EARTH, MU_EARTH, OMEGA_EARTH, R_EARTH_EQUATORIAL
+
+
+@dataclass(frozen=True)
+class KeplerElements:
+    """Osculating elements at epoch: a [m], e, i, RAAN, argument of perigee, true anomaly [rad]."""
+
+    a: float
+    e: float
+    i: float
+    raan: float
+    argp: float
+    nu: float
+
+    @property
+    def mean_motion(self) -> float:
+        """n = sqrt(mu / a^3) [rad/s]."""
+        return float(np.sqrt(MU_EARTH / self.a**3))
+
+    @property
+    def period_s(self) -> float:
+        return 2.0 * np.pi / self.mean_motion
+
+
+def rotation_pqw_to_eci(raan, i, argp):
+    """A_PN^T with A_PN = R3(argp) R1(i) R3(RAAN)  (Pareschi et al. 2024, eq. 6)."""
+    cO, sO, ci, si, cw, sw = np.cos(raan), np.sin(raan), np.cos(i), np.sin(i), np.cos(argp), np.sin(argp)
+    return np.moveaxis(
+        np.array(
+            [
+                [cO * cw - sO * sw * ci, -cO * sw - sO * cw * ci, sO * si],
+                [sO * cw + cO * sw * ci, -sO * sw + cO * cw * ci, -cO * si],
+                [sw * si * np.ones_like(cO), cw * si * np.ones_like(cO), ci * np.ones_like(cO)],
+            ]
+        ),
+        (0, 1),
+        (-2, -1),
+    )
+
+
+def true_to_mean_anomaly(nu, e):
+    E = 2.0 * np.arctan2(np.sqrt(1 - e) * np.sin(nu / 2), np.sqrt(1 + e) * np.cos(nu / 2))
+    return E - e * np.sin(E)
+
+
+def mean_to_true_anomaly(M, e, tol=1e-14):
+    """Solve Kepler's equation M = E - e sin E by Newton iteration (vectorised), then nu(E)."""
+    M = np.mod(np.asarray(M, dtype=float), 2 * np.pi)
+    E = np.where(e < 0.8, M, np.pi * np.ones_like(M))
+    for _ in range(50):
+        dE = (E - e * np.sin(E) - M) / (1 - e * np.cos(E))
+        E = E - dE
+        if np.max(np.abs(dE)) < tol:
+            break
+    return 2.0 * np.arctan2(np.sqrt(1 + e) * np.sin(E / 2), np.sqrt(1 - e) * np.cos(E / 2))
+
+
+def perifocal_state(a, e, nu):
+    """r, v in the perifocal frame: r = a(1-e^2)/(1+e cos nu) (Pareschi et al. 2024, eq. 4-5)."""
+    p = a * (1 - e**2)
+    r = p / (1 + e * np.cos(nu))
+    h = np.sqrt(MU_EARTH * p)
+    zero = np.zeros_like(nu)
+    r_p = np.stack([r * np.cos(nu), r * np.sin(nu), zero], -1)
+    v_p = np.stack([-MU_EARTH / h * np.sin(nu), MU_EARTH / h * (e + np.cos(nu)), zero], -1)
+    return r_p, v_p
+
+
+def j2_secular_rates(el: KeplerElements):
+    """Secular dRAAN/dt, dargp/dt, dM/dt - n [rad/s] from J2 (Vallado 2013, eq. 9-41)."""
+    n, p = el.mean_motion, el.a * (1 - el.e**2)
+    k = 1.5 * n * J2_EARTH * (R_EARTH_EQUATORIAL / p) ** 2
+    draan = -k * np.cos(el.i)
+    dargp = 0.5 * k * (4 - 5 * np.sin(el.i) ** 2)
+    dM = 0.5 * k * np.sqrt(1 - el.e**2) * (2 - 3 * np.sin(el.i) ** 2)
+    return draan, dargp, dM
+
+
+def kepler_orbit(el: KeplerElements, t_s, j2: bool = False):
+    """Closed-form two-body orbit (optionally with the J2 secular drift of RAAN, argp and M)."""
+    t_s = np.asarray(t_s, dtype=float)
+    draan, dargp, dM = j2_secular_rates(el) if j2 else (0.0, 0.0, 0.0)
+    M = true_to_mean_anomaly(el.nu, el.e) + (el.mean_motion + dM) * t_s
+    nu = mean_to_true_anomaly(M, el.e)
+    r_p, v_p = perifocal_state(el.a, el.e, nu)
+    R = rotation_pqw_to_eci(el.raan + draan * t_s, el.i, el.argp + dargp * t_s)
+    return np.einsum("...ij,...j->...i", R, r_p), np.einsum("...ij,...j->...i", R, v_p)
+
+
+def kepler_orbit_ode(el: KeplerElements, t_s, rtol=1e-12, atol=1e-12):
+    """Two-body orbit from the true-anomaly ODE nu' = n (1 + e cos nu)^2 / (1 - e^2)^(3/2)
+    (Pareschi et al. 2024, eq. 3-6), integrated with DOP853."""
+    t_s = np.asarray(t_s, dtype=float)
+    n, e = el.mean_motion, el.e
+    sol = solve_ivp(
+        lambda t, nu: n * (1 + e * np.cos(nu)) ** 2 / (1 - e**2) ** 1.5,
+        (0.0, float(t_s[-1])), [el.nu], t_eval=t_s, method="DOP853", rtol=rtol, atol=atol,
+    )
+    nu = sol.y[0]
+    r_p, v_p = perifocal_state(el.a, e, nu)
+    R = rotation_pqw_to_eci(el.raan, el.i, el.argp)
+    return r_p @ R.T, v_p @ R.T
+
+
+class TLEError(ValueError):
+    """A two-line element set that cannot be parsed."""
+
+
+def _tle_checksum(line: str) -> int:
+    return sum(int(c) if c.isdigit() else (1 if c == "-" else 0) for c in line[:68]) % 10
+
+
+def parse_tle(line1: str, line2: str):
+    """Satrec of a TLE, checking line numbers, length, checksums and satellite numbers."""
+    from sgp4.api import WGS72, Satrec
+
+    for k, line in ((1, line1), (2, line2)):
+        if len(line) != 69 or line[0] != str(k):
+            raise TLEError(f"line {k} {line!r}: expected 69 characters starting with '{k} '")
+        if not line[68].isdigit() or int(line[68]) != _tle_checksum(line):
+            raise TLEError(
+                f"line {k} {line!r}: checksum {line[68]!r} does not match, expected "
+                f"{_tle_checksum(line)}"
+            )
+    if line1[2:7] != line2[2:7]:
+        raise TLEError(f"satellite numbers differ: {line1[2:7]!r} vs {line2[2:7]!r}")
+    try:
+        sat = Satrec.twoline2rv(line1, line2, WGS72)
+    except Exception as exc:  # sgp4 raises ValueError with its own words
+        raise TLEError(f"sgp4 cannot parse the TLE: {exc}") from None
+    return sat
+
+
+def tle_epoch_jd(line1: str, line2: str):
+    sat = parse_tle(line1, line2)
+    return sat.jdsatepoch, sat.jdsatepochF
+
+
+def sgp4_teme(sat, jd_utc):
+    """SGP4 r, v in TEME [m, m/s] at two-part UTC Julian dates (the ``sgp4`` package)."""
+    err, r, v = sat.sgp4_array(np.asarray(jd_utc[0], float), np.asarray(jd_utc[1], float))
+    if np.any(err != 0):
+        codes = sorted(set(int(c) for c in err[err != 0]))
+        raise RuntimeError(f"SGP4 propagation failed with error codes {codes} (sgp4 package)")
+    return r * 1e3, v * 1e3
+
+
+def teme_to_gcrs(r_teme, v_teme, ts: timescales.TimeScales):
+    """TEME -> ITRS by GMST82 and polar motion, then ITRS -> GCRS by the IAU 2006/2000A matrix
+    (Vallado et al. 2006, 'Revisiting Spacetrack Report #3', eq. 1-2)."""
+    g = timescales.gmst82(ts)
+    c, s = np.cos(g), np.sin(g)
+    R3 = np.zeros(g.shape + (3, 3))
+    R3[..., 0, 0], R3[..., 0, 1], R3[..., 1, 0], R3[..., 1, 1], R3[..., 2, 2] = c, s, -s, c, 1.0
+    W = erfa.pom00(ts.xp_rad, ts.yp_rad, np.zeros_like(g))  # polar motion, s' = 0
+    r_pef = np.einsum("...ij,...j->...i", R3, r_teme)
+    v_pef = np.einsum("...ij,...j->...i", R3, v_teme) - np.cross([0.0, 0.0, OMEGA_EARTH], r_pef)
+    r_itrs = np.einsum("...ij,...j->...i", W, r_pef)
+    v_itrs = np.einsum("...ij,...j->...i", W, v_pef)
+    return itrs_to_gcrs(r_itrs, v_itrs, ts)
+
+
+def itrs_to_gcrs(r_itrs, v_itrs, ts: timescales.TimeScales):
+    """r_gcrs = R^T r_itrs, v_gcrs = R^T (v_itrs + w_E x r_itrs) with R = gcrs_to_itrs_matrix."""
+    Rt = np.swapaxes(timescales.gcrs_to_itrs_matrix(ts), -1, -2)
+    v_inertial = v_itrs + np.cross([0.0, 0.0, OMEGA_EARTH], r_itrs)
+    return np.einsum("...ij,...j->...i", Rt, r_itrs), np.einsum("...ij,...j->...i", Rt, v_inertial)
+
+
+def sgp4_orbit(line1: str, line2: str, ts: timescales.TimeScales):
+    """SGP4 from a TLE, converted to GCRS."""
+    sat = parse_tle(line1, line2)
+    r, v = sgp4_teme(sat, ts.jd_utc)
+    return teme_to_gcrs(r, v, ts)

@@ -1,0 +1,113 @@
+"""The Ephemeris table: truth orbit and environment on a uniform time grid, computed once by
+vectorised numpy and linearly interpolated inside the attitude loop."""
+
+from dataclasses import dataclass, fields
+from datetime import datetime
+
+import jax.numpy as jnp
+import numpy as np
+
+from adcskit.ephemeris import atmosphere, igrf, orbit, sun
+from adcskit.ephemeris.frames import orbit_frame
+from adcskit.ephemeris.time import gcrs_to_itrs_matrix, parse_epoch, time_scales
+
+
+@dataclass(frozen=True)
+class Ephemeris:
+    """Arrays on the grid ``t_s = k * step_s`` (k = 0..N-1) from ``epoch``; SI units, ECI=GCRS."""
+
+    epoch: datetime
+    step_s: float
+    t_s: np.ndarray  # (N,)
+    r_eci: np.ndarray  # (N, 3) m
+    v_eci: np.ndarray  # (N, 3) m/s
+    b_eci: np.ndarray  # (N, 3) T, geomagnetic field
+    sun_eci: np.ndarray  # (N, 3) unit vector Earth -> Sun
+    illumination: np.ndarray  # (N,) visible fraction of the solar disc, 0 = shadow
+    density: np.ndarray  # (N,) kg/m^3
+    v_rel_eci: np.ndarray  # (N, 3) m/s, velocity relative to the co-rotating atmosphere
+
+    LOOP_FIELDS = ("r_eci", "v_eci", "b_eci", "sun_eci", "illumination", "density", "v_rel_eci")
+
+    def loop_arrays(self) -> dict:
+        """The arrays the attitude loop interpolates, as JAX arrays."""
+        return {k: jnp.asarray(getattr(self, k)) for k in self.LOOP_FIELDS}
+
+    def __eq__(self, other):  # arrays compare elementwise; equality means same content
+        return all(np.array_equal(getattr(self, f.name), getattr(other, f.name))
+                   for f in fields(self))
+
+
+def interpolate(arrays: dict, step_s, t):
+    """Linear interpolation of every loop array at time t [s] (JAX, traceable)."""
+    n = next(iter(arrays.values())).shape[0]
+    x = t / step_s
+    k = jnp.clip(jnp.floor(x).astype(jnp.int64), 0, n - 2)
+    f = x - k
+    return {key: a[k] + f * (a[k + 1] - a[k]) for key, a in arrays.items()}
+
+
+def build_ephemeris(scenario, duration_s: float) -> Ephemeris:
+    """Truth orbit and environment from epoch to ``duration_s`` (plus one grid step of margin)."""
+    env, orb = scenario.environment, scenario.orbit
+    step = scenario.simulation.ephemeris_step_s
+    epoch = parse_epoch(scenario.epoch_utc)
+    t = np.arange(int(np.ceil(duration_s / step)) + 2) * step
+    ts = time_scales(epoch, t)
+    if orb.model == "sgp4":
+        r, v = orbit.sgp4_orbit(orb.tle_line1, orb.tle_line2, ts)
+    else:
+        r, v = orbit.kepler_orbit(kepler_elements(orb), t, j2=orb.model == "kepler-j2")
+    R_ei = gcrs_to_itrs_matrix(ts)
+    r_ecef = np.einsum("nij,nj->ni", R_ei, r)
+    jd = ts.jd_utc[0] + ts.jd_utc[1]
+    if env.magnetic_field == "igrf":
+        b_eci = np.einsum("nji,nj->ni", R_ei, igrf.igrf_ecef(r_ecef, jd, env.igrf_degree))
+    elif env.magnetic_field == "dipole":
+        b_eci = np.einsum("nji,nj->ni", R_ei, igrf.centred_dipole_ecef(r_ecef, jd))
+    else:
+        b_eci = _orbit_dipole_eci(r, v, R_ei[0], jd[0])
+    sun_pos = sun.sun_position_gcrs(ts)
+    sun_hat = sun_pos / np.linalg.norm(sun_pos, axis=-1, keepdims=True)
+    if env.shadow == "cylindrical":
+        illumination = sun.cylindrical_shadow(r, sun_hat)
+    else:
+        illumination = sun.conical_shadow(r, sun_pos)
+    lon, lat, h = atmosphere.geodetic(r_ecef)
+    if env.atmosphere == "exponential":
+        density = atmosphere.exponential_density(h)
+    elif env.atmosphere == "exponential-table":
+        density = atmosphere.tabulated_exponential_density(h)
+    else:
+        dates = np.datetime64(epoch.replace(tzinfo=None), "ns") + (t * 1e9).astype("timedelta64[ns]")
+        density = atmosphere.msis_density(dates, lon, lat, h, env.f107_sfu, env.f107a_sfu, env.ap)
+    return Ephemeris(
+        epoch=epoch, step_s=step, t_s=t, r_eci=r, v_eci=v, b_eci=b_eci, sun_eci=sun_hat,
+        illumination=illumination, density=density, v_rel_eci=atmosphere.relative_wind(r, v),
+    )
+
+
+def kepler_elements(orb) -> orbit.KeplerElements:
+    return orbit.KeplerElements(
+        a=orb.semi_major_axis_km * 1e3, e=orb.eccentricity, i=np.radians(orb.inclination_deg),
+        raan=np.radians(orb.raan_deg), argp=np.radians(orb.arg_perigee_deg),
+        nu=np.radians(orb.true_anomaly_deg),
+    )
+
+
+def _orbit_dipole_eci(r, v, R_ei0, jd0):
+    """Gießelmann eq. 5.24 along the orbit, with the dipole axis frozen in ECI at epoch."""
+    b0, theta_m, phi_m = (x[0] for x in igrf.dipole_parameters(jd0))
+    # geomagnetic north pole direction (ECEF): antipode of the dipole's (theta_m, phi_m)
+    pole_ecef = -np.array([np.sin(theta_m) * np.cos(phi_m), np.sin(theta_m) * np.sin(phi_m),
+                           np.cos(theta_m)])
+    z_m = R_ei0.T @ pole_ecef
+    A_on = orbit_frame(r, v, "compass1")
+    h_hat = -A_on[:, 1]
+    node = np.cross(z_m, h_hat)
+    node /= np.linalg.norm(node, axis=-1, keepdims=True)
+    r_hat = r / np.linalg.norm(r, axis=-1, keepdims=True)
+    u = np.arctan2(np.sum(np.cross(node, r_hat) * h_hat, -1), np.sum(node * r_hat, -1))
+    incl_m = np.arccos(np.clip(h_hat @ z_m, -1, 1))
+    b_o = igrf.orbit_dipole_field(u, np.linalg.norm(r, axis=-1), incl_m, b0)
+    return np.einsum("nji,nj->ni", A_on, b_o)

@@ -1,0 +1,1 @@
+"""Flight software: the algorithms that run on the satellite's computer."""

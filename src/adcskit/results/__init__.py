@@ -1,0 +1,1 @@
+"""Results: the Dataset schema, metrics and NetCDF output."""

@@ -1,0 +1,215 @@
+"""The scenario schema: what a run needs, validated, SI units inside.
+
+Keys carry their unit where it is not SI (``altitude_km``, ``inclination_deg``); a misspelled key
+is an error, never ignored.
+"""
+
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+PositiveFloat = Annotated[float, Field(gt=0)]
+
+
+class Spacecraft(Strict):
+    inertia_kg_m2: list[list[float]] | Vector3 = Field(
+        description="inertia about the centre of mass in body axes: 3x3 matrix or its diagonal"
+    )
+
+    @field_validator("inertia_kg_m2")
+    @classmethod
+    def _physical_inertia(cls, v):
+        I = np.diag(v) if np.ndim(v) == 1 else np.asarray(v, float)
+        if I.shape != (3, 3):
+            raise ValueError(f"shape {I.shape}: expected a 3x3 matrix or 3 diagonal values")
+        if not np.allclose(I, I.T, rtol=1e-12, atol=0):
+            raise ValueError("not symmetric; expected a symmetric 3x3 matrix in kg m^2")
+        ev = np.linalg.eigvalsh(I)
+        if ev[0] <= 0:
+            raise ValueError(
+                f"eigenvalues {ev.tolist()} are not all positive; expected a positive-definite "
+                "matrix in kg m^2"
+            )
+        if ev[0] + ev[1] < ev[2] * (1 - 1e-12):
+            raise ValueError(
+                f"principal moments {ev.tolist()} break the triangle inequality "
+                "I1 + I2 >= I3 that every rigid body obeys"
+            )
+        return I.tolist()
+
+
+class Orbit(Strict):
+    model: Literal["sgp4", "kepler", "kepler-j2"] = Field(
+        description="sgp4 from a TLE; kepler two-body; kepler-j2 with J2 secular drift"
+    )
+    tle_line1: str | None = None
+    tle_line2: str | None = None
+    semi_major_axis_km: PositiveFloat | None = None
+    eccentricity: Annotated[float, Field(ge=0, lt=1)] | None = None
+    inclination_deg: Annotated[float, Field(ge=0, le=180)] | None = None
+    raan_deg: float | None = None
+    arg_perigee_deg: float | None = None
+    true_anomaly_deg: float | None = None
+
+    @model_validator(mode="after")
+    def _complete(self):
+        if self.model == "sgp4":
+            if self.tle_line1 is None or self.tle_line2 is None:
+                raise ValueError("model 'sgp4' needs tle_line1 and tle_line2")
+            from adcskit.ephemeris.orbit import parse_tle
+
+            parse_tle(self.tle_line1, self.tle_line2)
+        else:
+            need = ["semi_major_axis_km", "eccentricity", "inclination_deg", "raan_deg",
+                    "arg_perigee_deg", "true_anomaly_deg"]
+            missing = [k for k in need if getattr(self, k) is None]
+            if missing:
+                raise ValueError(f"model {self.model!r} needs {', '.join(missing)}")
+            perigee_km = self.semi_major_axis_km * (1 - self.eccentricity)
+            if perigee_km < 6378.137:
+                raise ValueError(
+                    f"perigee radius {perigee_km:.1f} km is inside the Earth; expected "
+                    "semi_major_axis_km * (1 - eccentricity) > 6378.137"
+                )
+        return self
+
+
+class Environment(Strict):
+    magnetic_field: Literal["igrf", "dipole", "orbit-dipole"] = Field(
+        "igrf", description="igrf (spherical harmonics), dipole (tilted centred dipole, degree 1 "
+        "IGRF), orbit-dipole (Gießelmann eq. 5.24)")
+    igrf_degree: Annotated[int, Field(ge=1, le=13)] = 13
+    gravity_gradient: bool = True
+    shadow: Literal["cylindrical", "conical"] = "cylindrical"
+    atmosphere: Literal["exponential", "exponential-table", "nrlmsis"] = "exponential-table"
+    f107_sfu: PositiveFloat = Field(150.0, description="F10.7 of the previous day (nrlmsis)")
+    f107a_sfu: PositiveFloat = Field(150.0, description="81-day mean F10.7 (nrlmsis)")
+    ap: Annotated[float, Field(ge=0, le=400)] = Field(15.0, description="daily Ap (nrlmsis)")
+
+
+class Initial(Strict):
+    w_bn_body_rad_s: Vector3 = [0.0, 0.0, 0.0]
+    q_bn: Annotated[list[float], Field(min_length=4, max_length=4)] = [0.0, 0.0, 0.0, 1.0]
+
+    @field_validator("q_bn")
+    @classmethod
+    def _unit(cls, v):
+        n = float(np.linalg.norm(v))
+        if abs(n - 1) > 1e-6:
+            raise ValueError(f"norm {n:.9g}: expected a unit quaternion [q1, q2, q3, q4]")
+        return [x / n for x in v]
+
+
+class Simulation(Strict):
+    step_s: PositiveFloat = 0.1
+    duration_s: PositiveFloat | None = None
+    duration_orbits: PositiveFloat | None = None
+    log_interval_s: PositiveFloat = 1.0
+    ephemeris_step_s: PositiveFloat = 1.0
+    seed: Annotated[int, Field(ge=0)] = Field(0, description="seed of the run's random numbers")
+
+    @model_validator(mode="after")
+    def _duration(self):
+        if (self.duration_s is None) == (self.duration_orbits is None):
+            raise ValueError("give exactly one of duration_s and duration_orbits")
+        if not _is_multiple(self.log_interval_s, self.step_s):
+            raise ValueError(
+                f"log_interval_s = {self.log_interval_s} is not a multiple of step_s = "
+                f"{self.step_s}; expected an integer number of steps"
+            )
+        return self
+
+
+class BDot(Strict):
+    gain: float = Field(-4000.0, lt=0, description="C of m = C dB/dt [A m^2 s/T], negative")
+    cutoff_rad_s: PositiveFloat = Field(2.0, description="state-variable filter w_c")
+    discretisation: Literal["forward-euler", "exact"] = Field(
+        "forward-euler", description="forward-euler (Gießelmann eq. 5.13) or exact exp(-w_c Ts)")
+    engage_delay_s: Annotated[float, Field(ge=0)] = 0.0
+
+
+class FlightSoftware(Strict):
+    period_s: PositiveFloat = 0.5
+    controller: Literal["bdot", "none"] = "bdot"
+    bdot: BDot = BDot()
+
+
+class Magnetorquer(Strict):
+    max_dipole_am2: PositiveFloat = 0.052
+    saturation: Literal["direction-preserving", "per-axis-clip"] = "direction-preserving"
+
+
+class Actuators(Strict):
+    magnetorquer: Magnetorquer = Magnetorquer()
+
+
+class Metrics(Strict):
+    detumble_threshold_rad_s: PositiveFloat = 0.005
+
+
+class Scenario(Strict):
+    """A complete, validated scenario (SI units inside)."""
+
+    name: str = "scenario"
+    description: str = ""
+    epoch_utc: str | None = Field(
+        None, description="ISO-8601 UTC; defaults to the TLE epoch for sgp4 orbits")
+    spacecraft: Spacecraft
+    orbit: Orbit
+    environment: Environment = Environment()
+    initial: Initial = Initial()
+    simulation: Simulation
+    fsw: FlightSoftware = FlightSoftware()
+    actuators: Actuators = Actuators()
+    metrics: Metrics = Metrics()
+
+    @field_validator("epoch_utc")
+    @classmethod
+    def _iso(cls, v):
+        if v is None:
+            return v
+        from adcskit.ephemeris.time import parse_epoch
+
+        try:
+            parse_epoch(v)
+        except ValueError:
+            raise ValueError("expected an ISO-8601 UTC date such as 2005-11-14T04:09:31Z") from None
+        return v
+
+    @model_validator(mode="after")
+    def _resolve(self):
+        if self.epoch_utc is None:
+            if self.orbit.model != "sgp4":
+                raise ValueError("epoch_utc is needed for Keplerian orbits")
+            from adcskit.ephemeris.orbit import parse_tle
+
+            sat = parse_tle(self.orbit.tle_line1, self.orbit.tle_line2)
+            import erfa
+
+            y, mo, d, hmsf = erfa.d2dtf("UTC", 6, sat.jdsatepoch, sat.jdsatepochF)
+            self.epoch_utc = (
+                f"{y:04d}-{mo:02d}-{d:02d}T{hmsf[0]:02d}:{hmsf[1]:02d}:{hmsf[2]:02d}."
+                f"{hmsf[3]:06d}Z"
+            )
+        if not _is_multiple(self.fsw.period_s, self.simulation.step_s):
+            raise ValueError(
+                f"fsw.period_s = {self.fsw.period_s} is not a multiple of simulation.step_s = "
+                f"{self.simulation.step_s}; expected an integer number of steps"
+            )
+        return self
+
+    @property
+    def inertia(self) -> np.ndarray:
+        return np.asarray(self.spacecraft.inertia_kg_m2, float)
+
+
+def _is_multiple(x: float, step: float) -> bool:
+    k = x / step
+    return abs(k - round(k)) < 1e-9 * max(1.0, k) and round(k) >= 1
