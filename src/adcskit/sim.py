@@ -189,18 +189,20 @@ def _segment_fn(n_log):
 
 
 def _execute(prep: Prepared, state, segment, progress=None):
-    """Run all segments; returns (final state, logs trimmed to n_log, compile_s, wall_s)."""
+    """Run all segments; returns (final state, logs trimmed to n_log, compile_s, wall_s).
+
+    ``progress(done, total)`` is called after each segment."""
     t0 = time.perf_counter()
     compiled = segment.lower(prep.model, state, prep.eph).compile()
     compile_s = time.perf_counter() - t0
     t1 = time.perf_counter()
     chunks = []
-    for _ in range(prep.n_segments):
+    for k in range(prep.n_segments):
         state, log = compiled(prep.model, state, prep.eph)
         chunks.append(log)
         if progress is not None:
             jax.block_until_ready(state)
-            progress()
+            progress(k + 1, prep.n_segments)
     jax.block_until_ready(state)
     wall_s = time.perf_counter() - t1
     axis = 1 if jnp.ndim(state["step"]) == 1 else 0

@@ -1,0 +1,38 @@
+"""Plots a reader of the documents expects, written as PNG files."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def plot_rate_and_dipole(ds, path, threshold_rad_s=None, detumble_time_s=None):
+    """|w_bn| (log scale) and the commanded dipole per axis over time."""
+    t = ds["time"].values
+    w = np.linalg.norm(ds["w_bn_body"].values, axis=-1)
+    m = ds["m_cmd"].values
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True, constrained_layout=True)
+    ax1.semilogy(t, w, color="k", lw=1.2, label="|ω_bn|")
+    for k, name in enumerate("xyz"):
+        ax1.semilogy(t, np.abs(ds["w_bn_body"].values[:, k]), lw=0.6, alpha=0.6,
+                     label=f"|ω_{name}|")
+    if threshold_rad_s is not None:
+        ax1.axhline(threshold_rad_s, color="tab:red", ls="--", lw=1,
+                    label=f"threshold {threshold_rad_s} rad/s")
+    if detumble_time_s is not None:
+        ax1.axvline(detumble_time_s, color="tab:red", lw=1,
+                    label=f"detumbled at {detumble_time_s:.0f} s")
+    ax1.set_ylabel("body rate [rad/s]")
+    ax1.set_ylim(bottom=max(1e-5, w.min() / 2))
+    ax1.grid(True, which="both", alpha=0.3)
+    ax1.legend(loc="upper right", fontsize=8, ncol=2)
+    ax1.set_title(f"{ds.attrs.get('scenario', '')}: body rate and commanded dipole")
+    for k, name in enumerate("xyz"):
+        ax2.plot(t, m[:, k] * 1e3, lw=0.7, label=f"m_{name}")
+    ax2.set_ylabel("dipole [mA m²]")
+    ax2.set_xlabel("time since epoch [s]")
+    ax2.grid(True, alpha=0.3)
+    ax2.legend(loc="upper right", fontsize=8)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
