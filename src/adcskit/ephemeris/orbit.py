@@ -122,18 +122,24 @@ def _tle_checksum(line: str) -> int:
     return sum(int(c) if c.isdigit() else (1 if c == "-" else 0) for c in line[:68]) % 10
 
 
+def check_tle_line(line: str, k: int) -> str:
+    """Line k (1 or 2) of a TLE: 69 characters, its line number, a valid modulo-10 checksum."""
+    if len(line) != 69 or line[:2] != f"{k} ":
+        raise TLEError(f"{len(line)} characters; expected 69 characters starting with '{k} '")
+    if not line[68].isdigit() or int(line[68]) != _tle_checksum(line):
+        raise TLEError(f"checksum {line[68]!r} does not match; expected {_tle_checksum(line)}")
+    return line
+
+
 def parse_tle(line1: str, line2: str):
     """Satrec of a TLE, checking line numbers, length, checksums and satellite numbers."""
     from sgp4.api import WGS72, Satrec
 
     for k, line in ((1, line1), (2, line2)):
-        if len(line) != 69 or line[0] != str(k):
-            raise TLEError(f"line {k} {line!r}: expected 69 characters starting with '{k} '")
-        if not line[68].isdigit() or int(line[68]) != _tle_checksum(line):
-            raise TLEError(
-                f"line {k} {line!r}: checksum {line[68]!r} does not match, expected "
-                f"{_tle_checksum(line)}"
-            )
+        try:
+            check_tle_line(line, k)
+        except TLEError as exc:
+            raise TLEError(f"line {k} {line!r}: {exc}") from None
     if line1[2:7] != line2[2:7]:
         raise TLEError(f"satellite numbers differ: {line1[2:7]!r} vs {line2[2:7]!r}")
     try:

@@ -1,15 +1,25 @@
 """B-dot detumbling with the first-order state-variable filter (Gießelmann 2006, §5.1).
 
-Control law m = C dB/dt with C < 0 (eq. 5.9). The derivative comes from the state-variable
-filter H(s) = s w_c / (s + w_c) (eq. 5.10-5.11), discretised at the sample time Ts:
+Control law m = C dB/dt with C < 0 (eq. 5.9). For a field fixed in inertial space the body
+components change as dB/dt = -w x B, so m = -C (w x B) and w . (m x B) = C |w x B|^2 < 0:
+energy always decreases. (Eq. 5.7-5.8 of the document write +w x B in both places; the two
+sign slips cancel and eq. 5.9 is right.)
+
+The derivative comes from the state-variable filter H(s) = s w_c / (s + w_c)
+(eq. 5.10-5.11), discretised at the sample time Ts:
 
     forward Euler (eq. 5.13):  Bdot(k) = w_c (B(k) - Bhat(k)),  Bhat(k+1) = Bhat(k) + Ts Bdot(k)
-    exact (zero-order hold):   Bhat(k+1) = a Bhat(k) + (1 - a) B(k),  a = exp(-w_c Ts)
+    exact pole:                Bdot(k) = (1 - a)/Ts (B(k) - Bhat(k)),
+                               Bhat(k+1) = a Bhat(k) + (1 - a) B(k),  a = exp(-w_c Ts)
+
+The exact-pole form maps the pole exactly (z = exp(-w_c Ts)) and scales the gain so that a
+ramp is differentiated exactly; (1 - a)/Ts -> w_c as w_c Ts -> 0. (Keeping the gain w_c with
+the exact pole would overstate a ramp's slope by w_c Ts / (1 - a): 1.58 at w_c Ts = 1.)
 
 Numerical fact: at w_c = 2 rad/s and Ts = 0.5 s, w_c Ts = 1 and the forward-Euler form
 gives Bhat(k+1) = B(k), i.e. exactly the backward difference (B(k) - B(k-1)) / Ts with no
-smoothing; for w_c Ts > 2 it is unstable (|1 - w_c Ts| > 1). The exact form is stable for any
-Ts. The filter state starts at zero, as in the document, so the first samples see a large
+smoothing; for w_c Ts > 2 it is unstable (|1 - w_c Ts| > 1). The exact-pole form is stable for
+any Ts. The filter state starts at zero, as in the document, so the first samples see a large
 derivative (w_c B); ``engage_delay_s`` holds the command at zero meanwhile (§7.2.4: 5 s).
 """
 
@@ -30,13 +40,12 @@ class StateVariableFilter:
         return jnp.zeros(3)
 
     def step(self, b_hat, b):
-        b_dot = self.cutoff_rad_s * (b - b_hat)
+        """(Bhat(k+1), Bdot(k)) from Bhat(k) and the sample B(k)."""
         if self.discretisation == "forward-euler":
-            b_hat_next = b_hat + self.sample_time_s * b_dot
-        else:
-            a = jnp.exp(-self.cutoff_rad_s * self.sample_time_s)
-            b_hat_next = a * b_hat + (1.0 - a) * b
-        return b_hat_next, b_dot
+            b_dot = self.cutoff_rad_s * (b - b_hat)
+            return b_hat + self.sample_time_s * b_dot, b_dot
+        a = jnp.exp(-self.cutoff_rad_s * self.sample_time_s)
+        return a * b_hat + (1.0 - a) * b, (1.0 - a) / self.sample_time_s * (b - b_hat)
 
 
 @pytree_dataclass

@@ -60,7 +60,8 @@ def scenario_from_dict(data: dict) -> Scenario:
 
 
 def _one_line(exc: ValidationError) -> str:
-    err = exc.errors()[0]
+    errors = exc.errors()
+    err = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
     loc = [str(x) for x in err["loc"]]
     field = ".".join(loc) or "scenario"
     value = err.get("input")
@@ -71,8 +72,11 @@ def _one_line(exc: ValidationError) -> str:
         return f"{field}: {msg}"
     if err["type"] == "missing":
         return f"{field}: missing; expected a value"
-    shown = value if not isinstance(value, dict) else "{...}"
-    return f"{field} = {shown!r}: {msg}"
+    if not loc:  # a check across tables: its message names the fields
+        return msg
+    if isinstance(value, dict):  # a whole table failed a cross-field check
+        return f"{field}: {msg}"
+    return f"{field} = {value!r}: {msg}"
 
 
 def _allowed_keys(model: type[BaseModel], path: list[str]) -> list[str]:

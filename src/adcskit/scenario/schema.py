@@ -58,6 +58,13 @@ class Orbit(Strict):
     arg_perigee_deg: float | None = None
     true_anomaly_deg: float | None = None
 
+    @field_validator("tle_line1", "tle_line2")
+    @classmethod
+    def _tle_line(cls, v, info):
+        from adcskit.ephemeris.orbit import check_tle_line
+
+        return v if v is None else check_tle_line(v, int(info.field_name[-1]))
+
     @model_validator(mode="after")
     def _complete(self):
         if self.model == "sgp4":

@@ -1,0 +1,105 @@
+"""Bad input exits with status 2 and one line naming field, value and expectation."""
+
+import subprocess
+import sys
+import tomllib
+
+import pytest
+
+from adcskit.scenario import ScenarioError, load_scenario, preset_names, scenario_from_dict, to_toml
+
+BASE = tomllib.loads(to_toml(load_scenario("compass1-detumble-ideal")))
+
+
+def edited(path, value=None, rename=None):
+    data = tomllib.loads(to_toml(load_scenario("compass1-detumble-ideal")))
+    *parents, key = path.split(".")
+    table = data
+    for p in parents:
+        table = table[p]
+    if rename:
+        table[rename] = table.pop(key)
+    else:
+        table[key] = value
+    return data
+
+
+KEPLER = {"epoch_utc": "2023-12-16T12:00:00Z", "spacecraft": {"inertia_kg_m2": [22.97, 7.78, 23.19]},
+          "orbit": {"model": "kepler", "semi_major_axis_km": 6851, "eccentricity": 1.2,
+                    "inclination_deg": 97.4, "raan_deg": 0, "arg_perigee_deg": 101.58,
+                    "true_anomaly_deg": 0}, "simulation": {"duration_s": 100}}
+L1 = BASE["orbit"]["tle_line1"]
+
+CASES = {
+    "misspelled key": (edited("spacecraft.inertia_kg_m2", rename="inertai_kg_m2"),
+                       "spacecraft.inertai_kg_m2", "unknown key"),
+    "negative inertia": (edited("spacecraft.inertia_kg_m2", [-1e-3, 2e-3, 2e-3]),
+                         "spacecraft.inertia_kg_m2", "positive-definite"),
+    "not positive definite": (
+        edited("spacecraft.inertia_kg_m2", [[1e-3, 2e-3, 0], [2e-3, 1e-3, 0], [0, 0, 1e-3]]),
+        "spacecraft.inertia_kg_m2", "positive-definite"),
+    "triangle inequality": (edited("spacecraft.inertia_kg_m2", [1e-3, 1e-3, 3e-3]),
+                            "spacecraft.inertia_kg_m2", "triangle inequality"),
+    "eccentricity >= 1": (KEPLER, "orbit.eccentricity", "less than 1"),
+    "malformed TLE": (edited("orbit.tle_line1", L1[:-1] + "6"), "orbit.tle_line1", "checksum"),
+    "short TLE": (edited("orbit.tle_line2", BASE["orbit"]["tle_line2"][:60]), "orbit.tle_line2",
+                  "69 characters"),
+    "fsw period": (edited("fsw.period_s", 0.25), "fsw.period_s", "multiple of simulation.step_s"),
+}
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_library_error_names_the_field(case):
+    data, field, expected = CASES[case]
+    with pytest.raises(ScenarioError) as err:
+        scenario_from_dict(data)
+    message = str(err.value)
+    assert message.startswith(field) and expected in message and "\n" not in message
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "adcskit.cli", *args], capture_output=True,
+                          text=True, timeout=300)
+
+
+def _write(tmp_path, data):
+    from adcskit.scenario.loading import _write_table
+
+    lines = []
+    _write_table(data, [], lines)
+    path = tmp_path / "bad.toml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+@pytest.mark.parametrize("case", ["misspelled key", "not positive definite", "eccentricity >= 1",
+                                  "malformed TLE"])
+def test_cli_exits_2_with_one_line(tmp_path, case):
+    data, field, expected = CASES[case]
+    proc = _cli("run", str(_write(tmp_path, data)), "--out", str(tmp_path / "out"))
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: {field}") and expected in lines[0]
+    assert "Traceback" not in proc.stderr + proc.stdout
+
+
+def test_cli_unknown_preset():
+    proc = _cli("run", "compass1-detumbel")
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == [
+        "error: scenario 'compass1-detumbel': unknown preset; expected a TOML file or one of: "
+        + ", ".join(preset_names())]
+
+
+def test_show_round_trips_through_run_loader(tmp_path):
+    proc = _cli("show", "compass1-detumble-ideal")
+    assert proc.returncode == 0
+    path = tmp_path / "resolved.toml"
+    path.write_text(proc.stdout)
+    assert load_scenario(path) == load_scenario("compass1-detumble-ideal")
+    assert to_toml(load_scenario(path)) == proc.stdout
+
+
+def test_presets_are_listed():
+    proc = _cli("presets")
+    assert proc.returncode == 0 and "compass1-detumble-ideal" in proc.stdout
