@@ -73,12 +73,14 @@ class LoopModel:
         fsw, m_req = self.controller.step(state["fsw"], b_meas)
         return {**state, "fsw": fsw, "m_cmd": self.torquers.command(m_req), "b_meas": b_meas}
 
-    def integrate(self, state, eph):
-        """One RK4 step; the flight software first when its period comes round."""
-        state = jax.lax.cond(
+    def run_flight_software_if_due(self, state, eph):
+        return jax.lax.cond(
             state["step"] % self.fsw_period_steps == 0,
             lambda s: self.flight_software(s, eph), lambda s: s, state,
         )
+
+    def propagate(self, state, eph):
+        """One RK4 step of the truth dynamics with the held command."""
         t0 = state["step"] * self.step_s
         m_cmd = state["m_cmd"]
 
@@ -98,12 +100,18 @@ class LoopModel:
                 "m_cmd": state["m_cmd"], **tq}
 
     def segment(self, state, eph, n_log: int):
-        """Log, then integrate one logging interval; n_log times. Returns (state, log)."""
+        """n_log logging intervals. Each step runs the flight software when it is due, then
+        RK4; the log is taken at the start of each interval, after its flight software, so
+        that a logged command is the one acting from that instant on. Returns (state, log)."""
+
+        def step(_, s):
+            return self.propagate(self.run_flight_software_if_due(s, eph), eph)
 
         def interval(s, _):
+            s = self.run_flight_software_if_due(s, eph)
             out = self.outputs(s, eph)
-            s = jax.lax.fori_loop(0, self.steps_per_log, lambda i, x: self.integrate(x, eph), s)
-            return s, out
+            s = self.propagate(s, eph)
+            return jax.lax.fori_loop(1, self.steps_per_log, step, s), out
 
         return jax.lax.scan(interval, state, None, length=n_log)
 

@@ -59,7 +59,7 @@ def test_dipole_parameters_of_epoch_2005():
 
 
 def test_dipole_strength_and_orbit_dipole_magnitude_agree():
-    """|eq. 5.24| = M/R^3 sqrt(1 + 3 sin^2 u sin^2 i_m) = eq. 3.6 at sin(lambda_m) = sin u sin i_m."""
+    """|B| of eq. 5.24 is eq. 3.6 with sin(lambda_m) = sin(u) sin(i_m)."""
     u = np.linspace(0, 2 * np.pi, 73)
     r, incl, b0 = 7070.8e3, np.radians(88.0), 30000e-9
     b = np.linalg.norm(igrf.orbit_dipole_field(u, r, incl, b0), axis=-1)

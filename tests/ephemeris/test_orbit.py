@@ -57,10 +57,10 @@ def test_teme_to_gcrs_matches_astropy():
         CartesianDifferential,
         CartesianRepresentation,
     )
+    from astropy.time import Time
 
     from adcskit.ephemeris.constants import OMEGA_EARTH
     from adcskit.ephemeris.time import gcrs_to_itrs_matrix
-    from astropy.time import Time
 
     ts = time_scales(parse_epoch("2005-11-14T04:09:31.753Z"), np.linspace(0, 6000, 7))
     r_teme, v_teme = orbit.sgp4_teme(orbit.parse_tle(L1, L2), ts.jd_utc)

@@ -24,7 +24,8 @@ def edited(path, value=None, rename=None):
     return data
 
 
-KEPLER = {"epoch_utc": "2023-12-16T12:00:00Z", "spacecraft": {"inertia_kg_m2": [22.97, 7.78, 23.19]},
+KEPLER = {"epoch_utc": "2023-12-16T12:00:00Z",
+          "spacecraft": {"inertia_kg_m2": [22.97, 7.78, 23.19]},
           "orbit": {"model": "kepler", "semi_major_axis_km": 6851, "eccentricity": 1.2,
                     "inclination_deg": 97.4, "raan_deg": 0, "arg_perigee_deg": 101.58,
                     "true_anomaly_deg": 0}, "simulation": {"duration_s": 100}}

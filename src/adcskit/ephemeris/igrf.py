@@ -1,6 +1,7 @@
 """Geomagnetic field: IGRF-14 spherical-harmonic model and the dipole models of Gießelmann (2006).
 
-IGRF: the potential V = a sum_n (a/r)^(n+1) sum_m (g_n^m cos m phi + h_n^m sin m phi) P_n^m(cos theta)
+IGRF: the potential
+V = a sum_n (a/r)^(n+1) sum_m (g_n^m cos m phi + h_n^m sin m phi) P_n^m(cos theta)
 with Schmidt semi-normalised P_n^m, and B = -grad V (Gießelmann 2006, eq. 3.11-3.13):
 
     B_r     =  sum (a/r)^(n+2) (n+1) sum (g cos m phi + h sin m phi) P_n^m
@@ -86,7 +87,8 @@ def igrf_spherical(r_m, theta, phi, jd, max_degree=MAX_DEGREE):
     if not 1 <= int(max_degree) <= MAX_DEGREE:
         raise FieldModelError(f"max_degree = {max_degree}: expected an integer 1..{MAX_DEGREE}")
     nmax = int(max_degree)
-    r_m, theta, phi, jd = np.broadcast_arrays(*(np.asarray(x, float) for x in (r_m, theta, phi, jd)))
+    r_m, theta, phi, jd = np.broadcast_arrays(
+        *(np.asarray(x, float) for x in (r_m, theta, phi, jd)))
     shape = r_m.shape
     r_m, theta, phi, jd = (x.ravel() for x in (r_m, theta, phi, jd))
     g, h = coefficients_at(jd)

@@ -36,7 +36,8 @@ class KeplerElements:
 
 def rotation_pqw_to_eci(raan, i, argp):
     """A_PN^T with A_PN = R3(argp) R1(i) R3(RAAN)  (Pareschi et al. 2024, eq. 6)."""
-    cO, sO, ci, si, cw, sw = np.cos(raan), np.sin(raan), np.cos(i), np.sin(i), np.cos(argp), np.sin(argp)
+    cO, sO, ci, si = np.cos(raan), np.sin(raan), np.cos(i), np.sin(i)
+    cw, sw = np.cos(argp), np.sin(argp)
     return np.moveaxis(
         np.array(
             [

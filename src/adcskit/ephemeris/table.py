@@ -79,7 +79,8 @@ def build_ephemeris(scenario, duration_s: float) -> Ephemeris:
     elif env.atmosphere == "exponential-table":
         density = atmosphere.tabulated_exponential_density(h)
     else:
-        dates = np.datetime64(epoch.replace(tzinfo=None), "ns") + (t * 1e9).astype("timedelta64[ns]")
+        start = np.datetime64(epoch.replace(tzinfo=None), "ns")
+        dates = start + (t * 1e9).astype("timedelta64[ns]")
         density = atmosphere.msis_density(dates, lon, lat, h, env.f107_sfu, env.f107a_sfu, env.ap)
     return Ephemeris(
         epoch=epoch, step_s=step, t_s=t, r_eci=r, v_eci=v, b_eci=b_eci, sun_eci=sun_hat,

@@ -9,7 +9,7 @@ Earth rotation GCRS -> ITRS is the IAU 2006/2000A celestial-to-terrestrial matri
 """
 
 from dataclasses import dataclass
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from functools import lru_cache
 
 import erfa
@@ -74,8 +74,8 @@ def parse_epoch(epoch_utc: str) -> datetime:
     """ISO-8601 UTC string ('2005-11-14T04:09:31.2' or with 'Z'/'+00:00') to an aware datetime."""
     dt = datetime.fromisoformat(epoch_utc.replace("Z", "+00:00"))
     if dt.tzinfo is None:
-        dt = dt.replace(tzinfo=timezone.utc)
-    return dt.astimezone(timezone.utc)
+        dt = dt.replace(tzinfo=UTC)
+    return dt.astimezone(UTC)
 
 
 @dataclass(frozen=True)
@@ -95,7 +95,7 @@ class TimeScales:
 
 def utc_jd(epoch: datetime):
     """Two-part UTC Julian date of an aware datetime (erfa.dtf2d, leap-second aware)."""
-    e = epoch.astimezone(timezone.utc)
+    e = epoch.astimezone(UTC)
     sec = e.second + e.microsecond * 1e-6
     return erfa.dtf2d("UTC", e.year, e.month, e.day, e.hour, e.minute, sec)
 

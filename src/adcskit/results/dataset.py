@@ -32,7 +32,7 @@ def make_dataset(prep, logs: dict, compile_s: float, wall_s: float, seeds=None) 
             "epoch_utc": prep.scenario.epoch_utc,
             "compile_time_s": compile_s,
             "wall_time_s": wall_s,
-            "integration_steps": int(round((prep.n_log - 1) * dt / prep.scenario.simulation.step_s)),
+            "integration_steps": round((prep.n_log - 1) * dt / prep.scenario.simulation.step_s),
             "conventions": "quaternion scalar-last of A_BN; ECI = GCRS; SI units",
         },
     )

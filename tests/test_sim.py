@@ -1,0 +1,81 @@
+import json
+
+import numpy as np
+import xarray as xr
+
+from adcskit import run, run_batch
+from adcskit.scenario import load_scenario, scenario_from_dict, to_toml
+
+
+def short(duration_s=300.0, **fsw):
+    import tomllib
+
+    data = tomllib.loads(to_toml(load_scenario("compass1-detumble-ideal")))
+    data["simulation"]["duration_s"] = duration_s
+    data["fsw"].update(fsw)
+    return scenario_from_dict(data)
+
+
+def test_batch_equals_single_runs():
+    sc = short()
+    batch = run_batch(sc, [0, 1, 2])
+    single = run(sc, seed=1)
+    assert batch.sizes["run"] == 3
+    # equal to round-off: vmap may order floating-point operations differently
+    np.testing.assert_allclose(batch["w_bn_body"].sel(run=1).values, single["w_bn_body"].values,
+                               rtol=0, atol=1e-14)
+    np.testing.assert_array_equal(batch["seed"].values, [0, 1, 2])
+
+
+def test_command_is_held_between_flight_software_calls():
+    sc = short(duration_s=20.0)
+    import tomllib
+
+    data = tomllib.loads(to_toml(sc))
+    data["simulation"]["log_interval_s"] = 0.1
+    ds = run(scenario_from_dict(data))
+    m = ds["m_cmd"].values
+    changes = np.nonzero(np.any(np.diff(m, axis=0) != 0, axis=1))[0] + 1
+    # commands change only at the 2 Hz flight-software instants (multiples of 5 steps)
+    assert len(changes) > 10 and np.all(changes % 5 == 0)
+
+
+def test_segments_do_not_change_the_result():
+    from adcskit import sim
+
+    sc = short(duration_s=200.0)
+    prep_one = sim.prepare(sc, segment_s=1000.0)
+    prep_many = sim.prepare(sc, segment_s=30.0)
+    assert prep_one.n_segments == 1 and prep_many.n_segments == 7
+    results = []
+    for prep in (prep_one, prep_many):
+        import jax
+
+        state = sim.initial_state(prep.model, prep.scenario, jax.random.PRNGKey(0))
+        _, logs, _, _ = sim._execute(prep, state, sim._segment_fn(prep.segment_logs))
+        results.append(logs["w_bn_body"])
+    np.testing.assert_array_equal(results[0], results[1])
+
+
+def test_cli_run_writes_netcdf_summary_and_plot(tmp_path):
+    from typer.testing import CliRunner
+
+    from adcskit.cli import app
+
+    res = CliRunner().invoke(app, ["run", "compass1-detumble-ideal", "--out", str(tmp_path),
+                                   "--quiet"])
+    assert res.exit_code == 0, res.output
+    ds = xr.open_dataset(tmp_path / "results.nc", engine="h5netcdf")
+    for name, unit in [("q_bn", "1"), ("w_bn_body", "rad/s"), ("b_body", "T"),
+                       ("m_cmd", "A m^2"), ("torque_control", "N m")]:
+        assert ds[name].attrs["units"] == unit
+    assert ds["time"].attrs["units"] == "s" and ds.sizes["time"] == 5921
+    summ = json.loads((tmp_path / "summary.json").read_text())
+    for key in ("detumble_time_s", "final_body_rate_rad_s", "wall_time_s", "compile_time_s"):
+        assert key in summ
+    # the NetCDF and the summary describe the same run
+    w = np.linalg.norm(ds["w_bn_body"].values, axis=1)
+    assert summ["final_body_rate_rad_s"] == w[-1]
+    png = (tmp_path / "rates.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000
+    assert not list(tmp_path.glob("*.part"))

@@ -1,0 +1,45 @@
+"""Gießelmann (2006) §7.2.3: the ideal B-dot detumble from (0.25, -0.15, 0.15) rad/s.
+
+Published: |w_bi| < 0.005 rad/s "after little more than half an orbit period (~3500 s)",
+read from Fig. 7.1 of a MATLAB/Simulink ODE45 run with IGRF-10. adcskit gives 3783 s.
+
+Why the 8 % difference, as measured here:
+- not the discretisation: the same scenario with the exact-pole filter gives 3780 s, with the
+  flight software at 10 Hz 3781 s (step 0.05 s: 3781 s);
+- not gravity gradient (3784 s without) nor the field's fine structure (IGRF degree 8: 3784 s);
+- the field geometry along the orbit does matter: a centred dipole gives 4162 s, the original
+  UWE-1 RAAN of 214.6 deg 3798 s; an independent Basilisk run of this physics with WMM2025 gave
+  3940 s.
+The published figure is an approximate reading (~) of a plot, and 3500 s is itself not "a little
+more than half" of the 5920.8 s period; we hold the result to 10 % of it and to the document's
+operational conclusion: detumbled well within the one-orbit abort timer (§7.2.5).
+"""
+
+import numpy as np
+import pytest
+
+from adcskit import run
+from adcskit.results.metrics import summary
+
+PUBLISHED_S = 3500.0
+
+
+@pytest.fixture(scope="module")
+def ideal():
+    return run("compass1-detumble-ideal")
+
+
+def test_detumble_time_matches_section_7_2_3(ideal):
+    s = summary(ideal, 0.005)
+    assert s["detumble_time_s"] == pytest.approx(PUBLISHED_S, rel=0.10)
+    assert s["detumble_time_s"] < 5920.8  # within the one-orbit abort timer
+    assert s["final_body_rate_rad_s"] < 0.005
+
+
+def test_initial_rate_and_settled_currents(ideal):
+    w = np.linalg.norm(ideal["w_bn_body"].values, axis=1)
+    assert w[0] == pytest.approx(3.131 * 2 * np.pi / 60, abs=1e-4)  # Table 7.2: 3.131 rev/min
+    # §7.2.3: after the filter settles the coil currents stay below about 12 mA, i.e.
+    # |m_i| <= 0.012 A * 2.082 m^2 = 0.025 A m^2 (N A of Table 4.3), well below saturation.
+    settled = ideal["time"].values > 10.0
+    assert np.abs(ideal["m_cmd"].values[settled]).max() < 0.03
