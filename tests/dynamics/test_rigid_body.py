@@ -35,10 +35,11 @@ def test_torque_free_conserves_momentum_and_energy_over_ten_orbits():
     energy = 0.5 * np.einsum("ni,ij,nj->n", w, I, w)
     drift_h = np.max(np.linalg.norm(h_n - h_n[0], axis=1)) / np.linalg.norm(h_n[0])
     drift_e = np.max(np.abs(energy - energy[0])) / energy[0]
-    # 592,080 RK4 steps at 0.1 s with |w| h = 0.033: the RK4 truncation error per step is
-    # ~(|w| h)^5 / 120 ~ 3e-10, and it largely cancels for these conserved quantities.
+    # 592,080 RK4 steps at 0.1 s with |w| h = 0.033. Measured: energy drift 1.0e-13 (round-off:
+    # RK4 conserves this quadratic invariant to O(h^5) per step and the errors do not add up),
+    # inertial momentum 2.8e-10 (the attitude's phase error, O((|w| h)^4) per radian turned).
     assert drift_h < 1e-9, drift_h
-    assert drift_e < 1e-9, drift_e
+    assert drift_e < 1e-12, drift_e
 
 
 def test_axisymmetric_body_matches_analytic_nutation():
@@ -95,3 +96,30 @@ def test_gravity_gradient_pitch_libration_period(inertia):
     measured = np.mean(np.diff(crossings))
     assert len(crossings) >= 3
     assert abs(measured / period - 1) < 0.01, (measured, period)
+
+
+def test_wheel_momentum_exchange_conserves_total_momentum():
+    """I w' = -w x (I w + h_w) + tau - h_w': with tau = 0 the inertial total momentum
+    A^T (I w + h_w) is constant while a wheel spins up at constant h_w'."""
+    import jax.numpy as jnp
+
+    from adcskit.dynamics.quaternion import attitude_matrix as A_of_q
+    from adcskit.dynamics.rigid_body import attitude_derivative, rk4_step
+
+    I = jnp.diag(jnp.array([22.97, 7.78, 23.19]))
+    Iinv = jnp.linalg.inv(I)
+    h_dot = jnp.array([2e-3, -1e-3, 0.0])
+
+    def f(t, x):
+        q, w, h = x
+        dq, dw = attitude_derivative(I, Iinv, q, w, jnp.zeros(3), h, h_dot)
+        return dq, dw, h_dot
+
+    x = (jnp.array([0.1, 0.2, 0.3, 0.9]) / jnp.linalg.norm(jnp.array([0.1, 0.2, 0.3, 0.9])),
+         jnp.array([0.01, -0.02, 0.03]), jnp.array([0.0, 0.1, 0.0]))
+    total0 = A_of_q(x[0]).T @ (I @ x[1] + x[2])
+    for k in range(2000):
+        x = rk4_step(f, k * 0.1, x, 0.1)
+    total = A_of_q(x[0]).T @ (I @ x[1] + x[2])
+    np.testing.assert_allclose(total, total0, rtol=0, atol=1e-12 * float(jnp.linalg.norm(total0)))
+    assert float(jnp.linalg.norm(x[2] - jnp.array([0.4, -0.1, 0.0]))) < 1e-12
