@@ -14,10 +14,11 @@ import jax
 
 import adcskit  # noqa: F401  (float64)
 from adcskit import sim
+from adcskit.assemble import initial_state
 
 
 def time_single(prep, repeat):
-    state = sim.initial_state(prep.model, prep.scenario, jax.random.PRNGKey(0))
+    state = initial_state(prep.model, prep.scenario, jax.random.PRNGKey(0))
     fn = sim._segment_fn(prep.segment_logs)
     _, _, compile_s, _ = sim._execute(prep, state, fn)
     walls = [sim._execute(prep, state, fn)[3] for _ in range(repeat)]
@@ -26,7 +27,7 @@ def time_single(prep, repeat):
 
 def time_batch(prep, n):
     keys = jax.vmap(jax.random.PRNGKey)(jax.numpy.arange(n))
-    state = jax.vmap(lambda k: sim.initial_state(prep.model, prep.scenario, k))(keys)
+    state = jax.vmap(lambda k: initial_state(prep.model, prep.scenario, k))(keys)
     seg = prep.segment_logs
     fn = jax.jit(jax.vmap(lambda m, s, e: m.segment(s, e, seg), in_axes=(None, 0, None)))
     _, _, compile_s, wall_s = sim._execute(prep, state, fn)

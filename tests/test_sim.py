@@ -41,7 +41,10 @@ def test_command_is_held_between_flight_software_calls():
 
 
 def test_segments_do_not_change_the_result():
+    import jax
+
     from adcskit import sim
+    from adcskit.assemble import initial_state
 
     sc = short(duration_s=200.0)
     prep_one = sim.prepare(sc, segment_s=1000.0)
@@ -49,9 +52,7 @@ def test_segments_do_not_change_the_result():
     assert prep_one.n_segments == 1 and prep_many.n_segments == 7
     results = []
     for prep in (prep_one, prep_many):
-        import jax
-
-        state = sim.initial_state(prep.model, prep.scenario, jax.random.PRNGKey(0))
+        state = initial_state(prep.model, prep.scenario, jax.random.PRNGKey(0))
         _, logs, _, _ = sim._execute(prep, state, sim._segment_fn(prep.segment_logs))
         results.append(logs["w_bn_body"])
     np.testing.assert_array_equal(results[0], results[1])

@@ -1,11 +1,17 @@
 """The attitude loop: truth dynamics, environment, sensors, flight software and actuators.
 
 One compiled program per scenario shape. Time advances by an integer step counter n
-(t = n h): the flight software runs when n is a multiple of its period in steps and its
-command is held in between (multi-rate by integer counts, never by float time comparisons).
-The loop is ``lax.scan`` over logging intervals around an inner ``lax.fori_loop`` over RK4
-steps; only the decimated log leaves the loop. Long runs go in segments so that a progress
-bar can follow them; the segments share one compiled function.
+(t = n h). Within each step, in order: the sensors that are due sample (each every N_s steps,
+held in between), the flight software runs when due and its commands pass through the
+actuator models (held until the next command), the state is logged at the start of each
+logging interval, then one RK4 step integrates the truth dynamics. Multi-rate logic uses
+integer step counts only. With time-division multiplexing the coils are off for the first
+``tdm_window_steps`` of each flight-software period; the magnetometer samples and the flight
+software runs at the end of that window.
+
+The loop is ``lax.scan`` over logging intervals around a ``lax.fori_loop`` over steps; only
+the decimated log leaves the loop. Long runs go in segments (one compiled function) so that a
+progress bar can follow them.
 """
 
 import math
@@ -18,112 +24,281 @@ import numpy as np
 
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.actuators.magnetorquer import Magnetorquers, magnetic_torque
+from adcskit.actuators.reaction_wheel import ReactionWheels
+from adcskit.disturbances.facets import Facets, drag_force_torque, srp_force_torque
 from adcskit.disturbances.gravity_gradient import gravity_gradient_torque
-from adcskit.dynamics.quaternion import attitude_matrix, normalize
-from adcskit.dynamics.rigid_body import attitude_derivative, rk4_step
+from adcskit.disturbances.magnetic import residual_dipole_torque
+from adcskit.dynamics import euler
+from adcskit.dynamics.quaternion import (
+    attitude_matrix,
+    normalize,
+    quaternion_derivative,
+    quaternion_from_matrix,
+)
+from adcskit.dynamics.rigid_body import angular_acceleration, rk4_step
 from adcskit.ephemeris.table import build_ephemeris, interpolate
-from adcskit.fsw.bdot import BDotController, StateVariableFilter
 from adcskit.scenario import Scenario, load_scenario
+from adcskit.sensors.gyro import Gyro
+from adcskit.sensors.horizon import HorizonSensor
+from adcskit.sensors.magnetometer import Magnetometer
+from adcskit.sensors.noise import sensor_key
+from adcskit.sensors.sun_sensor import SunSensorHeads
 
+# name: (unit, description); a run logs those its scenario produces
 LOG_SIGNALS = {
-    # name: (unit, description)
     "q_bn": ("1", "attitude quaternion of A_BN, scalar last"),
     "w_bn_body": ("rad/s", "body angular rate w.r.t. inertial, body axes"),
     "b_body": ("T", "true geomagnetic field, body axes"),
     "b_meas": ("T", "magnetometer measurement, body axes"),
-    "m_cmd": ("A m^2", "commanded (saturated) magnetic dipole, body axes"),
+    "m_cmd": ("A m^2", "commanded magnetic dipole after the actuator model, body axes"),
+    "m_act": ("A m^2", "dipole the coils produce (RL lag, multiplexing), body axes"),
     "torque_control": ("N m", "magnetic control torque m x B, body axes"),
+    "torque_wheels": ("N m", "reaction of the wheel motors on the body, -h_w', body axes"),
     "torque_gravity_gradient": ("N m", "gravity-gradient torque, body axes"),
+    "torque_drag": ("N m", "aerodynamic torque, body axes"),
+    "torque_srp": ("N m", "solar-radiation-pressure torque, body axes"),
+    "torque_magnetic": ("N m", "residual-dipole torque D x B, body axes"),
+    "sun_meas": ("1", "measured Sun unit vector, body axes (zero when invalid)"),
+    "sun_valid": ("1", "sun sensor output valid"),
+    "nadir_meas": ("1", "measured nadir unit vector, body axes (zero when invalid)"),
+    "nadir_valid": ("1", "horizon sensor output valid"),
+    "w_meas": ("rad/s", "gyro measurement, body axes"),
+    "wheel_speed": ("rad/s", "wheel speeds"),
+    "wheel_torque": ("N m", "applied wheel motor torques"),
+    "euler_angles": ("rad", "active Euler angle set (phi, theta, psi)"),
+    "euler_set": ("1", "active Euler set: 0 = 312, 1 = 313"),
+    "deployed": ("1", "deployed configuration"),
+    "illumination": ("1", "visible fraction of the solar disc"),
+    "charge_c": ("C", "charge drawn by the coils since the start (Giesselmann eq. 7.5)"),
 }
+DISTURBANCES = ("gravity_gradient", "drag", "srp", "magnetic")
 
 
 @pytree_dataclass
 class LoopModel:
     """Everything the compiled loop needs besides the ephemeris arrays and the state."""
 
-    inertia: jnp.ndarray
+    inertia: jnp.ndarray  # (2, 3, 3): stowed, deployed
     inertia_inv: jnp.ndarray
-    controller: BDotController | None
+    facets: Facets | None
+    residual_dipole_am2: jnp.ndarray
+    srp_pressure_pa: float
+    reflectance: float
+    euler_tolerance: float
+    magnetometer: Magnetometer
+    sun_sensors: SunSensorHeads | None
+    horizon: HorizonSensor | None
+    gyro: Gyro | None
+    controller: object
     torquers: Magnetorquers
+    wheels: ReactionWheels | None
     step_s: float = static()
     ephemeris_step_s: float = static()
     fsw_period_steps: int = static()
     steps_per_log: int = static()
-    gravity_gradient: bool = static(True)
+    tdm_window_steps: int = static(0)
+    sensor_period_steps: tuple = static((1, 1, 1, 1))  # magnetometer, sun, horizon, gyro
+    deploy_step: int = static(-1)
+    deployable: bool = static(False)
+    kinematics: str = static("quaternion")
+    disturbances: tuple = static(("gravity_gradient",))
+    srp_model: str = static("optical")
 
+    # --- environment and attitude -------------------------------------------------------
     def environment(self, eph, t):
         return interpolate(eph, self.ephemeris_step_s, t)
 
-    def torques(self, q, env, m_cmd):
-        A = attitude_matrix(q)
+    def attitude(self, att, euler_set):
+        if self.kinematics == "quaternion":
+            return attitude_matrix(att)
+        return euler.euler_matrix(att, euler_set)
+
+    def disturbance_torques(self, A, w, env):
+        out = {}
+        if "drag" in self.disturbances:
+            _, out["torque_drag"] = drag_force_torque(
+                self.facets, A @ env["v_rel_eci"], w, env["density"])
+        if "srp" in self.disturbances:
+            _, out["torque_srp"] = srp_force_torque(
+                self.facets, A @ env["sun_eci"], env["illumination"], self.srp_pressure_pa,
+                self.srp_model, self.reflectance)
+        return out
+
+    def torques(self, A, w, env, m_act, inertia):
         b_body = A @ env["b_eci"]
-        tau_c = magnetic_torque(m_cmd, b_body)
-        tau_gg = (
-            gravity_gradient_torque(self.inertia, A @ env["r_eci"])
-            if self.gravity_gradient else jnp.zeros(3)
-        )
-        return {"b_body": b_body, "torque_control": tau_c, "torque_gravity_gradient": tau_gg}
+        out = {"b_body": b_body, "torque_control": magnetic_torque(m_act, b_body)}
+        if "gravity_gradient" in self.disturbances:
+            out["torque_gravity_gradient"] = gravity_gradient_torque(inertia, A @ env["r_eci"])
+        if "magnetic" in self.disturbances:
+            out["torque_magnetic"] = residual_dipole_torque(self.residual_dipole_am2, b_body)
+        out.update(self.disturbance_torques(A, w, env))
+        return out
 
-    def flight_software(self, state, eph):
-        t = state["step"] * self.step_s
+    # --- sensors, flight software, actuators --------------------------------------------
+    def _due(self, n, period, phase=0):
+        return (n - phase) % period == 0
+
+    def sample_sensors(self, s, eph):
+        n, t = s["step"], s["step"] * self.step_s
         env = self.environment(eph, t)
-        b_meas = attitude_matrix(state["q"]) @ env["b_eci"]  # ideal magnetometer
+        A = self.attitude(s["att"], s["euler_set"])
+        r = dict(s["readings"])
+        key = s["key"]
+        p_mag, p_sun, p_hor, p_gyr = self.sensor_period_steps
+        r["b_meas"] = jax.lax.cond(
+            self._due(n, p_mag, self.tdm_window_steps),
+            lambda: self.magnetometer.measure(sensor_key(key, 0, n), A @ env["b_eci"], t,
+                                              s["m_act"]),
+            lambda: r["b_meas"])
+        if self.sun_sensors is not None:
+            r["sun_meas"], r["sun_valid"] = jax.lax.cond(
+                self._due(n, p_sun),
+                lambda: self.sun_sensors.measure(sensor_key(key, 1, n), A @ env["sun_eci"],
+                                                 env["illumination"])[:2],
+                lambda: (r["sun_meas"], r["sun_valid"]))
+        if self.horizon is not None:
+            r_hat = env["r_eci"] / jnp.linalg.norm(env["r_eci"])
+            r["nadir_meas"], r["nadir_valid"] = jax.lax.cond(
+                self._due(n, p_hor),
+                lambda: self.horizon.measure(sensor_key(key, 2, n), -(A @ r_hat)),
+                lambda: (r["nadir_meas"], r["nadir_valid"]))
+        if self.gyro is not None:
+            r["w_meas"], r["gyro_bias"] = jax.lax.cond(
+                self._due(n, p_gyr),
+                lambda: self.gyro.measure(sensor_key(key, 3, n), s["w"], r["gyro_bias"]),
+                lambda: (r["w_meas"], r["gyro_bias"]))
+        if self.wheels is not None:
+            r["wheel_speed_meas"] = self.wheels.measure_speed(sensor_key(key, 4, n),
+                                                              s["wheel_speed"])
+        return {**s, "readings": r}
+
+    def flight_software(self, s):
+        n = s["step"]
         if self.controller is None:
-            return {**state, "b_meas": b_meas}
-        fsw, m_req = self.controller.step(state["fsw"], b_meas)
-        return {**state, "fsw": fsw, "m_cmd": self.torquers.command(m_req), "b_meas": b_meas}
+            return s
+        fsw, cmd = self.controller.step(s["fsw"], s["readings"])
+        dt = self.fsw_period_steps * self.step_s
+        s = {**s, "fsw": fsw}
+        if "m_req" in cmd:
+            s["m_cmd"] = self.torquers.command(cmd["m_req"], sensor_key(s["key"], 5, n),
+                                               s["m_cmd"], dt)
+        if self.wheels is not None and "wheel_torque" in cmd:
+            s["wheel_cmd"] = self.wheels.command(sensor_key(s["key"], 6, n), cmd["wheel_torque"],
+                                                 s["wheel_cmd"], dt)
+        if self.deployable and "deploy" in cmd:
+            s = self.deploy_if(s, cmd["deploy"])
+        return s
 
-    def run_flight_software_if_due(self, state, eph):
-        return jax.lax.cond(
-            state["step"] % self.fsw_period_steps == 0,
-            lambda s: self.flight_software(s, eph), lambda s: s, state,
-        )
+    def deploy_if(self, s, flag):
+        """Switch to the deployed inertia, conserving angular momentum: I_d w+ = I_s w-."""
+        go = flag & ~s["deployed"]
+        w_new = self.inertia_inv[1] @ (self.inertia[0] @ s["w"])
+        return {**s, "w": jnp.where(go, w_new, s["w"]), "deployed": s["deployed"] | go}
 
-    def propagate(self, state, eph):
-        """One RK4 step of the truth dynamics with the held command."""
-        t0 = state["step"] * self.step_s
-        m_cmd = state["m_cmd"]
+    def before_step(self, s, eph):
+        """Sensors and flight software that are due at this step."""
+        s = self.sample_sensors(s, eph)
+        s = jax.lax.cond(self._due(s["step"], self.fsw_period_steps, self.tdm_window_steps),
+                         self.flight_software, lambda x: x, s)
+        if self.deployable and self.deploy_step >= 0:
+            s = self.deploy_if(s, s["step"] == self.deploy_step)
+        return s
+
+    def coil_target(self, s):
+        if self.tdm_window_steps == 0:
+            return s["m_cmd"]
+        in_window = (s["step"] % self.fsw_period_steps) < self.tdm_window_steps
+        return jnp.where(in_window, 0.0, s["m_cmd"])
+
+    # --- truth propagation --------------------------------------------------------------
+    def propagate(self, s, eph):
+        """One RK4 step of attitude, rate and wheel speeds with the held commands."""
+        h, t0 = self.step_s, s["step"] * self.step_s
+        target = self.coil_target(s)
+        # the coils' response over the step; its exact mean acts during the step
+        m_end, m_mean = self.torquers.respond(s["m_act"], target, h)
+        inertia, inertia_inv = self.current_inertia(s)
+        wheel_tau = (self.wheels.applied_torque(s["wheel_cmd"], s["wheel_speed"])
+                     if self.wheels is not None else s["wheel_cmd"])
+        euler_set = s["euler_set"]
 
         def f(t, x):
-            q, w = x
-            tq = self.torques(q, self.environment(eph, t), m_cmd)
-            tau = tq["torque_control"] + tq["torque_gravity_gradient"]
-            return attitude_derivative(self.inertia, self.inertia_inv, q, w, tau)
+            att, w, speed = x
+            A = self.attitude(att, euler_set)
+            tq = self.torques(A, w, self.environment(eph, t), m_mean, inertia)
+            tau_ext = sum(v for key, v in tq.items() if key.startswith("torque_"))
+            h_w, h_w_dot = jnp.zeros(3), jnp.zeros(3)
+            dspeed = jnp.zeros_like(speed)
+            if self.wheels is not None:
+                h_w = self.wheels.momentum_body(speed)
+                h_w_dot = wheel_tau @ self.wheels.axes_body
+                dspeed = wheel_tau / self.wheels.rotor_inertia_kg_m2
+            dw = angular_acceleration(inertia, inertia_inv, w, tau_ext, h_w, h_w_dot)
+            datt = (quaternion_derivative(att, w) if self.kinematics == "quaternion"
+                    else euler.euler_rates(att, w, euler_set))
+            return datt, dw, dspeed
 
-        q, w = rk4_step(f, t0, (state["q"], state["w"]), self.step_s)
-        return {**state, "q": normalize(q), "w": w, "step": state["step"] + 1}
+        att, w, speed = rk4_step(f, t0, (s["att"], s["w"], s["wheel_speed"]), h)
+        if self.kinematics == "quaternion":
+            att = normalize(att)
+        else:
+            att, euler_set = euler.switch_if_needed(att, euler_set, self.euler_tolerance)
+        charge = s["charge_c"] + jnp.sum(self.torquers.current_a(m_mean)) * h
+        return {**s, "att": att, "euler_set": euler_set, "w": w, "wheel_speed": speed,
+                "m_act": m_end, "charge_c": charge, "step": s["step"] + 1}
 
-    def outputs(self, state, eph):
-        env = self.environment(eph, state["step"] * self.step_s)
-        tq = self.torques(state["q"], env, state["m_cmd"])
-        return {"q_bn": state["q"], "w_bn_body": state["w"], "b_meas": state["b_meas"],
-                "m_cmd": state["m_cmd"], **tq}
+    def current_inertia(self, s):
+        if not self.deployable:
+            return self.inertia[0], self.inertia_inv[0]
+        k = jnp.where(s["deployed"], 1, 0)
+        return self.inertia[k], self.inertia_inv[k]
+
+    def outputs(self, s, eph):
+        t = s["step"] * self.step_s
+        env = self.environment(eph, t)
+        A = self.attitude(s["att"], s["euler_set"])
+        out = self.torques(A, s["w"], env, s["m_act"], self.current_inertia(s)[0])
+        r = s["readings"]
+        out.update({"q_bn": quaternion_from_matrix(A) if self.kinematics != "quaternion"
+                    else s["att"], "w_bn_body": s["w"], "b_meas": r["b_meas"],
+                    "m_cmd": s["m_cmd"], "m_act": s["m_act"], "deployed": s["deployed"],
+                    "charge_c": s["charge_c"]})
+        if "illumination" in env:
+            out["illumination"] = env["illumination"]
+        for name in ("sun_meas", "sun_valid", "nadir_meas", "nadir_valid", "w_meas"):
+            if name in r:
+                out[name] = r[name]
+        if self.wheels is not None:
+            out["wheel_speed"] = s["wheel_speed"]
+            out["wheel_torque"] = self.wheels.applied_torque(s["wheel_cmd"], s["wheel_speed"])
+            out["torque_wheels"] = -(out["wheel_torque"] @ self.wheels.axes_body)
+        if self.kinematics != "quaternion":
+            out["euler_angles"], out["euler_set"] = s["att"], s["euler_set"]
+        return out
 
     def segment(self, state, eph, n_log: int):
-        """n_log logging intervals. Each step runs the flight software when it is due, then
-        RK4; the log is taken at the start of each interval, after its flight software, so
-        that a logged command is the one acting from that instant on. Returns (state, log)."""
+        """n_log logging intervals; the log is taken at the start of each interval, after its
+        sensors and flight software, so that a logged command is the one acting from that
+        instant on. Returns (state, log)."""
 
         def step(_, s):
-            return self.propagate(self.run_flight_software_if_due(s, eph), eph)
+            return self.propagate(self.before_step(s, eph), eph)
 
         def interval(s, _):
-            s = self.run_flight_software_if_due(s, eph)
+            s = self.before_step(s, eph)
             out = self.outputs(s, eph)
             s = self.propagate(s, eph)
             return jax.lax.fori_loop(1, self.steps_per_log, step, s), out
 
         return jax.lax.scan(interval, state, None, length=n_log)
 
-
-def initial_state(model: LoopModel, scenario: Scenario, key):
-    ini = scenario.initial
-    return {
-        "q": jnp.asarray(ini.q_bn, float), "w": jnp.asarray(ini.w_bn_body_rad_s, float),
-        "fsw": model.controller.init() if model.controller is not None else {},
-        "m_cmd": jnp.zeros(3), "b_meas": jnp.zeros(3), "step": jnp.zeros((), jnp.int64),
-        "key": key,
-    }
+    def needed_ephemeris(self):
+        keys = {"b_eci", "r_eci"}
+        if "drag" in self.disturbances:
+            keys |= {"v_rel_eci", "density"}
+        if "srp" in self.disturbances or self.sun_sensors is not None:
+            keys |= {"sun_eci", "illumination"}
+        return sorted(keys)
 
 
 def duration_s(scenario: Scenario) -> float:
@@ -144,28 +319,6 @@ def orbital_period_s(scenario: Scenario) -> float:
     return kepler_elements(orb).period_s
 
 
-def build_model(scenario: Scenario) -> LoopModel:
-    sim, fsw = scenario.simulation, scenario.fsw
-    period_steps = round(fsw.period_s / sim.step_s)
-    controller = None
-    if fsw.controller == "bdot":
-        b = fsw.bdot
-        controller = BDotController(
-            gain=b.gain,
-            filter=StateVariableFilter(b.cutoff_rad_s, fsw.period_s, b.discretisation),
-            engage_delay_samples=math.ceil(b.engage_delay_s / fsw.period_s - 1e-9),
-        )
-    mtq = scenario.actuators.magnetorquer
-    I = jnp.asarray(scenario.inertia)
-    return LoopModel(
-        inertia=I, inertia_inv=jnp.linalg.inv(I), controller=controller,
-        torquers=Magnetorquers(jnp.full(3, mtq.max_dipole_am2), mtq.saturation),
-        step_s=sim.step_s, ephemeris_step_s=sim.ephemeris_step_s,
-        fsw_period_steps=period_steps, steps_per_log=round(sim.log_interval_s / sim.step_s),
-        gravity_gradient=scenario.environment.gravity_gradient,
-    )
-
-
 @dataclass(frozen=True)
 class Prepared:
     """A scenario made ready for the loop: model, ephemeris and the log grid."""
@@ -179,6 +332,8 @@ class Prepared:
 
 
 def prepare(scenario, segment_s: float = 600.0) -> Prepared:
+    from adcskit.assemble import build_model
+
     scenario = load_scenario(scenario)
     model = build_model(scenario)
     T = duration_s(scenario)
@@ -188,8 +343,8 @@ def prepare(scenario, segment_s: float = 600.0) -> Prepared:
     n_segments = math.ceil(n_log / seg)
     # the ephemeris covers every padded interval of the last segment
     eph = build_ephemeris(scenario, n_segments * seg * dt_log).loop_arrays()
-    needed = ("b_eci", "r_eci")
-    return Prepared(scenario, model, {k: eph[k] for k in needed}, n_log, seg, n_segments)
+    eph = {k: eph[k] for k in model.needed_ephemeris()}
+    return Prepared(scenario, model, eph, n_log, seg, n_segments)
 
 
 def _segment_fn(n_log):
@@ -221,18 +376,19 @@ def _execute(prep: Prepared, state, segment, progress=None):
 
 def run(scenario, seed: int | None = None, progress=None):
     """Simulate one scenario; returns an ``xarray.Dataset`` (see ``adcskit.results``)."""
+    from adcskit.assemble import initial_state
     from adcskit.results.dataset import make_dataset
 
     prep = prepare(scenario)
     seed = prep.scenario.simulation.seed if seed is None else seed
     state = initial_state(prep.model, prep.scenario, jax.random.PRNGKey(seed))
-    segment = _segment_fn(prep.segment_logs)
-    _, logs, compile_s, wall_s = _execute(prep, state, segment, progress)
+    _, logs, compile_s, wall_s = _execute(prep, state, _segment_fn(prep.segment_logs), progress)
     return make_dataset(prep, logs, compile_s=compile_s, wall_s=wall_s, seeds=None)
 
 
 def run_batch(scenario, seeds, progress=None):
     """Simulate one scenario for each seed under ``jax.vmap``; Dataset with a ``run`` dim."""
+    from adcskit.assemble import initial_state
     from adcskit.results.dataset import make_dataset
 
     prep = prepare(scenario)

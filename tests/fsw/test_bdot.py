@@ -70,7 +70,7 @@ def test_direction_preserving_saturation():
     small = jnp.array([0.01, 0.0, -0.02])
     np.testing.assert_array_equal(saturate_direction_preserving(small, 0.052), small)
     np.testing.assert_array_equal(saturate_direction_preserving(jnp.zeros(3), 0.052), 0.0)
-    clip = np.asarray(Magnetorquers(jnp.full(3, 0.052), "per-axis-clip").command(m))
+    clip = np.asarray(Magnetorquers(jnp.full(3, 0.052), saturation="per-axis-clip").command(m))
     np.testing.assert_allclose(clip, [0.052, -0.05, 0.01])
 
 
@@ -78,5 +78,6 @@ def test_engage_delay_holds_the_command():
     c = BDotController(-4000.0, StateVariableFilter(2.0, 0.5), engage_delay_samples=10)
     s = c.init()
     for k in range(12):
-        s, m = c.step(s, jnp.array([1e-5 * k, 2e-5, 3e-5]))
+        s, cmd = c.step(s, {"b_meas": jnp.array([1e-5 * k, 2e-5, 3e-5])})
+        m = cmd["m_req"]
         assert (np.abs(np.asarray(m)).max() == 0) == (k < 10)

@@ -59,8 +59,9 @@ class BDotController:
     def init(self):
         return {"b_hat": self.filter.init(), "samples": jnp.zeros((), jnp.int64)}
 
-    def step(self, state, b_meas):
-        b_hat, b_dot = self.filter.step(state["b_hat"], b_meas)
+    def step(self, state, readings):
+        """(state, {"m_req": dipole}) from the sensor readings (uses ``b_meas``)."""
+        b_hat, b_dot = self.filter.step(state["b_hat"], readings["b_meas"])
         engaged = state["samples"] >= self.engage_delay_samples
         m_req = jnp.where(engaged, self.gain * b_dot, 0.0)
-        return {"b_hat": b_hat, "samples": state["samples"] + 1}, m_req
+        return {"b_hat": b_hat, "samples": state["samples"] + 1}, {"m_req": m_req}

@@ -7,25 +7,30 @@ is an error, never ignored.
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
-
-class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-
-Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
-PositiveFloat = Annotated[float, Field(gt=0)]
+from adcskit.scenario.common import PositiveFloat, Strict, Vector3
+from adcskit.scenario.common import is_multiple as _is_multiple
+from adcskit.scenario.hardware import Actuators, Geometry, Sensors
 
 
 class Spacecraft(Strict):
     inertia_kg_m2: list[list[float]] | Vector3 = Field(
         description="inertia about the centre of mass in body axes: 3x3 matrix or its diagonal"
     )
+    inertia_deployed_kg_m2: list[list[float]] | Vector3 | None = Field(
+        None, description="inertia after deployment (Pareschi §4); none: no deployment")
+    deploy_time_s: Annotated[float, Field(ge=0)] | None = Field(
+        None, description="deploy at this time (otherwise on the flight software's mode flag)")
+    residual_dipole_am2: Vector3 = [0.0, 0.0, 0.0]
+    cg_m: Vector3 = Field([0.0, 0.0, 0.0], description="centre of mass from the geometric centre")
+    geometry: Geometry = Geometry()
 
-    @field_validator("inertia_kg_m2")
+    @field_validator("inertia_kg_m2", "inertia_deployed_kg_m2")
     @classmethod
     def _physical_inertia(cls, v):
+        if v is None:
+            return v
         I = np.diag(v) if np.ndim(v) == 1 else np.asarray(v, float)
         if I.shape != (3, 3):
             raise ValueError(f"shape {I.shape}: expected a 3x3 matrix or 3 diagonal values")
@@ -94,6 +99,13 @@ class Environment(Strict):
         "IGRF), orbit-dipole (Gießelmann eq. 5.24)")
     igrf_degree: Annotated[int, Field(ge=1, le=13)] = 13
     gravity_gradient: bool = True
+    drag: bool = False
+    srp: bool = False
+    residual_dipole: bool = False
+    srp_model: Literal["optical", "reflectance"] = Field(
+        "optical", description="optical: Pareschi eq. 12; reflectance: Giesselmann eq. 3.5")
+    reflectance: Annotated[float, Field(ge=0, le=1)] = 0.6
+    solar_flux_w_m2: PositiveFloat = 1361.0
     shadow: Literal["cylindrical", "conical"] = "cylindrical"
     atmosphere: Literal["exponential", "exponential-table", "nrlmsis"] = "exponential-table"
     f107_sfu: PositiveFloat = Field(150.0, description="F10.7 of the previous day (nrlmsis)")
@@ -101,9 +113,18 @@ class Environment(Strict):
     ap: Annotated[float, Field(ge=0, le=400)] = Field(15.0, description="daily Ap (nrlmsis)")
 
 
+class Dynamics(Strict):
+    kinematics: Literal["quaternion", "euler-312-313"] = "quaternion"
+    euler_switch_tolerance: Annotated[float, Field(gt=0, lt=0.7)] = Field(
+        0.1, description="switch 312 -> 313 when |cos theta| < tol, 313 -> 312 when |sin theta| "
+        "< tol (Pareschi §5); below 0.7 so that the new set is never near its own singularity")
+
+
 class Initial(Strict):
     w_bn_body_rad_s: Vector3 = [0.0, 0.0, 0.0]
     q_bn: Annotated[list[float], Field(min_length=4, max_length=4)] = [0.0, 0.0, 0.0, 1.0]
+    euler_312_deg: Vector3 | None = Field(
+        None, description="initial attitude as 312 angles (phi, theta, psi); replaces q_bn")
 
     @field_validator("q_bn")
     @classmethod
@@ -148,15 +169,6 @@ class FlightSoftware(Strict):
     bdot: BDot = BDot()
 
 
-class Magnetorquer(Strict):
-    max_dipole_am2: PositiveFloat = 0.052
-    saturation: Literal["direction-preserving", "per-axis-clip"] = "direction-preserving"
-
-
-class Actuators(Strict):
-    magnetorquer: Magnetorquer = Magnetorquer()
-
-
 class Metrics(Strict):
     detumble_threshold_rad_s: PositiveFloat = 0.005
 
@@ -171,9 +183,11 @@ class Scenario(Strict):
     spacecraft: Spacecraft
     orbit: Orbit
     environment: Environment = Environment()
+    dynamics: Dynamics = Dynamics()
     initial: Initial = Initial()
     simulation: Simulation
     fsw: FlightSoftware = FlightSoftware()
+    sensors: Sensors = Sensors()
     actuators: Actuators = Actuators()
     metrics: Metrics = Metrics()
 
@@ -205,18 +219,38 @@ class Scenario(Strict):
                 f"{y:04d}-{mo:02d}-{d:02d}T{hmsf[0]:02d}:{hmsf[1]:02d}:{hmsf[2]:02d}."
                 f"{hmsf[3]:06d}Z"
             )
-        if not _is_multiple(self.fsw.period_s, self.simulation.step_s):
+        step = self.simulation.step_s
+        periods = {"fsw.period_s": self.fsw.period_s}
+        for name in ("magnetometer", "sun", "horizon", "gyro"):
+            sensor = getattr(self.sensors, name)
+            if sensor is not None and sensor.rate_hz is not None:
+                periods[f"sensors.{name}.rate_hz"] = 1.0 / sensor.rate_hz
+        for key, period in periods.items():
+            if not _is_multiple(period, step):
+                value = period if key == "fsw.period_s" else 1.0 / period
+                raise ValueError(
+                    f"{key} = {value:.6g} gives a period of {period:.6g} s, not a multiple of "
+                    f"simulation.step_s = {step}; expected an integer number of steps")
+        window = self.actuators.magnetorquer.measurement_window_s
+        if window > 0 and (not _is_multiple(window, step) or window >= self.fsw.period_s):
             raise ValueError(
-                f"fsw.period_s = {self.fsw.period_s} is not a multiple of simulation.step_s = "
-                f"{self.simulation.step_s}; expected an integer number of steps"
-            )
+                f"actuators.magnetorquer.measurement_window_s = {window}: expected a multiple of "
+                f"simulation.step_s = {step} shorter than fsw.period_s = {self.fsw.period_s}")
+        env = self.environment
+        if (env.drag or env.srp) and self.spacecraft.geometry.preset == "none":
+            raise ValueError(
+                "environment.drag/srp need spacecraft.geometry.preset = cube, microsat or custom")
+        if self.spacecraft.deploy_time_s is not None and self.spacecraft.inertia_deployed_kg_m2 \
+                is None:
+            raise ValueError("spacecraft.deploy_time_s needs spacecraft.inertia_deployed_kg_m2")
+        wheels = self.actuators.wheels
+        if wheels is not None and wheels.initial_speed_rpm is not None and \
+                len(wheels.initial_speed_rpm) != len(wheels.axes):
+            raise ValueError(
+                f"actuators.wheels.initial_speed_rpm has {len(wheels.initial_speed_rpm)} values; "
+                f"expected one per wheel ({len(wheels.axes)})")
         return self
 
     @property
     def inertia(self) -> np.ndarray:
         return np.asarray(self.spacecraft.inertia_kg_m2, float)
-
-
-def _is_multiple(x: float, step: float) -> bool:
-    k = x / step
-    return abs(k - round(k)) < 1e-9 * max(1.0, k) and round(k) >= 1

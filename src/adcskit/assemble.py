@@ -1,0 +1,197 @@
+"""From a validated Scenario to the loop's components and initial state."""
+
+import math
+
+import jax.numpy as jnp
+import numpy as np
+
+from adcskit.actuators.magnetorquer import Magnetorquers
+from adcskit.actuators.reaction_wheel import ReactionWheels
+from adcskit.disturbances.facets import SPEED_OF_LIGHT, box_facets, facets_from_arrays
+from adcskit.dynamics import euler
+from adcskit.dynamics.quaternion import quaternion_from_matrix
+from adcskit.fsw.bdot import BDotController, StateVariableFilter
+from adcskit.scenario import Scenario
+from adcskit.sensors.gyro import Gyro
+from adcskit.sensors.horizon import HorizonSensor
+from adcskit.sensors.magnetometer import Magnetometer
+from adcskit.sensors.noise import misalignment_matrix, sigma_from_density
+from adcskit.sensors.sun_sensor import COMPASS1_BORESIGHTS, sun_sensor_heads
+from adcskit.sim import DISTURBANCES, LoopModel
+
+NT = 1e-9
+RPM = 2 * math.pi / 60
+DEG_PER_H = math.radians(1.0) / 3600.0
+
+
+def microsat_facets(body, panels, cg_m, deployed=True):
+    """70 cm cube and, deployed, four 70 x 70 x 1 cm panels along +-y_b with normals +-z_b
+    (Pareschi et al. 2024, §3.1); each panel contributes its two faces."""
+    area, normal, centre, rho, cd = box_facets([0.7, 0.7, 0.7], body, body[3])
+    if deployed:
+        for y in (0.7, 1.4, -0.7, -1.4):
+            for nz in (1.0, -1.0):
+                area.append(0.49)
+                normal.append([0.0, 0.0, nz])
+                centre.append([0.0, y, 0.005 * nz])
+                rho.append(panels)
+                cd.append(panels[3])
+    return area, normal, centre, rho, cd
+
+
+def build_facets(sc: Scenario):
+    g = sc.spacecraft.geometry
+    coeff = lambda c: (c.rho_s, c.rho_d, c.rho_a, c.drag_coefficient)  # noqa: E731
+    if g.preset == "none":
+        return None
+    if g.preset == "cube":
+        area, normal, centre, rho, cd = box_facets([g.cube_side_m] * 3, coeff(g.body)[:3],
+                                                   g.body.drag_coefficient)
+    elif g.preset == "microsat":
+        area, normal, centre, rho4, _ = microsat_facets(coeff(g.body), coeff(g.panels), 0)
+        rho = [r[:3] for r in rho4]
+        cd = [r[3] for r in rho4]
+    else:
+        area = [f.area_m2 for f in g.facets]
+        normal = [f.normal for f in g.facets]
+        centre = [f.centre_m for f in g.facets]
+        rho = [(f.rho_s, f.rho_d, f.rho_a) for f in g.facets]
+        cd = [f.drag_coefficient for f in g.facets]
+    return facets_from_arrays(area, normal, centre, rho, cd, sc.spacecraft.cg_m)
+
+
+def _steps(period_s, step_s):
+    return max(1, round(period_s / step_s))
+
+
+def build_model(sc: Scenario) -> LoopModel:
+    sim, fsw, sens, act = sc.simulation, sc.fsw, sc.sensors, sc.actuators
+    h = sim.step_s
+    I_s = np.asarray(sc.inertia)
+    I_d = (np.asarray(sc.spacecraft.inertia_deployed_kg_m2)
+           if sc.spacecraft.inertia_deployed_kg_m2 is not None else I_s)
+    inertia = jnp.asarray(np.stack([I_s, I_d]))
+    env = sc.environment
+    flags = {"gravity_gradient": env.gravity_gradient, "drag": env.drag, "srp": env.srp,
+             "magnetic": env.residual_dipole}
+    mag = sens.magnetometer
+    mag_rate = 1 / fsw.period_s if mag.rate_hz is None else mag.rate_hz
+    if mag.noise_peak_nt is not None:
+        kind, noise = "uniform", mag.noise_peak_nt * NT
+    elif mag.noise_density_nt_per_sqrt_hz is not None:
+        kind, noise = "gaussian", float(sigma_from_density(mag.noise_density_nt_per_sqrt_hz * NT,
+                                                           1 / mag_rate))
+    elif mag.noise_sigma_nt:
+        kind, noise = "gaussian", mag.noise_sigma_nt * NT
+    else:
+        kind, noise = "none", 0.0
+    magnetometer = Magnetometer(
+        misalignment=misalignment_matrix(np.radians(mag.misalignment_deg)),
+        scale_factor=jnp.asarray(mag.scale_factor), bias_t=jnp.asarray(mag.bias_nt) * NT,
+        periodic_amplitude_t=jnp.asarray(mag.periodic_amplitude_nt) * NT,
+        periodic_period_s=mag.periodic_period_s,
+        periodic_phase_rad=math.radians(mag.periodic_phase_deg), noise_t=noise,
+        resolution_t=mag.resolution_nt * NT,
+        coil_coupling_t_per_am2=jnp.asarray(mag.coil_coupling_t_per_am2), noise_kind=kind)
+    periods = [_steps(1 / mag_rate, h), 1, 1, 1]
+    sun = None
+    if sens.sun is not None:
+        bs = COMPASS1_BORESIGHTS if sens.sun.layout == "compass1" else sens.sun.boresights
+        mis = np.broadcast_to(np.asarray(misalignment_matrix(np.radians(
+            sens.sun.misalignment_deg))), (len(bs), 3, 3))
+        sun = sun_sensor_heads(bs, sens.sun.fov_deg, sens.sun.accuracy_deg, mis)
+        periods[1] = _steps(1 / (sens.sun.rate_hz or 1 / fsw.period_s), h)
+    horizon = None
+    if sens.horizon is not None:
+        hz = sens.horizon
+        b = np.asarray(hz.boresight) / np.linalg.norm(hz.boresight)
+        horizon = HorizonSensor(jnp.asarray(b), misalignment_matrix(np.radians(
+            hz.misalignment_deg)), math.cos(math.radians(hz.fov_deg / 2)),
+            math.radians(hz.accuracy_deg))
+        periods[2] = _steps(1 / hz.rate_hz, h)
+    gyro = None
+    if sens.gyro is not None:
+        gy = sens.gyro
+        rate = gy.rate_hz or 1 / fsw.period_s
+        gyro = Gyro(misalignment_matrix(np.radians(gy.misalignment_deg)),
+                    math.radians(gy.arw_deg_per_sqrt_h) / 60.0,
+                    gy.bias_instability_deg_per_h * DEG_PER_H, gy.bias_correlation_s,
+                    jnp.asarray(gy.initial_bias_deg_per_h) * DEG_PER_H, 1 / rate)
+        periods[3] = _steps(1 / rate, h)
+    mtq = act.magnetorquer
+    torquers = Magnetorquers(
+        jnp.full(3, mtq.max_dipole_am2), mtq.quantisation_am2, mtq.rate_limit_am2_s,
+        mtq.noise_am2, mtq.time_constant_s, mtq.turns_area_m2, mtq.saturation,
+        noisy=mtq.noise_am2 > 0, lagged=mtq.time_constant_s > 0)
+    wheels = None
+    if act.wheels is not None:
+        wh = act.wheels
+        axes = np.asarray(wh.axes, float)
+        n = len(axes)
+        wheels = ReactionWheels(
+            jnp.asarray(axes / np.linalg.norm(axes, axis=1, keepdims=True)),
+            jnp.full(n, wh.rotor_inertia_kg_m2), jnp.full(n, wh.max_speed_rpm * RPM),
+            jnp.full(n, wh.max_torque_nm), wh.torque_rate_limit_nm_s, wh.torque_noise_nm,
+            wh.speed_noise_rpm * RPM)
+    controller = None
+    if fsw.controller == "bdot":
+        b = fsw.bdot
+        controller = BDotController(
+            gain=b.gain, filter=StateVariableFilter(b.cutoff_rad_s, fsw.period_s, b.discretisation),
+            engage_delay_samples=math.ceil(b.engage_delay_s / fsw.period_s - 1e-9))
+    deploy = sc.spacecraft.deploy_time_s
+    return LoopModel(
+        inertia=inertia, inertia_inv=jnp.linalg.inv(inertia), facets=build_facets(sc),
+        residual_dipole_am2=jnp.asarray(sc.spacecraft.residual_dipole_am2),
+        srp_pressure_pa=env.solar_flux_w_m2 / SPEED_OF_LIGHT, reflectance=env.reflectance,
+        euler_tolerance=sc.dynamics.euler_switch_tolerance, magnetometer=magnetometer,
+        sun_sensors=sun, horizon=horizon, gyro=gyro, controller=controller, torquers=torquers,
+        wheels=wheels, step_s=h, ephemeris_step_s=sim.ephemeris_step_s,
+        fsw_period_steps=_steps(fsw.period_s, h), steps_per_log=_steps(sim.log_interval_s, h),
+        tdm_window_steps=round(mtq.measurement_window_s / h), sensor_period_steps=tuple(periods),
+        deploy_step=-1 if deploy is None else round(deploy / h),
+        deployable=sc.spacecraft.inertia_deployed_kg_m2 is not None,
+        kinematics=sc.dynamics.kinematics,
+        disturbances=tuple(d for d in DISTURBANCES if flags[d]), srp_model=env.srp_model,
+    )
+
+
+def initial_attitude(sc: Scenario):
+    """(q_bn, euler angles, euler set) at t = 0."""
+    ini = sc.initial
+    if ini.euler_312_deg is not None:
+        s = jnp.radians(jnp.asarray(ini.euler_312_deg, float))
+        q = quaternion_from_matrix(euler.matrix_312(s))
+    else:
+        q = jnp.asarray(ini.q_bn, float)
+        from adcskit.dynamics.quaternion import attitude_matrix
+
+        s = euler.angles_312(attitude_matrix(q))
+    return q, s, jnp.zeros((), jnp.int64)
+
+
+def initial_state(model: LoopModel, sc: Scenario, key):
+    q, s, euler_set = initial_attitude(sc)
+    if model.kinematics != "quaternion":
+        s, euler_set = euler.switch_if_needed(s, euler_set, model.euler_tolerance)
+    n_w = 0 if model.wheels is None else model.wheels.axes_body.shape[0]
+    wh = sc.actuators.wheels
+    speed = (jnp.zeros(n_w) if wh is None or wh.initial_speed_rpm is None
+             else jnp.asarray(wh.initial_speed_rpm, float) * RPM)
+    readings = {"b_meas": jnp.zeros(3)}
+    if model.sun_sensors is not None:
+        readings.update(sun_meas=jnp.zeros(3), sun_valid=jnp.zeros((), bool))
+    if model.horizon is not None:
+        readings.update(nadir_meas=jnp.zeros(3), nadir_valid=jnp.zeros((), bool))
+    if model.gyro is not None:
+        readings.update(w_meas=jnp.zeros(3), gyro_bias=model.gyro.init_bias())
+    if model.wheels is not None:
+        readings["wheel_speed_meas"] = speed
+    return {
+        "att": q if model.kinematics == "quaternion" else s, "euler_set": euler_set,
+        "w": jnp.asarray(sc.initial.w_bn_body_rad_s, float), "wheel_speed": speed,
+        "deployed": jnp.zeros((), bool), "m_cmd": jnp.zeros(3), "m_act": jnp.zeros(3),
+        "wheel_cmd": jnp.zeros(n_w), "readings": readings,
+        "fsw": model.controller.init() if model.controller is not None else {},
+        "charge_c": jnp.zeros(()), "step": jnp.zeros((), jnp.int64), "key": key,
+    }

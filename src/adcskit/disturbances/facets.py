@@ -1,0 +1,86 @@
+"""Facet (panel) model of the spacecraft and the surface forces on it.
+
+Each flat facet k has an area A_k, an outward unit normal n_k and a centre r_k (both in body
+axes, r_k measured from the centre of mass), optical coefficients rho_s + rho_d + rho_a = 1
+and a drag coefficient C_D. Forces act at facet centres (centre of pressure = geometric centre
+of the facet, Pareschi et al. 2024 §6.2-6.3; Gießelmann 2006 §3.2). Only facets facing the
+flow or the Sun contribute; self-shadowing is not modelled (exact for convex bodies).
+
+Aerodynamic force (Pareschi et al. 2024, eq. 13; Gießelmann 2006, eq. 3.3 and 3.b), with the
+facet's own velocity w x r_k added to the velocity relative to the co-rotating atmosphere:
+
+    v_k = v_rel + w x r_k,
+    F_k = -1/2 rho C_D |v_k|^2 (n_k . v_hat_k) A_k v_hat_k   if n_k . v_hat_k > 0
+
+Solar radiation pressure, P = flux / c, s the unit vector to the Sun, cos = n_k . s > 0:
+    optical (Pareschi et al. 2024, eq. 12):
+        F_k = -P A_k cos [(1 - rho_s) s + (2 rho_s cos + 2/3 rho_d) n_k]
+    reflectance (Gießelmann 2006, eq. 3.5):  F_k = -P A_k cos (1 + r) s
+and zero in shadow (scaled by the illumination fraction). Torque = sum_k r_k x F_k.
+"""
+
+import jax.numpy as jnp
+import numpy as np
+
+from adcskit._pytree import pytree_dataclass
+
+SPEED_OF_LIGHT = 299_792_458.0
+
+
+@pytree_dataclass
+class Facets:
+    area_m2: jnp.ndarray  # (F,)
+    normal_body: jnp.ndarray  # (F, 3) unit
+    centre_body_m: jnp.ndarray  # (F, 3) from the centre of mass
+    rho: jnp.ndarray  # (F, 3): specular, diffuse, absorbed
+    drag_coefficient: jnp.ndarray  # (F,)
+
+
+def facets_from_arrays(area, normal, centre, rho, cd, cg_m=(0.0, 0.0, 0.0)) -> Facets:
+    """Facets with centres given from the geometric reference point, shifted to the CG."""
+    normal = np.asarray(normal, float)
+    normal = normal / np.linalg.norm(normal, axis=-1, keepdims=True)
+    return Facets(
+        area_m2=jnp.asarray(area, float), normal_body=jnp.asarray(normal),
+        centre_body_m=jnp.asarray(np.asarray(centre, float) - np.asarray(cg_m, float)),
+        rho=jnp.asarray(rho, float), drag_coefficient=jnp.asarray(cd, float),
+    )
+
+
+def box_facets(size_m, rho, cd, cg_m=(0.0, 0.0, 0.0), centre_m=(0.0, 0.0, 0.0)):
+    """The six faces of a box of sides (lx, ly, lz) centred at ``centre_m`` (geometric frame)."""
+    size = np.asarray(size_m, float)
+    area, normal, centre = [], [], []
+    for axis in range(3):
+        for sign in (1.0, -1.0):
+            n = np.zeros(3)
+            n[axis] = sign
+            area.append(np.prod(np.delete(size, axis)))
+            normal.append(n)
+            centre.append(np.asarray(centre_m) + n * size[axis] / 2)
+    return area, normal, centre, [rho] * 6, [cd] * 6
+
+
+def drag_force_torque(f: Facets, v_rel_body, w_body, density):
+    """Total aerodynamic force [N] and torque [N m] about the CG, body axes."""
+    v = v_rel_body + jnp.cross(w_body, f.centre_body_m)  # (F, 3)
+    speed = jnp.linalg.norm(v, axis=-1)
+    v_hat = v / jnp.where(speed > 0, speed, 1.0)[:, None]
+    cos = jnp.sum(f.normal_body * v_hat, -1)
+    mag = -0.5 * density * f.drag_coefficient * speed**2 * jnp.where(cos > 0, cos, 0.0) * f.area_m2
+    force = mag[:, None] * v_hat
+    return jnp.sum(force, 0), jnp.sum(jnp.cross(f.centre_body_m, force), 0)
+
+
+def srp_force_torque(f: Facets, sun_body, illumination, pressure, model="optical",
+                     reflectance=0.0):
+    """Total solar-radiation force [N] and torque [N m] about the CG, body axes."""
+    cos = f.normal_body @ sun_body
+    lit = jnp.where(cos > 0, cos, 0.0) * f.area_m2 * pressure * illumination  # (F,)
+    if model == "optical":
+        rho_s, rho_d = f.rho[:, 0], f.rho[:, 1]
+        force = -lit[:, None] * ((1 - rho_s)[:, None] * sun_body
+                                 + (2 * rho_s * cos + 2.0 / 3.0 * rho_d)[:, None] * f.normal_body)
+    else:
+        force = -(lit * (1 + reflectance))[:, None] * sun_body
+    return jnp.sum(force, 0), jnp.sum(jnp.cross(f.centre_body_m, force), 0)

@@ -1,0 +1,72 @@
+"""Sun sensor heads (Gießelmann 2006, §4.3 and eq. 4.63-4.64; Pareschi et al. 2024, §7.3).
+
+Each head has a sensor frame whose z_s axis is the boresight (R_i maps sensor to body axes).
+It measures the two slit angles alpha = atan2(s_y, s_z), beta = atan2(s_x, s_z) of the Sun
+direction s_ss = R_i^T M_i s_body, each with Gaussian error, and rebuilds (eq. 4.63)
+
+    s_ss = (tan beta, tan alpha, 1) / sqrt(tan^2 alpha + tan^2 beta + 1),  s_b = R_i s_ss (4.64)
+
+A head is valid only when the Sun is inside its cone (angle to boresight <= FOV / 2) and the
+spacecraft is lit (illumination > 0.5). The assembly's output is the normalised mean of the
+valid heads' vectors, with a validity flag; with no valid head the vector is zero, never a
+made-up direction.
+"""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from adcskit._pytree import pytree_dataclass
+
+
+def sensor_frame(boresight_body):
+    """R (3, 3) with columns x_s, y_s, z_s in body axes; z_s = boresight. x_s is the body axis
+    least aligned with the boresight, made orthogonal (a fixed, documented permutation for the
+    face-mounted heads of a cube)."""
+    z = np.asarray(boresight_body, float)
+    z = z / np.linalg.norm(z)
+    ref = np.eye(3)[int(np.argmin(np.abs(z)))]
+    x = ref - (ref @ z) * z
+    x /= np.linalg.norm(x)
+    return np.stack([x, np.cross(z, x), z], -1)
+
+
+@pytree_dataclass
+class SunSensorHeads:
+    frames: jnp.ndarray  # (H, 3, 3) sensor -> body
+    misalignment: jnp.ndarray  # (H, 3, 3)
+    cos_half_fov: jnp.ndarray  # (H,)
+    sigma_rad: jnp.ndarray  # (H,) per slit angle
+
+    def measure(self, key, sun_body, illumination):
+        """(s_meas_body (3,), valid, head_valid (H,))."""
+        s_ss = jnp.einsum("hij,hj->hi", self.misalignment, jnp.einsum("hji,j->hi", self.frames,
+                                                                        sun_body))
+        in_fov = s_ss[:, 2] >= self.cos_half_fov
+        valid = in_fov & (illumination > 0.5)
+        safe_z = jnp.where(in_fov, s_ss[:, 2], 1.0)
+        noise = self.sigma_rad[:, None] * jax.random.normal(key, (s_ss.shape[0], 2))
+        alpha = jnp.arctan2(s_ss[:, 1], safe_z) + noise[:, 0]
+        beta = jnp.arctan2(s_ss[:, 0], safe_z) + noise[:, 1]
+        v = jnp.stack([jnp.tan(beta), jnp.tan(alpha), jnp.ones_like(alpha)], -1)
+        v = v / jnp.linalg.norm(v, axis=-1, keepdims=True)
+        v_body = jnp.einsum("hij,hj->hi", self.frames, v) * valid[:, None]
+        total = jnp.sum(v_body, 0)
+        norm = jnp.linalg.norm(total)
+        any_valid = jnp.any(valid)
+        return jnp.where(any_valid, total / jnp.where(norm > 0, norm, 1.0), 0.0), any_valid, valid
+
+
+COMPASS1_BORESIGHTS = ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, -1))
+"""Compass-1: one head on every face but the nadir face +b3 (o3 nadir in nominal attitude)."""
+
+
+def sun_sensor_heads(boresights, fov_deg, accuracy_deg, misalignment=None) -> SunSensorHeads:
+    n = len(boresights)
+    frames = np.stack([sensor_frame(b) for b in boresights])
+    mis = np.broadcast_to(np.eye(3), (n, 3, 3)) if misalignment is None else misalignment
+    return SunSensorHeads(
+        frames=frames, misalignment=np.asarray(mis, float),
+        cos_half_fov=np.cos(np.radians(np.broadcast_to(np.asarray(fov_deg, float), (n,)) / 2)),
+        sigma_rad=np.radians(np.broadcast_to(np.asarray(accuracy_deg, float), (n,))),
+    )
