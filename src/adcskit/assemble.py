@@ -26,14 +26,16 @@ DEG_PER_H = math.radians(1.0) / 3600.0
 
 def microsat_facets(body, panels, cg_m, deployed=True):
     """70 cm cube and, deployed, four 70 x 70 x 1 cm panels along +-y_b with normals +-z_b
-    (Pareschi et al. 2024, §3.1); each panel contributes its two faces."""
+    (Pareschi et al. 2024, §3.1); each panel contributes its two faces, both placed on the
+    panel's mid-plane (thin plates, so that the symmetric spacecraft feels no SRP torque, as
+    the document finds)."""
     area, normal, centre, rho, cd = box_facets([0.7, 0.7, 0.7], body, body[3])
     if deployed:
         for y in (0.7, 1.4, -0.7, -1.4):
             for nz in (1.0, -1.0):
                 area.append(0.49)
                 normal.append([0.0, 0.0, nz])
-                centre.append([0.0, y, 0.005 * nz])
+                centre.append([0.0, y, 0.0])
                 rho.append(panels)
                 cd.append(panels[3])
     return area, normal, centre, rho, cd

@@ -31,7 +31,8 @@ def run(
     out: Path = typer.Option(Path("runs/latest"), "--out", "-o", help="output folder"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar or summary"),
 ):
-    """Run a scenario: writes results.nc, summary.json and rates.png into OUT."""
+    """Run a scenario: writes results.nc, summary.json and plots (rates.png,
+    disturbances.png) into OUT."""
     import json
     import time
 
@@ -56,13 +57,17 @@ def run(
     summ["total_time_s"] = time.perf_counter() - t0
     write_netcdf(ds, out / "results.nc")
     write_json(summ, out / "summary.json")
-    from adcskit.report.plots import plot_rate_and_dipole
+    from adcskit.report.plots import plot_disturbances, plot_rate_and_dipole
 
+    written = ["results.nc", "summary.json", "rates.png"]
     plot_rate_and_dipole(ds, out / "rates.png", sc.metrics.detumble_threshold_rad_s,
                          summ["detumble_time_s"])
+    if summ["disturbance_max_nm"]:
+        plot_disturbances(ds, out / "disturbances.png")
+        written.append("disturbances.png")
     if not quiet:
         typer.echo(json.dumps(summ, indent=2))
-        typer.echo(f"wrote {out}/results.nc, {out}/summary.json, {out}/rates.png")
+        typer.echo("wrote " + ", ".join(f"{out}/{name}" for name in written))
 
 
 @app.command()

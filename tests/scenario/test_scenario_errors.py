@@ -104,3 +104,44 @@ def test_show_round_trips_through_run_loader(tmp_path):
 def test_presets_are_listed():
     proc = _cli("presets")
     assert proc.returncode == 0 and "compass1-detumble-ideal" in proc.stdout
+
+
+HARDWARE_CASES = {
+    "fov above 180": ({"sensors": {"sun": {"fov_deg": 200.0}}}, "sensors.sun.fov_deg",
+                      "less than or equal to 180"),
+    "negative noise density": (
+        {"sensors": {"magnetometer": {"noise_density_nt_per_sqrt_hz": -1.18}}},
+        "sensors.magnetometer.noise_density_nt_per_sqrt_hz", "greater than or equal to 0"),
+    "optical coefficients": (
+        {"spacecraft": {"geometry": {"preset": "cube", "body": {"rho_s": 0.5, "rho_d": 0.3,
+                                                                "rho_a": 0.3}}}},
+        "spacecraft.geometry.body", "sum to 1"),
+    "zero normal": (
+        {"spacecraft": {"geometry": {"preset": "custom", "facets": [
+            {"area_m2": 0.01, "normal": [0.0, 0.0, 0.0], "centre_m": [0.05, 0, 0]}]}}},
+        "spacecraft.geometry.facets.0.normal", "zero vector"),
+}
+
+
+def merged(extra):
+    data = tomllib.loads(to_toml(load_scenario("compass1-detumble-ideal")))
+
+    def merge(a, b):
+        for k, v in b.items():
+            if isinstance(v, dict) and isinstance(a.get(k), dict):
+                merge(a[k], v)
+            else:
+                a[k] = v
+
+    merge(data, extra)
+    return data
+
+
+@pytest.mark.parametrize("case", HARDWARE_CASES)
+def test_hardware_errors_exit_2_naming_the_field(tmp_path, case):
+    extra, field, expected = HARDWARE_CASES[case]
+    proc = _cli("run", str(_write(tmp_path, merged(extra))), "--out", str(tmp_path / "o"))
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: {field}") and expected in lines[0], \
+        lines

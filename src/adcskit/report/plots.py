@@ -36,3 +36,30 @@ def plot_rate_and_dipole(ds, path, threshold_rad_s=None, detumble_time_s=None):
     ax2.legend(loc="upper right", fontsize=8)
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def plot_disturbances(ds, path):
+    """|T| of each disturbance source on a log scale, and the components of the largest."""
+    names = [n for n in ("gravity_gradient", "magnetic", "drag", "srp") if f"torque_{n}" in ds]
+    t = ds["time"].values
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True, constrained_layout=True)
+    peak = {}
+    for n in names:
+        mag = np.linalg.norm(ds[f"torque_{n}"].values, axis=-1)
+        peak[n] = mag.max()
+        ax1.semilogy(t, np.maximum(mag, 1e-30), lw=0.9, label=n.replace("_", " "))
+    ax1.set_ylabel("|torque| [N m]")
+    ax1.grid(True, which="both", alpha=0.3)
+    ax1.legend(loc="lower right", fontsize=8)
+    ax1.set_title(f"{ds.attrs.get('scenario', '')}: disturbance torques by source")
+    floor = max(1e-30, min(v for v in peak.values() if v > 0) / 10) if any(peak.values()) else 1e-30
+    ax1.set_ylim(bottom=floor)
+    top = max(peak, key=peak.get)
+    for k, axis in enumerate("xyz"):
+        ax2.plot(t, ds[f"torque_{top}"].values[:, k], lw=0.8, label=f"{axis}")
+    ax2.set_ylabel(f"{top.replace('_', ' ')} [N m]")
+    ax2.set_xlabel("time since epoch [s]")
+    ax2.grid(True, alpha=0.3)
+    ax2.legend(loc="upper right", fontsize=8)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -3,6 +3,8 @@
 import numpy as np
 import xarray as xr
 
+from adcskit.sim import DISTURBANCES
+
 
 def settling_time(time_s: np.ndarray, value: np.ndarray, threshold: float):
     """First time after which ``value`` stays below ``threshold``; None if it ends above."""
@@ -26,6 +28,9 @@ def summary(ds: xr.Dataset, detumble_threshold_rad_s: float) -> dict:
         "detumble_threshold_rad_s": detumble_threshold_rad_s,
         "final_body_rate_rad_s": float(rate[-1]),
         "dipole_max_am2": float(np.abs(ds["m_cmd"]).max()),
+        "disturbance_max_nm": {
+            name: float(np.sqrt((ds[f"torque_{name}"] ** 2).sum("axis")).max())
+            for name in DISTURBANCES if f"torque_{name}" in ds},
         "wall_time_s": float(ds.attrs["wall_time_s"]),
         "compile_time_s": float(ds.attrs["compile_time_s"]),
         "integration_steps": int(ds.attrs["integration_steps"]),
