@@ -113,25 +113,26 @@ class LoopModel:
             return attitude_matrix(att)
         return euler.euler_matrix(att, euler_set)
 
-    def disturbance_torques(self, A, w, env):
+    def disturbance_torques(self, A, w, env, deployed):
         out = {}
+        facets = self.facets.configured(deployed) if self.facets is not None else None
         if "drag" in self.disturbances:
             _, out["torque_drag"] = drag_force_torque(
-                self.facets, A @ env["v_rel_eci"], w, env["density"])
+                facets, A @ env["v_rel_eci"], w, env["density"])
         if "srp" in self.disturbances:
             _, out["torque_srp"] = srp_force_torque(
-                self.facets, A @ env["sun_eci"], env["illumination"], self.srp_pressure_pa,
+                facets, A @ env["sun_eci"], env["illumination"], self.srp_pressure_pa,
                 self.srp_model, self.reflectance)
         return out
 
-    def torques(self, A, w, env, m_act, inertia):
+    def torques(self, A, w, env, m_act, inertia, deployed):
         b_body = A @ env["b_eci"]
         out = {"b_body": b_body, "torque_control": magnetic_torque(m_act, b_body)}
         if "gravity_gradient" in self.disturbances:
             out["torque_gravity_gradient"] = gravity_gradient_torque(inertia, A @ env["r_eci"])
         if "magnetic" in self.disturbances:
             out["torque_magnetic"] = residual_dipole_torque(self.residual_dipole_am2, b_body)
-        out.update(self.disturbance_torques(A, w, env))
+        out.update(self.disturbance_torques(A, w, env, deployed))
         return out
 
     # --- sensors, flight software, actuators --------------------------------------------
@@ -225,7 +226,7 @@ class LoopModel:
         def f(t, x):
             att, w, speed = x
             A = self.attitude(att, euler_set)
-            tq = self.torques(A, w, self.environment(eph, t), m_mean, inertia)
+            tq = self.torques(A, w, self.environment(eph, t), m_mean, inertia, s["deployed"])
             tau_ext = sum(v for key, v in tq.items() if key.startswith("torque_"))
             h_w, h_w_dot = jnp.zeros(3), jnp.zeros(3)
             dspeed = jnp.zeros_like(speed)
@@ -257,7 +258,8 @@ class LoopModel:
         t = s["step"] * self.step_s
         env = self.environment(eph, t)
         A = self.attitude(s["att"], s["euler_set"])
-        out = self.torques(A, s["w"], env, s["m_act"], self.current_inertia(s)[0])
+        out = self.torques(A, s["w"], env, s["m_act"], self.current_inertia(s)[0],
+                           s["deployed"])
         r = s["readings"]
         out.update({"q_bn": quaternion_from_matrix(A) if self.kinematics != "quaternion"
                     else s["att"], "w_bn_body": s["w"], "b_meas": r["b_meas"],

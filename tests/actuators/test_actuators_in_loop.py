@@ -130,3 +130,36 @@ def test_deployment_conserves_angular_momentum():
     h0 = 8.1667 * w0
     h_end = inertial_momentum(final, np.diag([22.9724, 7.7770, 23.1895]))
     np.testing.assert_allclose(h_end, h0, rtol=1e-9)
+
+
+def test_coil_field_reaches_the_magnetometer_only_without_multiplexing():
+    K = [[1e-4, 0, 0], [0, 1e-4, 0], [0, 0, 1e-4]]  # T per A m^2 at the sensor
+    m = jnp.array([0.05, 0.0, 0.0])
+    seen = {}
+    for window in (0.0, 0.05):
+        sc = base(**{"sensors.magnetometer.coil_coupling_t_per_am2": K,
+                     "actuators.magnetorquer.measurement_window_s": window,
+                     "spacecraft.inertia_kg_m2": [1e6, 1e6, 1e6]})
+        _, logs = run_with(sc, ConstantCommand(m, jnp.zeros(0)))
+        seen[window] = logs["b_meas"][2:] - logs["b_body"][2:]
+    np.testing.assert_allclose(seen[0.0], np.tile([5e-6, 0, 0], (len(seen[0.0]), 1)), atol=1e-12)
+    # with multiplexing the sample is taken 50 ms into each period with the coils off; the
+    # log at the period's start shows that reading, 0.45 s old (the orbital field change in
+    # that time is ~3e-8 T, far below the 5e-6 T the coils would add)
+    assert np.abs(seen[0.05]).max() < 1e-7
+
+
+def test_stowed_microsat_has_no_panel_drag():
+    from adcskit.assemble import build_facets
+    from adcskit.disturbances.facets import drag_force_torque
+
+    sc = base(**{"spacecraft.inertia_kg_m2": [8.1667] * 3,
+                 "spacecraft.inertia_deployed_kg_m2": [22.9724, 7.7770, 23.1895],
+                 "spacecraft.geometry": {"preset": "microsat"}})
+    f = build_facets(sc)
+    flow = jnp.array([0.0, 0.0, 7500.0])  # onto the panels' faces and the +z body face
+    F_stowed, _ = drag_force_torque(f.configured(False), flow, jnp.zeros(3), 1e-12)
+    F_deployed, _ = drag_force_torque(f.configured(True), flow, jnp.zeros(3), 1e-12)
+    q = 0.5 * 1e-12 * 2.2 * 7500.0**2
+    assert float(F_stowed[2]) == pytest.approx(-q * 0.49, rel=1e-12)  # the +z body face
+    assert float(F_deployed[2]) == pytest.approx(-q * 0.49 * 5, rel=1e-12)  # + four panels

@@ -34,9 +34,17 @@ class Facets:
     centre_body_m: jnp.ndarray  # (F, 3) from the centre of mass
     rho: jnp.ndarray  # (F, 3): specular, diffuse, absorbed
     drag_coefficient: jnp.ndarray  # (F,)
+    deployed_only: jnp.ndarray  # (F,) 1 for facets that exist only once deployed
+
+    def configured(self, deployed):
+        """The facets of the stowed (deployed = False) or deployed configuration."""
+        keep = 1.0 - self.deployed_only * (1.0 - jnp.asarray(deployed, float))
+        return Facets(self.area_m2 * keep, self.normal_body, self.centre_body_m, self.rho,
+                      self.drag_coefficient, self.deployed_only)
 
 
-def facets_from_arrays(area, normal, centre, rho, cd, cg_m=(0.0, 0.0, 0.0)) -> Facets:
+def facets_from_arrays(area, normal, centre, rho, cd, cg_m=(0.0, 0.0, 0.0),
+                       deployed_only=None) -> Facets:
     """Facets with centres given from the geometric reference point, shifted to the CG."""
     normal = np.asarray(normal, float)
     normal = normal / np.linalg.norm(normal, axis=-1, keepdims=True)
@@ -44,6 +52,8 @@ def facets_from_arrays(area, normal, centre, rho, cd, cg_m=(0.0, 0.0, 0.0)) -> F
         area_m2=jnp.asarray(area, float), normal_body=jnp.asarray(normal),
         centre_body_m=jnp.asarray(np.asarray(centre, float) - np.asarray(cg_m, float)),
         rho=jnp.asarray(rho, float), drag_coefficient=jnp.asarray(cd, float),
+        deployed_only=jnp.zeros(len(area)) if deployed_only is None
+        else jnp.asarray(deployed_only, float),
     )
 
 
