@@ -48,23 +48,30 @@ def test_noise_free_attitude_is_recovered(solver):
     assert np.all(q_est[:, 3] >= 0)
 
 
+def brute_force_quaternion(b, r, w):
+    """Minimise the loss over rotation vectors from several starts, then polish the residuals
+    by least squares; independent of the attitude profile matrix."""
+    def J(v):
+        return loss(Rotation.from_rotvec(v).as_matrix().T, b, r, w)
+
+    def residuals(v):
+        return (np.sqrt(w)[:, None] * (b - r @ Rotation.from_rotvec(v).as_matrix())).ravel()
+
+    best = min((minimize(J, rng.normal(size=3), method="BFGS") for _ in range(4)),
+               key=lambda o: o.fun)
+    polished = least_squares(residuals, best.x, xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    return Rotation.from_rotvec(polished.x).as_quat()  # scipy's R^T is our A(q) of that q
+
+
 @pytest.mark.parametrize("solver", SOLVERS)
 def test_solvers_match_a_brute_force_minimisation_with_noise(solver):
     for _ in range(20):
         _, b, r = random_case(n=3, noise=0.01)
         b, r = b[0], r[0]
         w = rng.uniform(0.1, 1.0, size=3)
-        # global search from several starts, then a least-squares polish of the residuals
-        starts = [rng.normal(size=3) for _ in range(4)]
-        best = min((minimize(lambda v: loss(Rotation.from_rotvec(v).as_matrix().T, b, r, w),
-                             x0, method="BFGS") for x0 in starts), key=lambda o: o.fun)
-        polished = least_squares(
-            lambda v: (np.sqrt(w)[:, None] * (b - r @ Rotation.from_rotvec(v).as_matrix())).ravel(),
-            best.x, xtol=1e-15, ftol=1e-15, gtol=1e-15)
-        q_ref = Rotation.from_rotvec(polished.x).as_quat()  # scipy's R^T is our A(q) of that q
         q_est, valid = solver(jnp.asarray(b), jnp.asarray(r), jnp.asarray(w))
         assert bool(valid)
-        assert angle_between(np.asarray(q_est), q_ref) < 1e-8
+        assert angle_between(np.asarray(q_est), brute_force_quaternion(b, r, w)) < 1e-8
 
 
 def test_statistically_consistent_with_noise():

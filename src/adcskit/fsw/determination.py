@@ -5,7 +5,7 @@ All solvers take body-frame measurements ``b`` (..., N, 3), reference vectors ``
 ``(q, valid)``: the scalar-last quaternion of the attitude matrix A with b ~ A r (DESIGN
 convention, q4 >= 0) and a validity flag. They minimise
 
-    J(A) = 1/2 sum_k w_k |b_k - A r_k|^2                  (Gießelmann 2006, eq. 6.3; Pareschi eq. 18)
+    J(A) = 1/2 sum_k w_k |b_k - A r_k|^2        (Gießelmann 2006, eq. 6.3; Pareschi eq. 18)
 
 through the attitude profile matrix B = sum_k w_k b_k r_k^T (eq. 6.16.b; Pareschi eq. 20).
 Degenerate geometry (fewer than two non-parallel weighted vectors, zero weights) gives
