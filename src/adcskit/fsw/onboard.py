@@ -1,0 +1,136 @@
+"""On-board reference models: what the flight computer knows, not the truth
+(Gießelmann 2006, §6.3). JAX, batched over leading dimensions; the field map is built once,
+on the ground, with numpy.
+
+- ``low_precision_sun(jd)``: eq. 6.27-6.32 (mean anomaly, ecliptic longitude, obliquity;
+  the Sun line of date, the spacecraft's parallax neglected, eq. 6.26).
+- ``cylindrical_shadow(r, s_hat)``: eq. 6.33-6.34.
+- ``gmst(jd_ut1)``: eq. 6.44-6.45 [rad]; ``gast(jd_ut1)``: eq. 6.46-6.48.
+- ``orbit_frame(r, v)``: eq. 6.40 (o3 nadir, o2 = v x r / |v x r|, o1 = o2 x o3).
+- ``ecef_from_eci(gmst)``: eq. 6.43, a rotation about z.
+- ``FieldMap``: IGRF unit vectors in ECEF on a latitude/longitude grid at one radius and date,
+  stored as int16 (unit vector * 10^4, error <= 5e-5 per component: about 0.005 deg, eq.
+  6.36-6.38), latitudes limited to +-(90 - |90 - i|) deg (eq. 6.35), bilinear interpolation.
+"""
+
+import jax.numpy as jnp
+import numpy as np
+
+from adcskit._pytree import pytree_dataclass, static
+from adcskit.ephemeris.constants import R_EARTH_EQUATORIAL
+
+J2000 = 2451545.0
+
+
+def low_precision_sun(jd, constants: str = "thesis"):
+    """Unit vector Earth -> Sun of date (Gießelmann 2006, eq. 6.27-6.32).
+
+    ``constants="thesis"`` uses the printed constants: M = 357.5277233 + 0.9856474 t,
+    lambda = 282.94 + M. Measured against the apparent Sun of date (erfa) it is good to 0.013
+    deg over 2005-2006 but drifts (0.027 deg in 2024), because 0.9856474 deg/day is the rate of
+    the Sun's mean longitude, not of its mean anomaly (0.9856003 deg/day), and 282.94 + 357.5277
+    = 280.4677 deg is 0.008 deg off the mean longitude at J2000. ``constants="almanac"`` uses
+    the Astronomical Almanac's low-precision values (L = 280.460 + 0.9856474 t,
+    g = 357.528 + 0.9856003 t), good to 0.01 deg over 1950-2050."""
+    t = jnp.asarray(jd) - J2000
+    if constants == "thesis":
+        M = jnp.radians(357.5277233 + 0.9856474 * t)
+        lam = jnp.radians(282.94) + M
+    else:
+        M = jnp.radians(357.528 + 0.9856003 * t)
+        lam = jnp.radians(280.460 + 0.9856474 * t)
+    lam_ecl = lam + jnp.radians(1.9146666471) * jnp.sin(M) + jnp.radians(0.02) * jnp.sin(2 * M)
+    eps = jnp.radians(23.439291 - 3.5603559e-7 * t)
+    return jnp.stack([jnp.cos(lam_ecl), jnp.sin(lam_ecl) * jnp.cos(eps),
+                      jnp.sin(lam_ecl) * jnp.sin(eps)], -1)
+
+
+def cylindrical_shadow(r_eci, sun_hat, r_earth=R_EARTH_EQUATORIAL):
+    """True in eclipse: u_sh . r_hat > 0 and |r| |u_sh x r_hat| <= R_E, u_sh = -s_hat
+    (Gießelmann 2006, eq. 6.33-6.34)."""
+    r = jnp.linalg.norm(r_eci, axis=-1)
+    r_hat = r_eci / r[..., None]
+    u_sh = -sun_hat
+    night = jnp.sum(u_sh * r_hat, -1) > 0
+    return night & (r * jnp.linalg.norm(jnp.cross(u_sh, r_hat), axis=-1) <= r_earth)
+
+
+def gmst(jd_ut1):
+    """GMST [rad] by eq. 6.44: 6.697374558 h + 0.06570982441908 D0 + 1.00273790935 H
+    + 0.000026 T^2, with D0 the days from J2000 to the previous midnight, H the UT hours of day
+    and T the Julian centuries from J2000."""
+    jd = jnp.asarray(jd_ut1)
+    jd0 = jnp.floor(jd - 0.5) + 0.5  # previous midnight
+    hours = (jd - jd0) * 24.0
+    T = (jd - J2000) / 36525.0
+    g = 6.697374558 + 0.06570982441908 * (jd0 - J2000) + 1.00273790935 * hours + 0.000026 * T**2
+    return jnp.mod(g, 24.0) * (jnp.pi / 12.0)
+
+
+def gast(jd_ut1):
+    """GAST = GMST + dpsi cos(eps) with dpsi [h] = -0.000319 sin(Omega_moon) - 0.000024
+    sin(2 lambda) (Gießelmann 2006, eq. 6.46-6.48)."""
+    t = jnp.asarray(jd_ut1) - J2000
+    omega_moon = jnp.radians(125.04 - 0.052954 * t)
+    lam = jnp.radians(282.94 + 357.5277233 + 0.9856474 * t)
+    eps = jnp.radians(23.439291 - 3.5603559e-7 * t)
+    dpsi_h = -0.000319 * jnp.sin(omega_moon) - 0.000024 * jnp.sin(2 * lam)
+    return gmst(jd_ut1) + dpsi_h * jnp.cos(eps) * (jnp.pi / 12.0)
+
+
+def ecef_from_eci(theta):
+    """A_ECEF,ECI: rotation about z by the sidereal angle (eq. 6.43)."""
+    c, s = jnp.cos(theta), jnp.sin(theta)
+    z, o = jnp.zeros_like(c), jnp.ones_like(c)
+    return jnp.stack([jnp.stack([c, s, z], -1), jnp.stack([-s, c, z], -1),
+                      jnp.stack([z, z, o], -1)], -2)
+
+
+def orbit_frame(r_eci, v_eci):
+    """A_O,ECI with rows o1, o2, o3 (Gießelmann 2006, eq. 6.40)."""
+    o3 = -r_eci / jnp.linalg.norm(r_eci, axis=-1, keepdims=True)
+    n = jnp.cross(v_eci, r_eci)
+    o2 = n / jnp.linalg.norm(n, axis=-1, keepdims=True)
+    return jnp.stack([jnp.cross(o2, o3), o2, o3], -2)
+
+
+@pytree_dataclass
+class FieldMap:
+    """int16 unit field vectors (ECEF) on a regular latitude/longitude grid."""
+
+    data: jnp.ndarray  # (n_lat, n_lon + 1, 3) int16, the last column repeats the first
+    lat0_deg: float
+    step_deg: float = static(0.5)
+    scale: float = static(10_000.0)
+
+    def lookup(self, r_ecef):
+        """Bilinear interpolation of the stored unit vectors, renormalised."""
+        r = jnp.asarray(r_ecef)
+        lat = jnp.degrees(jnp.arcsin(r[..., 2] / jnp.linalg.norm(r, axis=-1)))
+        lon = jnp.mod(jnp.degrees(jnp.arctan2(r[..., 1], r[..., 0])), 360.0)
+        n_lat, n_lon1 = self.data.shape[0], self.data.shape[1]
+        x = jnp.clip((lat - self.lat0_deg) / self.step_deg, 0, n_lat - 1 - 1e-9)
+        y = jnp.clip(lon / self.step_deg, 0, n_lon1 - 1 - 1e-9)
+        i, j = jnp.floor(x).astype(int), jnp.floor(y).astype(int)
+        fx, fy = (x - i)[..., None], (y - j)[..., None]
+        d = self.data.astype(float) / self.scale
+        v = ((1 - fx) * (1 - fy) * d[i, j] + fx * (1 - fy) * d[i + 1, j]
+             + (1 - fx) * fy * d[i, j + 1] + fx * fy * d[i + 1, j + 1])
+        return v / jnp.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def build_field_map(radius_m, jd, inclination_deg=90.0, step_deg=0.5, max_degree=13,
+                    quantise=True) -> FieldMap:
+    """Map IGRF unit vectors (ECEF) at one radius and date (Gießelmann 2006, §6.3.4)."""
+    from adcskit.ephemeris.igrf import igrf_ecef
+
+    lat_max = 90.0 - abs(90.0 - inclination_deg)
+    n_half = int(np.ceil(lat_max / step_deg))
+    lats = np.arange(-n_half, n_half + 1) * step_deg
+    lons = np.arange(0.0, 360.0 + step_deg / 2, step_deg)
+    la, lo = np.meshgrid(np.radians(lats), np.radians(lons), indexing="ij")
+    r = radius_m * np.stack([np.cos(la) * np.cos(lo), np.cos(la) * np.sin(lo), np.sin(la)], -1)
+    b = igrf_ecef(r.reshape(-1, 3), np.full(r.size // 3, jd), max_degree).reshape(r.shape)
+    u = b / np.linalg.norm(b, axis=-1, keepdims=True)
+    data = np.round(u * 10_000).astype(np.int16) if quantise else u * 10_000
+    return FieldMap(jnp.asarray(data), float(lats[0]), step_deg)
