@@ -140,12 +140,7 @@ def build_model(sc: Scenario) -> LoopModel:
             jnp.full(n, wh.rotor_inertia_kg_m2), jnp.full(n, wh.max_speed_rpm * RPM),
             jnp.full(n, wh.max_torque_nm), wh.torque_rate_limit_nm_s, wh.torque_noise_nm,
             wh.speed_noise_rpm * RPM)
-    controller = None
-    if fsw.controller == "bdot":
-        b = fsw.bdot
-        controller = BDotController(
-            gain=b.gain, filter=StateVariableFilter(b.cutoff_rad_s, fsw.period_s, b.discretisation),
-            engage_delay_samples=math.ceil(b.engage_delay_s / fsw.period_s - 1e-9))
+    controller = build_controller(sc)
     deploy = sc.spacecraft.deploy_time_s
     return LoopModel(
         inertia=inertia, inertia_inv=jnp.linalg.inv(inertia), facets=build_facets(sc),
@@ -161,6 +156,75 @@ def build_model(sc: Scenario) -> LoopModel:
         kinematics=sc.dynamics.kinematics,
         disturbances=tuple(d for d in DISTURBANCES if flags[d]), srp_model=env.srp_model,
     )
+
+
+def magnetic_equator_inclination(sc: Scenario) -> float:
+    """xi [rad]: angle between the orbit plane and the magnetic equator at epoch (the orbit
+    normal against the IGRF dipole axis)."""
+    from adcskit.ephemeris.igrf import dipole_parameters
+    from adcskit.ephemeris.table import build_ephemeris
+    from adcskit.ephemeris.time import gcrs_to_itrs_matrix, parse_epoch, time_scales
+
+    eph = build_ephemeris(sc, 1.0)
+    ts = time_scales(parse_epoch(sc.epoch_utc), np.array([0.0]))
+    _, theta, phi = dipole_parameters(ts.jd_utc[0] + ts.jd_utc[1])
+    axis_ecef = np.array([np.sin(theta[0]) * np.cos(phi[0]), np.sin(theta[0]) * np.sin(phi[0]),
+                          np.cos(theta[0])])
+    axis = gcrs_to_itrs_matrix(ts)[0].T @ axis_ecef
+    h = np.cross(eph.r_eci[0], eph.v_eci[0])
+    return float(np.arccos(abs(h @ axis) / np.linalg.norm(h)))
+
+
+def build_controller(sc: Scenario):
+    from adcskit.fsw.control import K_LQR_COMPASS1, K_LQR_REDUCED_YAW, normalised_bdot_gain
+    from adcskit.fsw.filters import butterworth
+    from adcskit.fsw.modes import DetumbleTrack, MagneticLQR, VectorDetermination
+    from adcskit.sim import orbital_period_s
+
+    fsw = sc.fsw
+    ts = fsw.period_s
+    if fsw.controller == "none":
+        return None
+    if fsw.controller == "bdot":
+        b = fsw.bdot
+        return BDotController(
+            gain=b.gain, filter=StateVariableFilter(b.cutoff_rad_s, ts, b.discretisation),
+            engage_delay_samples=math.ceil(b.engage_delay_s / ts - 1e-9))
+    d = fsw.determination
+    determination = VectorDetermination(jnp.asarray(d.weights), jnp.asarray(d.weights_no_horizon),
+                                        d.method)
+    if fsw.controller == "magnetic-lqr":
+        q = fsw.lqr
+        K = {"compass1": K_LQR_COMPASS1, "reduced-yaw": K_LQR_REDUCED_YAW}.get(
+            q.gains if isinstance(q.gains, str) else "", None)
+        K = jnp.asarray(q.gains) if K is None else K
+        return MagneticLQR(K, jnp.asarray(q.parasitic_dipole_am2), determination, ts,
+                           math.cos(math.radians(q.nadir_cone_deg)),
+                           ideal_attitude=q.attitude == "ideal", outage=q.outage)
+    det_cfg, trk, wheels = fsw.detumble, fsw.tracking, sc.actuators.wheels
+    n = 2 * math.pi / orbital_period_s(sc)
+    k_w = det_cfg.gain_kw
+    if k_w is None:
+        xi = (math.radians(det_cfg.xi_deg) if det_cfg.xi_deg is not None
+              else magnetic_equator_inclination(sc))
+        k_w = float(normalised_bdot_gain(n, xi, float(np.linalg.eigvalsh(sc.inertia)[0])))
+    return DetumbleTrack(
+        k_w=k_w, bdot_filter=butterworth(det_cfg.derivative_order,
+                                         det_cfg.derivative_cutoff_rad_s, ts),
+        exit_rate_per_s=det_cfg.exit_rate_per_s,
+        min_detumble_samples=round(det_cfg.min_time_s / ts), determination=determination,
+        attitude_filter=butterworth(trk.attitude_filter_order, trk.attitude_cutoff_rad_s, ts),
+        rate_filter=butterworth(trk.rate_filter_order, trk.rate_cutoff_rad_s, ts),
+        k1=trk.k1, k2=trk.k2, mean_motion_rad_s=n, sample_time_s=ts,
+        wheel_threshold_t=trk.wheel_threshold_t,
+        inertia=jnp.asarray(sc.spacecraft.inertia_deployed_kg_m2 or sc.spacecraft.inertia_kg_m2),
+        wheel_axes=jnp.asarray(wheels.axes if wheels else np.zeros((0, 3))),
+        wheel_inertia=jnp.full(len(wheels.axes), wheels.rotor_inertia_kg_m2) if wheels
+        else jnp.zeros(0),
+        gyroscopic_compensation=trk.gyroscopic_compensation,
+        use_wheels=trk.allocation == "magnetorquers-wheels", rate_source=trk.rate_source,
+        initial_mode=1 if fsw.initial_mode == "track" else 0, filters=trk.filters,
+        reference_rate=trk.reference_rate)
 
 
 def initial_attitude(sc: Scenario):
@@ -185,7 +249,7 @@ def initial_state(model: LoopModel, sc: Scenario, key):
     wh = sc.actuators.wheels
     speed = (jnp.zeros(n_w) if wh is None or wh.initial_speed_rpm is None
              else jnp.asarray(wh.initial_speed_rpm, float) * RPM)
-    readings = {"b_meas": jnp.zeros(3)}
+    readings = {"b_meas": jnp.zeros(3), "q_true": q, "w_true": jnp.zeros(3)}
     if model.sun_sensors is not None:
         readings.update(sun_meas=jnp.zeros(3), sun_valid=jnp.zeros((), bool))
     if model.horizon is not None:

@@ -70,6 +70,11 @@ LOG_SIGNALS = {
     "deployed": ("1", "deployed configuration"),
     "illumination": ("1", "visible fraction of the solar disc"),
     "charge_c": ("C", "charge drawn by the coils since the start (Giesselmann eq. 7.5)"),
+    "q_est": ("1", "flight software's attitude estimate (A_BN or A_BO, see its controller)"),
+    "w_est": ("rad/s", "flight software's body-rate estimate"),
+    "mode": ("1", "flight-software mode (see its controller)"),
+    "r_eci": ("m", "truth position, ECI (GCRS)"),
+    "v_eci": ("m/s", "truth velocity, ECI (GCRS)"),
 }
 DISTURBANCES = ("gravity_gradient", "drag", "srp", "magnetic")
 
@@ -144,6 +149,8 @@ class LoopModel:
         env = self.environment(eph, t)
         A = self.attitude(s["att"], s["euler_set"])
         r = dict(s["readings"])
+        r["q_true"] = s["att"] if self.kinematics == "quaternion" else quaternion_from_matrix(A)
+        r["w_true"] = s["w"]
         key = s["key"]
         p_mag, p_sun, p_hor, p_gyr = self.sensor_period_steps
         r["b_meas"] = jax.lax.cond(
@@ -173,11 +180,13 @@ class LoopModel:
                                                               s["wheel_speed"])
         return {**s, "readings": r}
 
-    def flight_software(self, s):
+    def flight_software(self, s, eph):
         n = s["step"]
         if self.controller is None:
             return s
-        fsw, cmd = self.controller.step(s["fsw"], s["readings"])
+        env = self.environment(eph, n * self.step_s)
+        refs = {k.removeprefix("onboard_"): v for k, v in env.items() if k.startswith("onboard_")}
+        fsw, cmd = self.controller.step(s["fsw"], s["readings"], refs)
         dt = self.fsw_period_steps * self.step_s
         s = {**s, "fsw": fsw}
         if "m_req" in cmd:
@@ -200,7 +209,7 @@ class LoopModel:
         """Sensors and flight software that are due at this step."""
         s = self.sample_sensors(s, eph)
         s = jax.lax.cond(self._due(s["step"], self.fsw_period_steps, self.tdm_window_steps),
-                         self.flight_software, lambda x: x, s)
+                         lambda x: self.flight_software(x, eph), lambda x: x, s)
         if self.deployable and self.deploy_step >= 0:
             s = self.deploy_if(s, s["step"] == self.deploy_step)
         return s
@@ -276,6 +285,10 @@ class LoopModel:
             out["torque_wheels"] = -(out["wheel_torque"] @ self.wheels.axes_body)
         if self.kinematics != "quaternion":
             out["euler_angles"], out["euler_set"] = s["att"], s["euler_set"]
+        if hasattr(self.controller, "estimates"):
+            out.update(self.controller.estimates(s["fsw"]))
+        if "v_eci" in env:
+            out["r_eci"], out["v_eci"] = env["r_eci"], env["v_eci"]
         return out
 
     def segment(self, state, eph, n_log: int):
@@ -295,7 +308,9 @@ class LoopModel:
         return jax.lax.scan(interval, state, None, length=n_log)
 
     def needed_ephemeris(self):
-        keys = {"b_eci", "r_eci"}
+        keys = {"b_eci", "r_eci"} | set(getattr(self.controller, "ONBOARD_REFERENCES", ()))
+        if self.controller is not None:
+            keys.add("v_eci")  # logged with r_eci for pointing metrics
         if "drag" in self.disturbances:
             keys |= {"v_rel_eci", "density"}
         if "srp" in self.disturbances or self.sun_sensors is not None:

@@ -26,8 +26,16 @@ class Ephemeris:
     illumination: np.ndarray  # (N,) visible fraction of the solar disc, 0 = shadow
     density: np.ndarray  # (N,) kg/m^3
     v_rel_eci: np.ndarray  # (N, 3) m/s, velocity relative to the co-rotating atmosphere
+    # what the flight computer knows, in its own inertial frame (see build_onboard)
+    onboard_r_eci: np.ndarray  # (N, 3) m
+    onboard_v_eci: np.ndarray  # (N, 3) m/s
+    onboard_sun_eci: np.ndarray  # (N, 3) unit
+    onboard_b_eci: np.ndarray  # (N, 3) unit field direction
+    onboard_eclipse: np.ndarray  # (N,) 1 in the on-board shadow model's eclipse
 
-    LOOP_FIELDS = ("r_eci", "v_eci", "b_eci", "sun_eci", "illumination", "density", "v_rel_eci")
+    LOOP_FIELDS = ("r_eci", "v_eci", "b_eci", "sun_eci", "illumination", "density", "v_rel_eci",
+                   "onboard_r_eci", "onboard_v_eci", "onboard_sun_eci", "onboard_b_eci",
+                   "onboard_eclipse")
 
     def loop_arrays(self) -> dict:
         """The arrays the attitude loop interpolates, as JAX arrays."""
@@ -82,10 +90,56 @@ def build_ephemeris(scenario, duration_s: float) -> Ephemeris:
         start = np.datetime64(epoch.replace(tzinfo=None), "ns")
         dates = start + (t * 1e9).astype("timedelta64[ns]")
         density = atmosphere.msis_density(dates, lon, lat, h, env.f107_sfu, env.f107a_sfu, env.ap)
+    onboard = build_onboard(scenario, ts, r, v, b_eci, sun_hat)
     return Ephemeris(
         epoch=epoch, step_s=step, t_s=t, r_eci=r, v_eci=v, b_eci=b_eci, sun_eci=sun_hat,
         illumination=illumination, density=density, v_rel_eci=atmosphere.relative_wind(r, v),
+        **onboard,
     )
+
+
+def build_onboard(scenario, ts, r, v, b_eci, sun_hat) -> dict:
+    """The on-board reference models along the on-board orbit (Gießelmann 2006, §6.3).
+
+    Each piece is either the truth (GCRS) or the on-board model: the orbit from a stored TLE
+    by SGP4 (left in TEME, the on-board inertial frame), the low-precision Sun (of date), the
+    int16 field map looked up at the on-board Earth-fixed position (on-board GMST, eq. 6.43-6.44),
+    the cylindrical shadow. Mixing truth and on-board pieces mixes GCRS and of-date axes
+    (0.07 deg apart in 2005 by precession): that is part of what the on-board models cost.
+    """
+    import jax.numpy as jnp
+
+    from adcskit.fsw import onboard as ob
+
+    cfg = scenario.fsw.onboard
+    if cfg.orbit == "tle":
+        sat = orbit.parse_tle(cfg.tle_line1, cfg.tle_line2)
+        r_ob, v_ob = orbit.sgp4_teme(sat, ts.jd_utc)
+    else:
+        r_ob, v_ob = r, v
+    jd_utc = ts.jd_utc[0] + ts.jd_utc[1]
+    if cfg.sun == "low-precision":
+        sun_ob = np.asarray(ob.low_precision_sun(jd_utc, cfg.sun_constants))
+    else:
+        sun_ob = sun_hat
+    if cfg.field == "map":
+        fmap = ob.build_field_map(float(np.mean(np.linalg.norm(r_ob, axis=-1))), jd_utc[0],
+                                  scenario_inclination_deg(scenario), cfg.map_step_deg)
+        R = np.asarray(ob.ecef_from_eci(ob.gmst(ts.jd_ut1[0] + ts.jd_ut1[1])))
+        b_ecef = np.asarray(fmap.lookup(jnp.asarray(np.einsum("nij,nj->ni", R, r_ob))))
+        b_ob = np.einsum("nji,nj->ni", R, b_ecef)
+    else:
+        b_ob = b_eci / np.linalg.norm(b_eci, axis=-1, keepdims=True)
+    eclipse = np.asarray(ob.cylindrical_shadow(jnp.asarray(r_ob), jnp.asarray(sun_ob)), float)
+    return {"onboard_r_eci": r_ob, "onboard_v_eci": v_ob, "onboard_sun_eci": sun_ob,
+            "onboard_b_eci": b_ob, "onboard_eclipse": eclipse}
+
+
+def scenario_inclination_deg(scenario) -> float:
+    orb = scenario.orbit
+    if orb.model == "sgp4":
+        return float(np.degrees(orbit.parse_tle(orb.tle_line1, orb.tle_line2).inclo))
+    return float(orb.inclination_deg)
 
 
 def kepler_elements(orb) -> orbit.KeplerElements:

@@ -59,7 +59,7 @@ class BDotController:
     def init(self):
         return {"b_hat": self.filter.init(), "samples": jnp.zeros((), jnp.int64)}
 
-    def step(self, state, readings):
+    def step(self, state, readings, refs=None):
         """(state, {"m_req": dipole}) from the sensor readings (uses ``b_meas``)."""
         b_hat, b_dot = self.filter.step(state["b_hat"], readings["b_meas"])
         engaged = state["samples"] >= self.engage_delay_samples

@@ -33,6 +33,7 @@ class Butterworth:
 
     b: jnp.ndarray  # (order + 1,)
     a: jnp.ndarray  # (order + 1,)
+    zi: jnp.ndarray  # (order,) state at rest on a unit input (scipy.signal.lfilter_zi)
 
     @property
     def order(self):
@@ -40,9 +41,8 @@ class Butterworth:
 
     def init(self, x0):
         """State at rest on the constant input x0 (no start-up transient)."""
-        zi = signal.lfilter_zi(np.asarray(self.b), np.asarray(self.a))
         x0 = jnp.asarray(x0, float)
-        return jnp.asarray(zi).reshape((-1,) + (1,) * x0.ndim) * x0
+        return self.zi.reshape((-1,) + (1,) * x0.ndim) * x0
 
     def step(self, z, x):
         """(state, output) for one sample x (transposed direct form II)."""
@@ -59,7 +59,7 @@ def butterworth(order: int, cutoff_rad_s: float, sample_time_s: float) -> Butter
         raise ValueError(f"cutoff_rad_s = {cutoff_rad_s}: expected 0 < w_c < pi/Ts = {nyquist:.4g}")
     b, a = signal.butter(int(order), cutoff_rad_s / (2 * np.pi), btype="low",
                          fs=1.0 / sample_time_s)
-    return Butterworth(jnp.asarray(b), jnp.asarray(a))
+    return Butterworth(jnp.asarray(b), jnp.asarray(a), jnp.asarray(signal.lfilter_zi(b, a)))
 
 
 def orthonormalise(A):

@@ -94,6 +94,14 @@ def orbit_frame(r_eci, v_eci):
     return jnp.stack([jnp.cross(o2, o3), o2, o3], -2)
 
 
+def lvlh_nadir_x(r_eci, v_eci):
+    """A_LN with rows x = nadir, y = z x x, z = orbit normal (Pareschi et al. 2024, §3.1)."""
+    x = -r_eci / jnp.linalg.norm(r_eci, axis=-1, keepdims=True)
+    h = jnp.cross(r_eci, v_eci)
+    z = h / jnp.linalg.norm(h, axis=-1, keepdims=True)
+    return jnp.stack([x, jnp.cross(z, x), z], -2)
+
+
 @pytree_dataclass
 class FieldMap:
     """int16 unit field vectors (ECEF) on a regular latitude/longitude grid."""

@@ -18,7 +18,12 @@ def make_dataset(prep, logs: dict, compile_s: float, wall_s: float, seeds=None) 
     data_vars = {}
     for name, arr in logs.items():
         unit, description = LOG_SIGNALS[name]
-        dims = lead + ((COMPONENTS[arr.shape[-1]][0],) if arr.ndim > len(lead) else ())
+        if arr.ndim == len(lead):
+            dims = lead
+        elif name.startswith("wheel_"):
+            dims = lead + ("wheel",)
+        else:
+            dims = lead + (COMPONENTS[arr.shape[-1]][0],)
         data_vars[name] = (dims, arr, {"units": unit, "long_name": description})
     coords = {"time": ("time", time, {"units": "s", "long_name": "time since epoch"}),
               "axis": COMPONENTS[3][1], "q_index": COMPONENTS[4][1]}

@@ -163,10 +163,100 @@ class BDot(Strict):
     engage_delay_s: Annotated[float, Field(ge=0)] = 0.0
 
 
+class OnboardModels(Strict):
+    """What the flight computer uses as references (Gießelmann §6.3): truth or on-board."""
+
+    orbit: Literal["truth", "tle"] = "truth"
+    tle_line1: str | None = None
+    tle_line2: str | None = None
+    sun: Literal["truth", "low-precision"] = "truth"
+    sun_constants: Literal["thesis", "almanac"] = "thesis"
+    field: Literal["truth", "map"] = "truth"
+    map_step_deg: PositiveFloat = 0.5
+
+    @model_validator(mode="after")
+    def _tle(self):
+        if self.orbit == "tle":
+            if self.tle_line1 is None or self.tle_line2 is None:
+                raise ValueError("orbit 'tle' needs tle_line1 and tle_line2")
+            from adcskit.ephemeris.orbit import parse_tle
+
+            parse_tle(self.tle_line1, self.tle_line2)
+        return self
+
+
+class Determination(Strict):
+    """Weights of [magnetometer, Sun, horizon] (Pareschi Table 7: alpha_1, alpha_2)."""
+
+    method: Literal["svd", "quest", "q-method", "triad"] = "svd"
+    weights: Vector3 = [0.80, 0.15, 0.05]
+    weights_no_horizon: Vector3 = [0.80, 0.20, 0.0]
+
+
+class Detumble(Strict):
+    """Normalised B-dot D = -(k_w/|B|) d(B/|B|)/dt (Pareschi eq. 33-36)."""
+
+    gain_kw: PositiveFloat | None = Field(
+        None, description="k_w [kg m^2/s]; default 2 n (1 + sin xi) I_min (eq. 36)")
+    xi_deg: float | None = Field(
+        None, description="orbit inclination to the magnetic equator; default from the IGRF "
+        "dipole axis at epoch")
+    derivative_order: Annotated[int, Field(ge=1, le=8)] = 1
+    derivative_cutoff_rad_s: PositiveFloat = 0.06
+    exit_rate_per_s: PositiveFloat = 0.003
+    min_time_s: Annotated[float, Field(ge=0)] = Field(
+        60.0, description="stay in detumble at least this long (derivative filter settling)")
+
+
+class Tracking(Strict):
+    """Nonlinear PD tracking of LVLH (Pareschi eq. 37-40) and its allocation."""
+
+    k1: PositiveFloat = 0.001
+    k2: PositiveFloat = 0.6
+    filters: bool = Field(True, description="Butterworth filters on the determined attitude")
+    gyroscopic_compensation: bool = Field(
+        False, description="add w x (I w + h_w) to the PD torque (not in the document: without "
+        "it a wheel's momentum h costs a steady error of about n h / (2 k1))")
+    reference_rate: Literal["mean-motion", "orbit"] = Field(
+        "mean-motion", description="w_LN as n z_L (eq. 38) or |r x v| / r^2 z_L (exact "
+        "for a Keplerian orbit)")
+    attitude_filter_order: Annotated[int, Field(ge=1, le=8)] = 2
+    attitude_cutoff_rad_s: PositiveFloat = 0.5
+    rate_filter_order: Annotated[int, Field(ge=1, le=8)] = 1
+    rate_cutoff_rad_s: PositiveFloat = 1.0
+    rate_source: Literal["attitude", "gyro"] = "attitude"
+    allocation: Literal["magnetorquers-wheels", "magnetorquers"] = "magnetorquers-wheels"
+    wheel_threshold_t: PositiveFloat = 1e-5
+
+
+class LQR(Strict):
+    """Magnetic LQR m = u x B/|B| - m_p, u = -K x (Giesselmann eq. 5.20, 7.8, 7.9)."""
+
+    gains: Literal["compass1", "reduced-yaw"] | list[list[float]] = "compass1"
+    parasitic_dipole_am2: Vector3 = [0.0, 0.0, 0.0]
+    attitude: Literal["determined", "ideal"] = "determined"
+    outage: bool = True
+    nadir_cone_deg: Annotated[float, Field(ge=0, lt=90)] = 45.0
+
+    @field_validator("gains")
+    @classmethod
+    def _shape(cls, v):
+        if isinstance(v, list) and np.shape(v) != (3, 6):
+            raise ValueError(f"shape {np.shape(v)}: expected a 3x6 gain matrix")
+        return v
+
+
 class FlightSoftware(Strict):
     period_s: PositiveFloat = 0.5
-    controller: Literal["bdot", "none"] = "bdot"
+    controller: Literal["bdot", "none", "detumble-track", "magnetic-lqr"] = "bdot"
+    initial_mode: Literal["detumble", "track"] = Field(
+        "detumble", description="detumble-track: start in this mode")
     bdot: BDot = BDot()
+    determination: Determination = Determination()
+    detumble: Detumble = Detumble()
+    tracking: Tracking = Tracking()
+    lqr: LQR = LQR()
+    onboard: OnboardModels = OnboardModels()
 
 
 class Metrics(Strict):
