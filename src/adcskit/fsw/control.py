@@ -16,8 +16,8 @@
   0.052 A m^2 coils and the attitude never settles.
 - Allocation to three magnetorquers plus x and y wheels (Pareschi et al. 2024, eq. 45-48):
   the x wheel when |B_x| >= 1e-5 T, else the y wheel; the 3x3 solve gives
-  cmd = [D_x, D_y, D_z, -h'_x, -h'_y] (with the wheel column corrected, see the function). Magnetorquers alone: m = B x tau / |B|^2, the part of
-  tau perpendicular to B.
+  cmd = [D_x, D_y, D_z, -h'_x, -h'_y] (with the wheel column corrected, see the function).
+  Magnetorquers alone: m = B x tau / |B|^2, the part of tau perpendicular to B.
 """
 
 import jax.numpy as jnp

@@ -1,0 +1,103 @@
+"""Closed loops with ideal sensors through the real attitude loop."""
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from adcskit import run
+from adcskit.dynamics.quaternion import attitude_matrix, quaternion_from_matrix
+from adcskit.ephemeris.frames import orbit_frame
+from adcskit.ephemeris.orbit import KeplerElements, kepler_orbit
+from adcskit.scenario import scenario_from_dict
+
+MICROSAT_ORBIT = {"model": "kepler", "semi_major_axis_km": 6851.0, "eccentricity": 0.0018,
+                  "inclination_deg": 97.4, "raan_deg": 0.0, "arg_perigee_deg": 101.58,
+                  "true_anomaly_deg": 0.0}
+
+
+def pointing_error_deg(ds, convention):
+    A = np.asarray(attitude_matrix(jnp.asarray(ds["q_bn"].values)))
+    A_ln = orbit_frame(ds["r_eci"].values, ds["v_eci"].values, convention)
+    E = A @ np.swapaxes(A_ln, 1, 2)
+    return np.degrees(2 * np.arcsin(np.linalg.norm(E - np.eye(3), axis=(1, 2)) / (2 * np.sqrt(2))))
+
+
+def test_pd_tracking_from_30_degrees_to_below_a_hundredth_with_wheels():
+    el = KeplerElements(6851e3, 0.0018, np.radians(97.4), 0.0, np.radians(101.58), 0.0)
+    r, v = kepler_orbit(el, np.array([0.0]))
+    A_bl = Rotation.from_rotvec(np.radians(30) * np.ones(3) / np.sqrt(3)).as_matrix().T
+    A_bn = A_bl @ orbit_frame(r, v, "nadir-x")[0]
+    ideal = {"rate_hz": 10.0}
+    ds = run(scenario_from_dict({
+        "epoch_utc": "2023-12-16T12:00:00Z",
+        "spacecraft": {"inertia_kg_m2": [22.9724, 7.7770, 23.1895]},
+        "orbit": MICROSAT_ORBIT,
+        "initial": {"w_bn_body_rad_s": (A_bl @ [0, 0, el.mean_motion]).tolist(),
+                    "q_bn": np.asarray(quaternion_from_matrix(jnp.asarray(A_bn))).tolist()},
+        "simulation": {"step_s": 0.1, "duration_s": 4000.0, "log_interval_s": 10.0},
+        "fsw": {"controller": "detumble-track", "period_s": 0.1, "initial_mode": "track",
+                "tracking": {"filters": False, "reference_rate": "orbit",
+                             "gyroscopic_compensation": True}},
+        "sensors": {"magnetometer": ideal,
+                    "sun": {"layout": "custom", "boresights": [[0, 0, 1]], "fov_deg": 180.0,
+                            **ideal},
+                    "horizon": {"fov_deg": 180.0, "accuracy_deg": 0.0, **ideal}},
+        "actuators": {"magnetorquer": {"max_dipole_am2": 15.0}, "wheels": {}},
+    }))
+    err = pointing_error_deg(ds, "nadir-x")
+    assert err[0] == pytest.approx(30.0, abs=1e-9)
+    assert err[-50:].max() < 0.01  # the last 500 s
+    assert np.all(ds["mode"].values == 1)
+    assert np.abs(ds["wheel_speed"].values).max() < 6000 * 2 * np.pi / 60
+
+
+@pytest.mark.parametrize("controller", ["bdot", "detumble-track"])
+def test_both_bdot_forms_reduce_the_rate(controller):
+    ds = run(scenario_from_dict({
+        "epoch_utc": "2023-12-16T12:00:00Z",
+        "spacecraft": {"inertia_kg_m2": [8.1667] * 3,
+                       "inertia_deployed_kg_m2": [22.9724, 7.7770, 23.1895]},
+        "orbit": MICROSAT_ORBIT,
+        "initial": {"w_bn_body_rad_s": [0.05, -0.04, 0.03]},
+        "simulation": {"step_s": 0.1, "duration_s": 3000.0, "log_interval_s": 10.0},
+        "fsw": {"controller": controller, "period_s": 0.1,
+                "bdot": {"gain": -2e6, "cutoff_rad_s": 2.0},
+                "detumble": {"exit_rate_per_s": 1e-9}},  # stay in detumble for this test
+        "sensors": {"magnetometer": {"rate_hz": 10.0}},
+        "actuators": {"magnetorquer": {"max_dipole_am2": 15.0}},
+    }))
+    w = np.linalg.norm(ds["w_bn_body"].values, axis=1)
+    # measured over 3000 s: m = C dB/dt (C = -2e6) halves |w|; the normalised law more
+    assert w[-1] < 0.7 * w[0]
+    # kinetic energy never grows by more than the gravity-gradient exchange
+    energy = 0.5 * 8.1667 * w**2
+    assert np.all(np.diff(energy) < 1e-6 * energy[0])
+
+
+def test_lqr_settles_compass1_to_sub_degree_in_two_orbits():
+    """Gießelmann (2006) §7.3.2, Table 7.6: 30 deg Euler angles, (3.154, 0.69, -3) mrad/s,
+    gravity gradient only, ideal attitude knowledge and continuous (here 10 Hz) control."""
+    el = KeplerElements(7070.8e3, 0.0, np.radians(98.18), np.radians(139.48), 0.0, 0.0)
+    r, v = kepler_orbit(el, np.array([0.0]))
+    A_on = orbit_frame(r, v, "compass1")[0]
+    q_bo = np.array([0.1768, 0.3062, 0.1768, 0.9186])
+    q_bo /= np.linalg.norm(q_bo)
+    A_bo = np.asarray(attitude_matrix(jnp.asarray(q_bo)))
+    w_bn = np.array([3.154e-3, 0.69e-3, -3e-3]) + A_bo @ np.array([0, -el.mean_motion, 0])
+    ds = run(scenario_from_dict({
+        "epoch_utc": "2005-11-14T04:09:31.75Z",
+        "spacecraft": {"inertia_kg_m2": [1.98e-3, 2.10e-3, 1.88e-3]},
+        "orbit": {"model": "kepler", "semi_major_axis_km": 7070.8, "eccentricity": 0.0,
+                  "inclination_deg": 98.18, "raan_deg": 139.48, "arg_perigee_deg": 0.0,
+                  "true_anomaly_deg": 0.0},
+        "initial": {"w_bn_body_rad_s": w_bn.tolist(),
+                    "q_bn": np.asarray(quaternion_from_matrix(jnp.asarray(A_bo @ A_on))).tolist()},
+        "simulation": {"step_s": 0.1, "duration_orbits": 3.0, "log_interval_s": 10.0},
+        "fsw": {"controller": "magnetic-lqr", "period_s": 0.1,
+                "lqr": {"attitude": "ideal", "outage": False}},
+    }))
+    err = pointing_error_deg(ds, "compass1")
+    t = ds["time"].values
+    assert err[0] > 40
+    assert err[t > 2.5 * 5917].max() < 1.0
