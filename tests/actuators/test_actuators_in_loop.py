@@ -25,7 +25,7 @@ class ConstantCommand:
     def init(self):
         return {}
 
-    def step(self, state, readings):
+    def step(self, state, readings, refs):
         return state, {"m_req": self.m_req, "wheel_torque": self.wheel_torque}
 
 

@@ -101,3 +101,57 @@ def test_lqr_settles_compass1_to_sub_degree_in_two_orbits():
     t = ds["time"].values
     assert err[0] > 40
     assert err[t > 2.5 * 5917].max() < 1.0
+
+
+def microsat_mission(**fsw_detumble):
+    return scenario_from_dict({
+        "epoch_utc": "2023-12-16T12:00:00Z",
+        "spacecraft": {"inertia_kg_m2": [8.1667] * 3,
+                       "inertia_deployed_kg_m2": [22.9724, 7.7770, 23.1895]},
+        "orbit": MICROSAT_ORBIT,
+        "initial": {"w_bn_body_rad_s": [0.02, -0.03, 0.01]},
+        "simulation": {"step_s": 0.1, "duration_s": 2400.0, "log_interval_s": 10.0},
+        "fsw": {"controller": "detumble-track", "period_s": 0.1, "detumble": fsw_detumble},
+        "sensors": {"magnetometer": {"rate_hz": 10.0},
+                    "sun": {"layout": "custom", "boresights": [[0, 0, 1]], "fov_deg": 180.0,
+                            "rate_hz": 10.0},
+                    "horizon": {"fov_deg": 180.0, "accuracy_deg": 0.0, "rate_hz": 10.0}},
+        "actuators": {"magnetorquer": {"max_dipole_am2": 15.0}, "wheels": {}},
+    })
+
+
+@pytest.mark.parametrize("criterion", [{}, {"exit_time_s": 600.0}])
+def test_mode_manager_switches_to_tracking_and_deploys(criterion):
+    ds = run(microsat_mission(**criterion))
+    mode, deployed, t = ds["mode"].values, ds["deployed"].values, ds["time"].values
+    switch = t[np.argmax(mode == 1)]
+    assert mode[0] == 0 and mode[-1] == 1 and np.all(np.diff(mode) >= 0)
+    np.testing.assert_array_equal(deployed, mode == 1)  # the inertia switch at that moment
+    if criterion:
+        assert switch == pytest.approx(600.0, abs=10.0)
+    else:
+        assert 60.0 <= switch < 2000.0  # |d(B/|B|)/dt| < 0.003 1/s, after the settling time
+    # angular momentum is kept through the deployment: |w| drops by the inertia ratio
+    assert np.all(np.isfinite(ds["w_bn_body"].values))
+    assert np.linalg.norm(ds["w_bn_body"].values[-1]) < 0.01
+
+
+def test_lqr_outage_in_eclipse_gives_zero_command():
+    # RAAN 214.6 deg (the original UWE-1 orbit): eclipses in November 2005
+    ds = run(scenario_from_dict({
+        "epoch_utc": "2005-11-14T04:09:31.75Z",
+        "spacecraft": {"inertia_kg_m2": [1.98e-3, 2.10e-3, 1.88e-3]},
+        "orbit": {"model": "kepler", "semi_major_axis_km": 7070.8, "eccentricity": 0.0,
+                  "inclination_deg": 98.18, "raan_deg": 214.62, "arg_perigee_deg": 0.0,
+                  "true_anomaly_deg": 0.0},
+        "simulation": {"step_s": 0.5, "duration_orbits": 1.0, "log_interval_s": 5.0},
+        "fsw": {"controller": "magnetic-lqr", "period_s": 0.5,
+                "lqr": {"attitude": "ideal", "outage": True, "nadir_cone_deg": 45.0},
+                "onboard": {"sun": "low-precision"}},
+        "sensors": {"sun": {"fov_deg": 140.0}},
+    }))
+    mode = ds["mode"].values
+    out = mode == 2
+    assert 0.05 < out.mean() < 0.6
+    np.testing.assert_array_equal(ds["m_cmd"].values[out], 0.0)
+    assert np.abs(ds["m_cmd"].values[~out]).max() > 0

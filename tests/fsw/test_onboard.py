@@ -85,3 +85,29 @@ def test_field_map_against_full_igrf_and_its_int16_error(maps):
     q_err = angle_deg(np.asarray(m.lookup(jnp.asarray(r))), np.asarray(m_float.lookup(
         jnp.asarray(r))))
     assert 0.001 < q_err.max() < 0.006
+
+
+def test_onboard_arrays_along_the_onboard_orbit():
+    """The ephemeris stage's on-board references: SGP4 from the stored TLE (left in TEME),
+    the low-precision Sun of date and the int16 field map at the on-board Earth-fixed
+    position, against the truth arrays (GCRS)."""
+    import tomllib
+
+    from adcskit.ephemeris.table import build_ephemeris
+    from adcskit.scenario import load_scenario, scenario_from_dict, to_toml
+
+    data = tomllib.loads(to_toml(load_scenario("compass1-detumble-ideal")))
+    data["fsw"]["onboard"] = {"orbit": "tle", "tle_line1": data["orbit"]["tle_line1"],
+                              "tle_line2": data["orbit"]["tle_line2"], "sun": "low-precision",
+                              "field": "map"}
+    eph = build_ephemeris(scenario_from_dict(data), 3000.0)
+    # TEME against GCRS: the same orbit seen in axes 0.07 deg apart (precession since J2000)
+    pos = angle_deg(eph.onboard_r_eci, eph.r_eci)
+    assert 0.03 < pos.max() < 0.1
+    assert angle_deg(eph.onboard_sun_eci, eph.sun_eci).max() < 0.15
+    b_truth = eph.b_eci / np.linalg.norm(eph.b_eci, axis=1, keepdims=True)
+    assert angle_deg(eph.onboard_b_eci, b_truth).max() < 1.0  # map radius, GMST, axes
+    # eclipse by the on-board models against the truth's cylindrical shadow: a few seconds apart
+    # at entry and exit (1 s grid)
+    assert np.count_nonzero(eph.onboard_eclipse != (eph.illumination == 0)) <= 10
+    assert eph.onboard_eclipse.mean() > 0.1

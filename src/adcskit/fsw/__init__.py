@@ -1,1 +1,45 @@
-"""Flight software: the algorithms that run on the satellite's computer."""
+"""Flight software: the algorithms that run on the satellite's computer, as a public library.
+
+Every function is JAX, batched over leading dimensions, and states its equation and source.
+"""
+
+from adcskit.fsw.bdot import BDotController, StateVariableFilter
+from adcskit.fsw.control import (
+    K_LQR_COMPASS1,
+    K_LQR_REDUCED_YAW,
+    allocate_magnetorquers,
+    allocate_magnetorquers_and_wheels,
+    lqr_dipole,
+    normalised_bdot_dipole,
+    normalised_bdot_gain,
+    pd_tracking_torque,
+)
+from adcskit.fsw.determination import q_method, quest, svd_method, triad
+from adcskit.fsw.filters import (
+    Butterworth,
+    butterworth,
+    orthonormalise,
+    rate_from_attitude_matrices,
+    rate_from_quaternions,
+)
+from adcskit.fsw.modes import DetumbleTrack, MagneticLQR, VectorDetermination
+from adcskit.fsw.onboard import (
+    FieldMap,
+    build_field_map,
+    cylindrical_shadow,
+    gast,
+    gmst,
+    low_precision_sun,
+    lvlh_nadir_x,
+    orbit_frame,
+)
+
+__all__ = [
+    "BDotController", "StateVariableFilter", "K_LQR_COMPASS1", "K_LQR_REDUCED_YAW",
+    "allocate_magnetorquers", "allocate_magnetorquers_and_wheels", "lqr_dipole",
+    "normalised_bdot_dipole", "normalised_bdot_gain", "pd_tracking_torque", "q_method", "quest",
+    "svd_method", "triad", "Butterworth", "butterworth", "orthonormalise",
+    "rate_from_attitude_matrices", "rate_from_quaternions", "DetumbleTrack", "MagneticLQR",
+    "VectorDetermination", "FieldMap", "build_field_map", "cylindrical_shadow", "gast", "gmst",
+    "low_precision_sun", "lvlh_nadir_x", "orbit_frame",
+]

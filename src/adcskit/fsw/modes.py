@@ -90,6 +90,7 @@ class DetumbleTrack:
     bdot_filter: Butterworth
     exit_rate_per_s: float
     min_detumble_samples: int
+    exit_samples: int  # > 0: leave detumble by timer after this many samples
     determination: VectorDetermination
     attitude_filter: Butterworth
     rate_filter: Butterworth
@@ -130,8 +131,9 @@ class DetumbleTrack:
         d_norm = jnp.linalg.norm(d_f)
         m_bdot = normalised_bdot_dipole(d_f, b_norm, self.k_w)
         settled = s["samples"] >= self.min_detumble_samples
-        mode = jnp.where((s["mode"] == 0) & settled & (d_norm < self.exit_rate_per_s), 1,
-                         s["mode"])
+        done = jnp.where(self.exit_samples > 0, s["samples"] >= self.exit_samples,
+                         settled & (d_norm < self.exit_rate_per_s))
+        mode = jnp.where((s["mode"] == 0) & done, 1, s["mode"])
         # tracking: determination, filters (started at rest on the first estimate), PD law
         A_det, ok = self.determination.estimate(readings, refs)
         start = s["tracking_samples"] == 0

@@ -204,6 +204,8 @@ class Detumble(Strict):
     derivative_order: Annotated[int, Field(ge=1, le=8)] = 1
     derivative_cutoff_rad_s: PositiveFloat = 0.06
     exit_rate_per_s: PositiveFloat = 0.003
+    exit_time_s: PositiveFloat | None = Field(
+        None, description="exit by timer instead (Giesselmann §7.5: one orbit)")
     min_time_s: Annotated[float, Field(ge=0)] = Field(
         60.0, description="stay in detumble at least this long (derivative filter settling)")
 
