@@ -87,5 +87,14 @@ def show(scenario: str = typer.Argument(..., help="preset name or TOML file")):
     sys.stdout.write(to_toml(_load(scenario)))
 
 
+def _add_design():
+    from adcskit.design_cli import design_app
+
+    app.add_typer(design_app, name="design")
+
+
+_add_design()
+
+
 if __name__ == "__main__":
     app()

@@ -63,6 +63,8 @@ LOG_SIGNALS = {
     "nadir_meas": ("1", "measured nadir unit vector, body axes (zero when invalid)"),
     "nadir_valid": ("1", "horizon sensor output valid"),
     "w_meas": ("rad/s", "gyro measurement, body axes"),
+    "sun_body": ("1", "true Sun unit vector, body axes"),
+    "nadir_body": ("1", "true nadir unit vector, body axes"),
     "wheel_speed": ("rad/s", "wheel speeds"),
     "wheel_torque": ("N m", "applied wheel motor torques"),
     "euler_angles": ("rad", "active Euler angle set (phi, theta, psi)"),
@@ -279,6 +281,10 @@ class LoopModel:
         for name in ("sun_meas", "sun_valid", "nadir_meas", "nadir_valid", "w_meas"):
             if name in r:
                 out[name] = r[name]
+        if self.sun_sensors is not None:
+            out["sun_body"] = A @ env["sun_eci"]
+        if self.horizon is not None:
+            out["nadir_body"] = -(A @ env["r_eci"]) / jnp.linalg.norm(env["r_eci"])
         if self.wheels is not None:
             out["wheel_speed"] = s["wheel_speed"]
             out["wheel_torque"] = self.wheels.applied_torque(s["wheel_cmd"], s["wheel_speed"])

@@ -63,3 +63,20 @@ def plot_disturbances(ds, path):
     ax2.legend(loc="upper right", fontsize=8)
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def plot_floquet_sweep(q, mu, path, label=""):
+    """Max |characteristic multiplier| against q (Gießelmann Fig. 7.5)."""
+    fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
+    ax.semilogx(q, mu, "k-", lw=1.2)
+    ax.axhline(1.0, color="tab:red", ls="--", lw=1, label="stability limit |mu| = 1")
+    k = int(np.argmin(mu))
+    ax.plot(q[k], mu[k], "bo", label=f"minimum {mu[k]:.4f} at q = {q[k]:.0f}")
+    ax.plot([20000], [0.0684], "r*", ms=12, label="published: 0.0684 at q = 20000")
+    ax.set_xlabel("tuning parameter q [-]")
+    ax.set_ylabel("max |eigenvalue of the monodromy matrix| [-]")
+    ax.set_title(f"{label}: Floquet stability of the magnetic LQR")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="upper left", fontsize=8)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

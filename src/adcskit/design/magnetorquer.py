@@ -1,0 +1,39 @@
+"""Air-coil magnetorquer figures of Gießelmann (2006), §4.1.2-4.1.7.
+
+R(T) = R_0 (1 + alpha T) (eq. 4.18-4.19, T in deg C, alpha = 3.9e-3 1/K for copper), the
+current at the coil voltage I = U / R (eq. 4.17), the dipole m = N I A (eq. 4.11), the power
+U^2 / R, the RL time constant tau = L / R(T) (eq. 4.31-4.32, Table 4.5: the largest from
+L_max at the coldest, the smallest from L_min at the hottest, the mean of the two; our
+R(T) puts them 1-2 % above the printed 320.37 and 160.71 us) and the driver's
+resolution I_max N A / (2^bits - 1) (§4.1.7, §7.2.4). With R_0 = 116.21 Ohm, U = 4.5 V,
+N = 400 and A = 5205 mm^2 this is Table 4.3; the wire geometry alone (N C_true sigma_0 / a_w
+with d = 0.15 mm) gives R_0 = 99.5 Ohm, so the table's R_0 is taken as the design value.
+"""
+
+import math
+
+
+def magnetorquer_table(temperatures_c=(-60.0, 0.0, 50.0, 100.0), r0_ohm=116.21,
+                       alpha_per_k=3.9e-3, voltage_v=4.5, turns=400, area_m2=5205e-6,
+                       inductance_h=(26.2e-3, 29.0e-3), driver_current_a=0.025,
+                       driver_bits=16):
+    rows = {}
+    for T in temperatures_c:
+        R = r0_ohm * (1 + alpha_per_k * T)
+        i = voltage_v / R
+        rows[f"{T:g}"] = {"resistance_ohm": R, "current_ma": 1e3 * i,
+                          "dipole_mam2": 1e3 * turns * i * area_m2,
+                          "power_mw": 1e3 * voltage_v**2 / R}
+    R_max_t = r0_ohm * (1 + alpha_per_k * max(temperatures_c))
+    R_min_t = r0_ohm * (1 + alpha_per_k * min(temperatures_c))
+    L_min, L_max = inductance_h  # Table 4.4: 27.6 mH +- 5 %
+    return {
+        "temperatures": rows,
+        "time_constant_us": {"max": 1e6 * L_max / R_min_t, "min": 1e6 * L_min / R_max_t,
+                             "mean": 0.5e6 * (L_max / R_min_t + L_min / R_max_t)},
+        "driver_resolution_am2": driver_current_a * turns * area_m2 / (2**driver_bits - 1),
+        "turns_area_m2": turns * area_m2,
+    }
+
+
+__all__ = ["magnetorquer_table", "math"]

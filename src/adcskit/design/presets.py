@@ -1,0 +1,82 @@
+"""Spacecraft-and-orbit presets for the design tools, and their derivation from scenarios.
+
+``compass1``: Gießelmann (2006) Table 7.1 with the worst-case assumptions of §3.2 and §7.2.2
+(|w| = 0.328 rad/s, B_max = 4.65e-5 T at 600 km, m_max = 0.052 A m^2); the IGRF-10 dipole of
+§3.3.3 (B0 = 30036.74 nT, magnetic-equator inclination 10.26 deg, so i_m = 98.18 - 10.26).
+``microsat``: Pareschi et al. (2024) deployed (eq. 1), nadir attitude x_b to nadir and z_b
+along the orbit normal: roll (along-track) y_b, pitch z_b, yaw x_b. ``microsat-stowed``: eq. 2.
+Any scenario preset or file is accepted too: its inertia in body axes taken as roll, pitch,
+yaw, its orbit's semi-major axis and inclination.
+"""
+
+import math
+from dataclasses import dataclass
+
+from adcskit.ephemeris.constants import MU_EARTH
+
+
+@dataclass(frozen=True)
+class DesignCase:
+    name: str
+    inertia_body: tuple  # (I_xx, I_yy, I_zz) body axes
+    roll_pitch_yaw_axes: tuple  # body axis indices along o1, o2, o3
+    semi_major_axis_m: float
+    inclination_deg: float
+    m_max_am2: float = 0.052
+    w_max_rad_s: float = 0.328
+    b_max_t: float = 4.65e-5
+    b0_t: float = 30036.74e-9
+    magnetic_equator_inclination_deg: float = 10.26
+    xi_deg: float | None = None  # orbit vs magnetic equator for k_w (None: i_m)
+    epoch_utc: str = "2005-11-14T04:09:31.75Z"
+
+    @property
+    def mean_motion(self):
+        return math.sqrt(MU_EARTH / self.semi_major_axis_m**3)
+
+    @property
+    def orbit_inertia(self):
+        """(I_roll, I_pitch, I_yaw)."""
+        return tuple(self.inertia_body[k] for k in self.roll_pitch_yaw_axes)
+
+    @property
+    def incl_mag_rad(self):
+        return math.radians(self.inclination_deg - self.magnetic_equator_inclination_deg)
+
+
+PRESETS = {
+    "compass1": DesignCase("compass1", (1.98e-3, 2.10e-3, 1.88e-3), (0, 1, 2), 7070.8e3, 98.182),
+    "microsat": DesignCase("microsat", (22.9724, 7.7770, 23.1895), (1, 2, 0), 6851e3, 97.40,
+                           m_max_am2=15.0, xi_deg=84.58, epoch_utc="2023-12-16T12:00:00Z"),
+    "microsat-stowed": DesignCase("microsat-stowed", (8.1667, 8.1667, 8.1667), (1, 2, 0),
+                                  6851e3, 97.40, m_max_am2=15.0, xi_deg=84.58,
+                                  epoch_utc="2023-12-16T12:00:00Z"),
+}
+
+
+def design_case(preset=None, file=None) -> DesignCase:
+    """A design case from a design preset, a scenario preset name or a scenario TOML file."""
+    from adcskit.scenario import ScenarioError, load_scenario, preset_names
+
+    if preset in PRESETS:
+        return PRESETS[preset]
+    source = file or preset
+    if source is None:
+        raise ScenarioError("design: give --preset NAME or --file SCENARIO.toml")
+    if preset is not None and preset not in preset_names():
+        raise ScenarioError(f"--preset {preset!r}: unknown; expected one of: "
+                            + ", ".join(list(PRESETS) + preset_names()))
+    sc = load_scenario(source)
+    import numpy as np
+
+    from adcskit.assemble import magnetic_equator_inclination
+    from adcskit.ephemeris.table import scenario_inclination_deg
+    from adcskit.sim import orbital_period_s
+
+    a = (MU_EARTH * (orbital_period_s(sc) / (2 * math.pi)) ** 2) ** (1 / 3)
+    return DesignCase(sc.name, tuple(np.diag(sc.inertia)), (0, 1, 2), a,
+                      scenario_inclination_deg(sc), m_max_am2=sc.actuators.magnetorquer.
+                      max_dipole_am2, w_max_rad_s=float(np.linalg.norm(
+                          sc.initial.w_bn_body_rad_s)) or 0.328,
+                      xi_deg=math.degrees(magnetic_equator_inclination(sc)),
+                      epoch_utc=sc.epoch_utc)
