@@ -197,9 +197,9 @@ def bdot_gain_cmd(preset: str = PresetOpt, file: Path = FileOpt, json_: bool = J
 @design_app.command("magnetorquer")
 def magnetorquer_cmd(json_: bool = JsonOpt):
     """Air-coil figures per temperature (Table 4.3), time constants (4.5), resolution (4.6)."""
-    from adcskit.design.magnetorquer import magnetorquer_table
+    from adcskit.design.magnetorquer import coil_design, magnetorquer_table
 
-    _emit(magnetorquer_table(), json_)
+    _emit({**magnetorquer_table(), "design_equations": coil_design()}, json_)
 
 
 @design_app.command("disturbance-budget")

@@ -101,6 +101,12 @@ def test_magnetorquer_tables_4_3_4_5_4_6():
     assert t["time_constant_us"]["min"] == pytest.approx(160.71, rel=0.02)
     assert t["time_constant_us"]["mean"] == pytest.approx(240.54, rel=0.02)
     assert t["driver_resolution_am2"] == pytest.approx(7.943e-7, rel=1e-3)
+    from adcskit.design.magnetorquer import coil_design
+
+    d = coil_design()  # eq. 4.15-4.24 with Table 4.2 copper and the Table 4.3 coil
+    assert d["mass_g"] == pytest.approx(18.56, rel=0.04)  # 17.9 g: bare wire of d = 0.15 mm
+    # the producible dipole from 20 g and 250 mW (eq. 4.21) bounds Table 4.3's coldest value
+    assert d["dipole_from_mass_power_am2"] == pytest.approx(0.105, rel=0.06)
 
 
 def test_disturbance_budget_table_3_5():

@@ -36,4 +36,24 @@ def magnetorquer_table(temperatures_c=(-60.0, 0.0, 50.0, 100.0), r0_ohm=116.21,
     }
 
 
-__all__ = ["magnetorquer_table", "math"]
+def coil_design(turns=400, wire_diameter_mm=0.15, perimeter_mm=283.7, area_mm2=5205.0,
+                density_g_mm3=8.93e-3, resistivity_ohm_mm=1.55e-5, voltage_v=4.5,
+                power_w=0.25, mass_g=20.0, alpha_per_k=3.9e-3, t_max_c=100.0):
+    """Air-coil design equations (Gießelmann 2006, eq. 4.15-4.24, copper of Table 4.2):
+    mass M = N C a_w rho (4.15), R = N C sigma / a_w (4.18), the dipole available from a mass
+    and power m = A/C sqrt(M P / (rho sigma)) (4.21) and the thinnest wire that keeps
+    R <= U^2 / P at T_max: a_w,min = sqrt(M P sigma_max / rho) / U (4.24)."""
+    a_w = math.pi / 4 * wire_diameter_mm**2
+    sigma_max = resistivity_ohm_mm * (1 + alpha_per_k * t_max_c)
+    return {
+        "wire_area_mm2": a_w,
+        "mass_g": turns * perimeter_mm * a_w * density_g_mm3,
+        "resistance_geometry_ohm": turns * perimeter_mm * resistivity_ohm_mm / a_w,
+        "dipole_from_mass_power_am2": area_mm2 * 1e-6 / (perimeter_mm * 1e-3) * math.sqrt(
+            (mass_g * 1e-3) * power_w / (density_g_mm3 * 1e6 * resistivity_ohm_mm * 1e-3)),
+        # g W Ohm mm / (g/mm^3) = V^2 mm^4: the root over U is in mm^2
+        "min_wire_area_mm2": math.sqrt(mass_g * power_w * sigma_max / density_g_mm3) / voltage_v,
+    }
+
+
+__all__ = ["magnetorquer_table", "coil_design"]
