@@ -164,7 +164,7 @@ def sgp4_teme(sat, jd_utc):
     return r * 1e3, v * 1e3
 
 
-def teme_to_gcrs(r_teme, v_teme, ts: timescales.TimeScales):
+def teme_to_gcrs(r_teme, v_teme, ts: timescales.TimeScales, gcrs_to_itrs=None):
     """TEME -> ITRS by GMST82 and polar motion, then ITRS -> GCRS by the IAU 2006/2000A matrix
     (Vallado et al. 2006, 'Revisiting Spacetrack Report #3', eq. 1-2)."""
     g = timescales.gmst82(ts)
@@ -176,18 +176,20 @@ def teme_to_gcrs(r_teme, v_teme, ts: timescales.TimeScales):
     v_pef = np.einsum("...ij,...j->...i", R3, v_teme) - np.cross([0.0, 0.0, OMEGA_EARTH], r_pef)
     r_itrs = np.einsum("...ij,...j->...i", W, r_pef)
     v_itrs = np.einsum("...ij,...j->...i", W, v_pef)
-    return itrs_to_gcrs(r_itrs, v_itrs, ts)
+    return itrs_to_gcrs(r_itrs, v_itrs, ts, gcrs_to_itrs)
 
 
-def itrs_to_gcrs(r_itrs, v_itrs, ts: timescales.TimeScales):
-    """r_gcrs = R^T r_itrs, v_gcrs = R^T (v_itrs + w_E x r_itrs) with R = gcrs_to_itrs_matrix."""
-    Rt = np.swapaxes(timescales.gcrs_to_itrs_matrix(ts), -1, -2)
+def itrs_to_gcrs(r_itrs, v_itrs, ts: timescales.TimeScales, gcrs_to_itrs=None):
+    """r_gcrs = R^T r_itrs, v_gcrs = R^T (v_itrs + w_E x r_itrs) with R = gcrs_to_itrs_matrix
+    (pass R when it is at hand: it is the costly part)."""
+    R = timescales.gcrs_to_itrs_matrix(ts) if gcrs_to_itrs is None else gcrs_to_itrs
+    Rt = np.swapaxes(R, -1, -2)
     v_inertial = v_itrs + np.cross([0.0, 0.0, OMEGA_EARTH], r_itrs)
     return np.einsum("...ij,...j->...i", Rt, r_itrs), np.einsum("...ij,...j->...i", Rt, v_inertial)
 
 
-def sgp4_orbit(line1: str, line2: str, ts: timescales.TimeScales):
+def sgp4_orbit(line1: str, line2: str, ts: timescales.TimeScales, gcrs_to_itrs=None):
     """SGP4 from a TLE, converted to GCRS."""
     sat = parse_tle(line1, line2)
     r, v = sgp4_teme(sat, ts.jd_utc)
-    return teme_to_gcrs(r, v, ts)
+    return teme_to_gcrs(r, v, ts, gcrs_to_itrs)

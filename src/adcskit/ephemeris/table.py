@@ -62,11 +62,11 @@ def build_ephemeris(scenario, duration_s: float) -> Ephemeris:
     epoch = parse_epoch(scenario.epoch_utc)
     t = np.arange(int(np.ceil(duration_s / step)) + 2) * step
     ts = time_scales(epoch, t)
+    R_ei = gcrs_to_itrs_matrix(ts)
     if orb.model == "sgp4":
-        r, v = orbit.sgp4_orbit(orb.tle_line1, orb.tle_line2, ts)
+        r, v = orbit.sgp4_orbit(orb.tle_line1, orb.tle_line2, ts, R_ei)
     else:
         r, v = orbit.kepler_orbit(kepler_elements(orb), t, j2=orb.model == "kepler-j2")
-    R_ei = gcrs_to_itrs_matrix(ts)
     r_ecef = np.einsum("nij,nj->ni", R_ei, r)
     jd = ts.jd_utc[0] + ts.jd_utc[1]
     if env.magnetic_field == "igrf":
