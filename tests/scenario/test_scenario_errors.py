@@ -145,3 +145,10 @@ def test_hardware_errors_exit_2_naming_the_field(tmp_path, case):
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"error: {field}") and expected in lines[0], \
         lines
+
+
+@pytest.mark.parametrize("name", preset_names())
+def test_every_preset_loads_and_round_trips(name):
+    sc = load_scenario(name)
+    assert sc.name == name and sc.description
+    assert scenario_from_dict(tomllib.loads(to_toml(sc))) == sc

@@ -43,3 +43,24 @@ def test_initial_rate_and_settled_currents(ideal):
     # |m_i| <= 0.012 A * 2.082 m^2 = 0.025 A m^2 (N A of Table 4.3), well below saturation.
     settled = ideal["time"].values > 10.0
     assert np.abs(ideal["m_cmd"].values[settled]).max() < 0.03
+
+
+def test_realistic_detumble_of_section_7_2_5():
+    """§7.2.5: full disturbances, hardware models and multiplexing: "again, the body rates are
+    reduced to < 0.005 rad/sec after 3500 s". adcskit: 3509 s."""
+    s = summary(run("compass1-detumble"), 0.005)
+    assert s["detumble_time_s"] == pytest.approx(PUBLISHED_S, rel=0.10)
+    d = s["disturbance_max_nm"]
+    assert set(d) == {"gravity_gradient", "drag", "srp", "magnetic"}
+    assert s["dipole_max_am2"] <= 0.052 + 7.943e-7
+
+
+def test_worst_case_detumble_of_section_7_2_6():
+    """§7.2.6: spin about the roll axis along the field: "after 4500 s the body rates are below
+    0.005 rad/s", about twice as long as the arbitrary case in the document's words, and at the
+    one-orbit exit |w| = 0.0025 rad/s (0.00068, -0.0020875, 0.0011837). adcskit: 4346 s and
+    0.0022 rad/s (the preset aligns b1 with the field at epoch, see its header)."""
+    s = summary(run("compass1-detumble-worst"), 0.005)
+    assert s["detumble_time_s"] == pytest.approx(4500.0, rel=0.10)
+    assert s["detumble_time_s"] > 3783.0  # longer than the arbitrary initial condition
+    assert s["final_body_rate_rad_s"] == pytest.approx(0.0025, rel=0.25)

@@ -83,7 +83,9 @@ def build_ephemeris(scenario, duration_s: float) -> Ephemeris:
         illumination = sun.conical_shadow(r, sun_pos)
     lon, lat, h = atmosphere.geodetic(r_ecef)
     if env.atmosphere == "exponential":
-        density = atmosphere.exponential_density(h)
+        density = atmosphere.exponential_density(h, env.exponential_rho0_kg_m3,
+                                                 env.exponential_h0_km * 1e3,
+                                                 env.exponential_scale_height_km * 1e3)
     elif env.atmosphere == "exponential-table":
         density = atmosphere.tabulated_exponential_density(h)
     else:

@@ -108,6 +108,9 @@ class Environment(Strict):
     solar_flux_w_m2: PositiveFloat = 1361.0
     shadow: Literal["cylindrical", "conical"] = "cylindrical"
     atmosphere: Literal["exponential", "exponential-table", "nrlmsis"] = "exponential-table"
+    exponential_rho0_kg_m3: PositiveFloat = Field(1.585e-12, description="exponential: rho0")
+    exponential_h0_km: Annotated[float, Field(ge=0)] = Field(450.0, description="exponential: h0")
+    exponential_scale_height_km: PositiveFloat = Field(60.828, description="exponential: H")
     f107_sfu: PositiveFloat = Field(150.0, description="F10.7 of the previous day (nrlmsis)")
     f107a_sfu: PositiveFloat = Field(150.0, description="81-day mean F10.7 (nrlmsis)")
     ap: Annotated[float, Field(ge=0, le=400)] = Field(15.0, description="daily Ap (nrlmsis)")
