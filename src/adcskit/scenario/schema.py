@@ -135,7 +135,8 @@ class Initial(Strict):
         n = float(np.linalg.norm(v))
         if abs(n - 1) > 1e-6:
             raise ValueError(f"norm {n:.9g}: expected a unit quaternion [q1, q2, q3, q4]")
-        return [x / n for x in v]
+        # normalise printed values; leave ones already unit to the last bits (round trips)
+        return [x / n for x in v] if abs(n - 1) > 1e-12 else list(v)
 
 
 class Simulation(Strict):
