@@ -9,7 +9,7 @@ from adcskit.actuators.magnetorquer import Magnetorquers
 from adcskit.actuators.reaction_wheel import ReactionWheels
 from adcskit.disturbances.facets import SPEED_OF_LIGHT, box_facets, facets_from_arrays
 from adcskit.dynamics import euler
-from adcskit.dynamics.quaternion import quaternion_from_matrix
+from adcskit.dynamics.quaternion import attitude_matrix, quaternion_from_matrix
 from adcskit.fsw.bdot import BDotController, StateVariableFilter
 from adcskit.scenario import Scenario
 from adcskit.sensors.gyro import Gyro
@@ -237,14 +237,33 @@ def initial_attitude(sc: Scenario):
         q = quaternion_from_matrix(euler.matrix_312(s))
     else:
         q = jnp.asarray(ini.q_bn, float)
-        from adcskit.dynamics.quaternion import attitude_matrix
-
         s = euler.angles_312(attitude_matrix(q))
     return q, s, jnp.zeros((), jnp.int64)
 
 
+def _from_orbit_frame(sc: Scenario, q_bo, w_bo):
+    """(q_bn, w_bn) from an attitude and rate given w.r.t. the orbit frame at epoch:
+    A_BN = A_BO A_ON, w_bn = w_bo + A_BO w_ON with w_ON = |r x v| / r^2 along the orbit normal."""
+    from adcskit.dynamics.quaternion import quaternion_multiply
+    from adcskit.ephemeris.frames import orbit_frame
+    from adcskit.ephemeris.table import build_ephemeris
+
+    eph = build_ephemeris(sc, 1.0)
+    r, v = eph.r_eci[0], eph.v_eci[0]
+    convention = "compass1" if sc.initial.relative_to == "compass1-orbit" else "nadir-x"
+    A_on = orbit_frame(r[None], v[None], convention)[0]
+    rate = np.linalg.norm(np.cross(r, v)) / (r @ r)
+    w_on_o = np.array([0.0, -rate, 0.0]) if convention == "compass1" else np.array([0, 0, rate])
+    q_bn = quaternion_multiply(q_bo, quaternion_from_matrix(jnp.asarray(A_on)))
+    return q_bn, w_bo + attitude_matrix(q_bo) @ jnp.asarray(w_on_o)
+
+
 def initial_state(model: LoopModel, sc: Scenario, key):
     q, s, euler_set = initial_attitude(sc)
+    w0 = jnp.asarray(sc.initial.w_bn_body_rad_s, float)
+    if sc.initial.relative_to != "inertial":
+        q, w0 = _from_orbit_frame(sc, q, w0)
+        s = euler.angles_312(attitude_matrix(q))
     if model.kinematics != "quaternion":
         s, euler_set = euler.switch_if_needed(s, euler_set, model.euler_tolerance)
     n_w = 0 if model.wheels is None else model.wheels.axes_body.shape[0]
@@ -262,7 +281,7 @@ def initial_state(model: LoopModel, sc: Scenario, key):
         readings["wheel_speed_meas"] = speed
     return {
         "att": q if model.kinematics == "quaternion" else s, "euler_set": euler_set,
-        "w": jnp.asarray(sc.initial.w_bn_body_rad_s, float), "wheel_speed": speed,
+        "w": w0, "wheel_speed": speed,
         "deployed": jnp.zeros((), bool), "m_cmd": jnp.zeros(3), "m_act": jnp.zeros(3),
         "wheel_cmd": jnp.zeros(n_w), "readings": readings,
         "fsw": model.controller.init() if model.controller is not None else {},

@@ -55,3 +55,38 @@ def test_floquet_multipliers_of_the_published_gains(gains, published, dominant):
 def test_stable_with_the_full_igrf_field_too():
     psi, _ = closed_loop_monodromy(lqr_scenario("compass1", field="igrf"))
     assert np.abs(multipliers(psi)).max() < 0.2
+
+
+def nadir_error_by_orbit(ds):
+    import jax.numpy as jnp
+
+    from adcskit.dynamics.quaternion import attitude_matrix
+    from adcskit.ephemeris.frames import orbit_frame
+
+    A = np.asarray(attitude_matrix(jnp.asarray(ds["q_bn"].values)))
+    A_on = orbit_frame(ds["r_eci"].values, ds["v_eci"].values, "compass1")
+    b3_o3 = np.einsum("nij,nij->n", A[:, 2, :][:, None, :], A_on[:, 2, :][:, None, :])
+    nadir = np.degrees(np.arccos(np.clip(b3_o3, -1, 1)))
+    orbit = (ds["time"].values // 5920.8).astype(int)
+    return [nadir[orbit == k] for k in range(orbit.max() + 1)]
+
+
+def test_ideal_lqr_is_sub_degree_after_two_orbits():
+    """§7.3.2. Measured: nadir error max 67 deg in orbit 1, 4.6 deg in orbit 2, 0.89 deg in
+    orbit 3 (mean 0.30 deg)."""
+    from adcskit import run
+
+    per_orbit = nadir_error_by_orbit(run("compass1-lqr-ideal"))
+    assert per_orbit[0].max() > 30
+    assert per_orbit[2].max() < 1.0
+
+
+def test_disturbed_lqr_points_to_about_ten_degrees():
+    """§7.3.3: "the nadir pointing accuracy is app. 10 deg". Measured in orbits 4-5: max
+    10.9 and 11.2 deg, mean 6.0 and 6.3 deg."""
+    from adcskit import run
+
+    per_orbit = nadir_error_by_orbit(run("compass1-lqr-disturbed"))
+    settled = np.concatenate(per_orbit[3:])
+    assert 5.0 < settled.max() < 15.0
+    assert settled.mean() < 10.0

@@ -128,6 +128,9 @@ class Initial(Strict):
     q_bn: Annotated[list[float], Field(min_length=4, max_length=4)] = [0.0, 0.0, 0.0, 1.0]
     euler_312_deg: Vector3 | None = Field(
         None, description="initial attitude as 312 angles (phi, theta, psi); replaces q_bn")
+    relative_to: Literal["inertial", "compass1-orbit", "nadir-x-orbit"] = Field(
+        "inertial", description="q_bn / euler_312_deg / w_bn_body_rad_s given w.r.t. this "
+        "frame at epoch: inertial, or an orbit frame (then the rate is w_bo in body axes)")
 
     @field_validator("q_bn")
     @classmethod
