@@ -90,3 +90,16 @@ def test_disturbed_lqr_points_to_about_ten_degrees():
     settled = np.concatenate(per_orbit[3:])
     assert 5.0 < settled.max() < 15.0
     assert settled.mean() < 10.0
+
+
+@pytest.mark.parametrize("preset, published_deg, measured", [
+    ("compass1-lqr-reduced-yaw", 8.0, "8.9 deg max, 4.2 deg mean"),  # §7.3.4
+    ("compass1-lqr-raan214", 6.0, "6.2 deg max, 2.7 deg mean"),  # §7.3.5
+])
+def test_reduced_yaw_and_raan_sensitivity(preset, published_deg, measured):
+    """Settled nadir pointing (orbits 4-5) against the published value; measured: see the
+    parameter. Tolerance 15 %: the document states them as "about" values read off plots."""
+    from adcskit import run
+
+    settled = np.concatenate(nadir_error_by_orbit(run(preset))[3:])
+    assert settled.max() == pytest.approx(published_deg, rel=0.15), measured
