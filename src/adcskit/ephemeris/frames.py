@@ -12,15 +12,11 @@ ORBIT_FRAMES = ("compass1", "nadir-x")
 
 
 def orbit_frame(r_eci, v_eci, convention: str = "compass1"):
-    r_hat = r_eci / np.linalg.norm(r_eci, axis=-1, keepdims=True)
-    h = np.cross(r_eci, v_eci)
-    h_hat = h / np.linalg.norm(h, axis=-1, keepdims=True)
-    if convention == "compass1":
-        o3, o2 = -r_hat, -h_hat
-        o1 = np.cross(o2, o3)
-    elif convention == "nadir-x":
-        o1, o3 = -r_hat, h_hat
-        o2 = np.cross(o3, o1)
-    else:
+    """A_ON (..., 3, 3) as numpy; the definitions live in ``adcskit.fsw.onboard``."""
+    from adcskit.fsw.onboard import lvlh_nadir_x
+    from adcskit.fsw.onboard import orbit_frame as compass1_frame
+
+    frames = {"compass1": compass1_frame, "nadir-x": lvlh_nadir_x}
+    if convention not in frames:
         raise ValueError(f"orbit frame {convention!r}: expected one of {ORBIT_FRAMES}")
-    return np.stack([o1, o2, o3], -2)
+    return np.asarray(frames[convention](np.asarray(r_eci, float), np.asarray(v_eci, float)))

@@ -39,13 +39,12 @@ def sun_direction_gcrs(ts: TimeScales) -> np.ndarray:
 
 
 def cylindrical_shadow(r_eci, sun_hat, r_earth=R_EARTH_EQUATORIAL):
-    """Illumination 0 in the shadow cylinder, else 1 (Gießelmann 2006, eq. 6.33-6.34)."""
-    r = np.linalg.norm(r_eci, axis=-1)
-    rh = r_eci / r[..., None]
-    u_sh = -sun_hat
-    night = np.sum(u_sh * rh, -1) > 0
-    inside = r * np.linalg.norm(np.cross(u_sh, rh), axis=-1) <= r_earth
-    return np.where(night & inside, 0.0, 1.0)
+    """Illumination 0 in the shadow cylinder, else 1 (Gießelmann 2006, eq. 6.33-6.34; the
+    test itself is ``adcskit.fsw.onboard.cylindrical_shadow``)."""
+    from adcskit.fsw.onboard import cylindrical_shadow as in_shadow
+
+    return np.where(np.asarray(in_shadow(np.asarray(r_eci, float), np.asarray(sun_hat, float),
+                                         r_earth)), 0.0, 1.0)
 
 
 def conical_shadow(r_eci, sun_pos_eci, r_earth=R_EARTH_EQUATORIAL):
