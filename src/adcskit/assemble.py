@@ -270,7 +270,7 @@ def initial_state(model: LoopModel, sc: Scenario, key):
     wh = sc.actuators.wheels
     speed = (jnp.zeros(n_w) if wh is None or wh.initial_speed_rpm is None
              else jnp.asarray(wh.initial_speed_rpm, float) * RPM)
-    readings = {"b_meas": jnp.zeros(3), "q_true": q, "w_true": jnp.zeros(3)}
+    readings = {"b_meas": jnp.zeros(3)}
     if model.sun_sensors is not None:
         readings.update(sun_meas=jnp.zeros(3), sun_valid=jnp.zeros((), bool))
     if model.horizon is not None:

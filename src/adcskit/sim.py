@@ -120,6 +120,12 @@ class LoopModel:
             return attitude_matrix(att)
         return euler.euler_matrix(att, euler_set)
 
+    def quaternion(self, s):
+        """q_bn of the state, whatever the kinematics."""
+        if self.kinematics == "quaternion":
+            return s["att"]
+        return quaternion_from_matrix(self.attitude(s["att"], s["euler_set"]))
+
     def disturbance_torques(self, A, w, env, deployed):
         out = {}
         facets = self.facets.configured(deployed) if self.facets is not None else None
@@ -151,8 +157,6 @@ class LoopModel:
         env = self.environment(eph, t)
         A = self.attitude(s["att"], s["euler_set"])
         r = dict(s["readings"])
-        r["q_true"] = s["att"] if self.kinematics == "quaternion" else quaternion_from_matrix(A)
-        r["w_true"] = s["w"]
         key = s["key"]
         p_mag, p_sun, p_hor, p_gyr = self.sensor_period_steps
         r["b_meas"] = jax.lax.cond(
@@ -188,7 +192,9 @@ class LoopModel:
             return s
         env = self.environment(eph, n * self.step_s)
         refs = {k.removeprefix("onboard_"): v for k, v in env.items() if k.startswith("onboard_")}
-        fsw, cmd = self.controller.step(s["fsw"], s["readings"], refs)
+        # an ideal attitude sensor beside the modelled ones, formed only when the FSW runs
+        readings = {**s["readings"], "q_true": self.quaternion(s), "w_true": s["w"]}
+        fsw, cmd = self.controller.step(s["fsw"], readings, refs)
         dt = self.fsw_period_steps * self.step_s
         s = {**s, "fsw": fsw}
         if "m_req" in cmd:
@@ -272,8 +278,7 @@ class LoopModel:
         out = self.torques(A, s["w"], env, s["m_act"], self.current_inertia(s)[0],
                            s["deployed"])
         r = s["readings"]
-        out.update({"q_bn": quaternion_from_matrix(A) if self.kinematics != "quaternion"
-                    else s["att"], "w_bn_body": s["w"], "b_meas": r["b_meas"],
+        out.update({"q_bn": self.quaternion(s), "w_bn_body": s["w"], "b_meas": r["b_meas"],
                     "m_cmd": s["m_cmd"], "m_act": s["m_act"], "deployed": s["deployed"],
                     "charge_c": s["charge_c"]})
         if "illumination" in env:

@@ -14,8 +14,6 @@
 
 import math
 
-import numpy as np
-
 from adcskit.ephemeris.constants import MU_EARTH
 
 
@@ -80,10 +78,3 @@ def dipole_field(jd, r_earth_m=6378.135e3):
             "coelevation_deg": math.degrees(theta), "east_longitude_deg": math.degrees(phi),
             "magnetic_equator_inclination_deg": 180.0 - math.degrees(theta)}
 
-
-def kepler_mean_motion(a_m):
-    return math.sqrt(MU_EARTH / a_m**3)
-
-
-__all__ = ["bdot_gain", "disturbance_budget", "sun_coverage", "dipole_field",
-           "spherical_cap_sr", "cap_overlap_sr", "kepler_mean_motion", "np"]

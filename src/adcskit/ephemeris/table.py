@@ -1,7 +1,7 @@
 """The Ephemeris table: truth orbit and environment on a uniform time grid, computed once by
 vectorised numpy and linearly interpolated inside the attitude loop."""
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from datetime import datetime
 
 import jax.numpy as jnp
@@ -40,10 +40,6 @@ class Ephemeris:
     def loop_arrays(self) -> dict:
         """The arrays the attitude loop interpolates, as JAX arrays."""
         return {k: jnp.asarray(getattr(self, k)) for k in self.LOOP_FIELDS}
-
-    def __eq__(self, other):  # arrays compare elementwise; equality means same content
-        return all(np.array_equal(getattr(self, f.name), getattr(other, f.name))
-                   for f in fields(self))
 
 
 def interpolate(arrays: dict, step_s, t):

@@ -58,24 +58,16 @@ class VectorDetermination:
     method: str = static("svd")
 
     def estimate(self, readings, refs):
-        b = [_unit(readings["b_meas"])]
-        r = [refs["b_eci"]]
-        valid = [jnp.linalg.norm(readings["b_meas"]) > 0]
-        if "sun_meas" in readings:
-            b.append(readings["sun_meas"])
-            r.append(refs["sun_eci"])
-            valid.append(readings["sun_valid"])
-        else:
-            b.append(jnp.zeros(3)), r.append(jnp.zeros(3)), valid.append(jnp.array(False))
-        if "nadir_meas" in readings:
-            b.append(readings["nadir_meas"])
-            r.append(-_unit(refs["r_eci"]))
-            valid.append(readings["nadir_valid"])
-        else:
-            b.append(jnp.zeros(3)), r.append(jnp.zeros(3)), valid.append(jnp.array(False))
-        valid = jnp.stack(valid)
+        absent = (jnp.zeros(3), jnp.zeros(3), jnp.array(False))
+        observations = [
+            (_unit(readings["b_meas"]), refs["b_eci"], jnp.linalg.norm(readings["b_meas"]) > 0),
+            (readings["sun_meas"], refs["sun_eci"], readings["sun_valid"])
+            if "sun_meas" in readings else absent,
+            (readings["nadir_meas"], -_unit(refs["r_eci"]), readings["nadir_valid"])
+            if "nadir_meas" in readings else absent,
+        ]
+        b, r, valid = (jnp.stack(x) for x in zip(*observations, strict=True))
         w = jnp.where(valid[2], self.weights_all, self.weights_no_horizon) * valid
-        b, r = jnp.stack(b), jnp.stack(r)
         if self.method == "triad":  # the two best-weighted valid observations, first trusted
             order = jnp.argsort(-w)
             q, ok = det.triad(b[order[:2]], r[order[:2]])
@@ -199,8 +191,7 @@ class MagneticLQR:
 
     def init(self):
         return {"mode": jnp.ones((), jnp.int64), "q_prev": jnp.array([0.0, 0, 0, 1]),
-                "samples": jnp.zeros((), jnp.int64), "q_est": jnp.array([0.0, 0, 0, 1]),
-                "w_est": jnp.zeros(3)}
+                "samples": jnp.zeros((), jnp.int64), "q_est": jnp.array([0.0, 0, 0, 1])}
 
     def step(self, s, readings, refs):
         A_on = orbit_frame(refs["r_eci"], refs["v_eci"])
@@ -226,8 +217,7 @@ class MagneticLQR:
         mode = jnp.where(available, 1, 2)
         # after an outage the derivative restarts from the next valid estimate
         s_new = {"mode": mode, "q_prev": jnp.where(available, q_bo, s["q_prev"]),
-                 "samples": jnp.where(available, s["samples"] + 1, 0), "q_est": q_bo,
-                 "w_est": s["w_est"]}
+                 "samples": jnp.where(available, s["samples"] + 1, 0), "q_est": q_bo}
         return s_new, {"m_req": jnp.where(available, m, 0.0)}
 
     def estimates(self, s):
