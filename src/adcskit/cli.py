@@ -30,20 +30,24 @@ def run(
     scenario: str = typer.Argument(..., help="preset name (see `adcskit presets`) or TOML file"),
     out: Path = typer.Option(Path("runs/latest"), "--out", "-o", help="output folder"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar or summary"),
+    seed: int = typer.Option(None, "--seed", help="the run's seed (default: simulation.seed)"),
 ):
-    """Run a scenario: writes results.nc, summary.json and plots (rates.png,
-    disturbances.png) into OUT."""
+    """Run a scenario: writes results.nc (NetCDF), summary.json (metrics), PNG plots and a
+    self-contained report.html into OUT. Dispersions, if any, are drawn from --seed."""
     import json
     import time
 
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
-    from adcskit.results.dataset import write_json, write_netcdf
+    from adcskit.report.run_report import write_run
     from adcskit.results.metrics import summary
+    from adcskit.scenario import realise
     from adcskit.sim import run as simulate
 
-    sc = _load(scenario)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        sc = realise(_load(scenario), seed)
+    except ValueError as exc:  # an impossible dispersion
+        _fail(str(exc))
     t0 = time.perf_counter()
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
                   TextColumn("{task.completed}/{task.total} segments"), TimeRemainingColumn(),
@@ -53,18 +57,9 @@ def run(
             ds = simulate(sc, progress=lambda k, n: bar.update(task, completed=k, total=n))
         except ValueError as exc:  # dates outside the IERS or IGRF tables, TLE decay
             _fail(str(exc))
-    summ = summary(ds, sc.metrics.detumble_threshold_rad_s)
+    summ = summary(ds, sc)
     summ["total_time_s"] = time.perf_counter() - t0
-    write_netcdf(ds, out / "results.nc")
-    write_json(summ, out / "summary.json")
-    from adcskit.report.plots import plot_disturbances, plot_rate_and_dipole
-
-    written = ["results.nc", "summary.json", "rates.png"]
-    plot_rate_and_dipole(ds, out / "rates.png", sc.metrics.detumble_threshold_rad_s,
-                         summ["detumble_time_s"])
-    if summ["disturbance_max_nm"]:
-        plot_disturbances(ds, out / "disturbances.png")
-        written.append("disturbances.png")
+    written = write_run(ds, sc, summ, out)
     if not quiet:
         typer.echo(json.dumps(summ, indent=2))
         typer.echo("wrote " + ", ".join(f"{out}/{name}" for name in written))
@@ -85,6 +80,50 @@ def show(scenario: str = typer.Argument(..., help="preset name or TOML file")):
     from adcskit.scenario import to_toml
 
     sys.stdout.write(to_toml(_load(scenario)))
+
+
+@app.command()
+def validate(
+    as_json: bool = typer.Option(False, "--json", help="print the rows as a JSON list"),
+    only: list[str] = typer.Option(None, "--only", help="row id (repeatable); default: all"),
+):
+    """Reproduce the published results of both documents and print quantity, published
+    value, adcskit value, tolerance and verdict (pass / differs, with its reason / fail).
+    Runs every preset it needs: a few minutes."""
+    import json
+
+    from rich.console import Console
+    from rich.progress import Progress
+    from rich.table import Table
+
+    from adcskit.validation import ROWS, evaluate
+
+    known = {r.id for r in ROWS}
+    if only and not set(only) <= known:
+        _fail(f"--only {sorted(set(only) - known)}: unknown row; expected any of: "
+              + ", ".join(r.id for r in ROWS))
+    with Progress(transient=True, disable=as_json) as bar:
+        task = bar.add_task("validating", total=len(only) if only else len(ROWS))
+        rows = evaluate(set(only) if only else None,
+                        progress=lambda k, n, rid: bar.update(task, completed=k,
+                                                              description=rid))
+    if as_json:
+        typer.echo(json.dumps(rows, indent=2))
+    else:
+        table = Table(title="adcskit validate: the documents' results reproduced")
+        for col in ("source", "quantity", "published", "adcskit", "tolerance", "status"):
+            table.add_column(col)
+        colour = {"pass": "green", "differs": "yellow", "fail": "red"}
+        for r in rows:
+            table.add_row(r["source"], r["quantity"] + (f" [{r['unit']}]" if r["unit"] != "-"
+                          else ""), r["published"], f"{r['adcskit']:.4g}", r["tolerance"],
+                          f"[{colour[r['status']]}]{r['status']}[/]")
+        Console().print(table)
+        for r in rows:
+            if r["status"] != "pass":
+                typer.echo(f"{r['id']} ({r['status']}): {r['reason']}")
+    if any(r["status"] == "fail" for r in rows):
+        raise typer.Exit(1)
 
 
 def _add_design():

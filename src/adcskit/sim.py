@@ -37,7 +37,7 @@ from adcskit.dynamics.quaternion import (
 )
 from adcskit.dynamics.rigid_body import angular_acceleration, rk4_step
 from adcskit.ephemeris.table import build_ephemeris, interpolate
-from adcskit.scenario import Scenario, load_scenario
+from adcskit.scenario import Scenario, load_scenario, realise
 from adcskit.sensors.gyro import Gyro
 from adcskit.sensors.horizon import HorizonSensor
 from adcskit.sensors.magnetometer import Magnetometer
@@ -319,9 +319,8 @@ class LoopModel:
         return jax.lax.scan(interval, state, None, length=n_log)
 
     def needed_ephemeris(self):
-        keys = {"b_eci", "r_eci"} | set(getattr(self.controller, "ONBOARD_REFERENCES", ()))
-        if self.controller is not None:
-            keys.add("v_eci")  # logged with r_eci for pointing metrics
+        # v_eci is logged with r_eci for the orbit-frame (pointing) metrics
+        keys = {"b_eci", "r_eci", "v_eci"} | set(getattr(self.controller, "ONBOARD_REFERENCES", ()))
         if "drag" in self.disturbances:
             keys |= {"v_rel_eci", "density"}
         if "srp" in self.disturbances or self.sun_sensors is not None:
@@ -403,12 +402,13 @@ def _execute(prep: Prepared, state, segment, progress=None):
 
 
 def run(scenario, seed: int | None = None, progress=None):
-    """Simulate one scenario; returns an ``xarray.Dataset`` (see ``adcskit.results``)."""
+    """Simulate one scenario (its dispersions drawn from ``seed``, default
+    ``simulation.seed``); returns an ``xarray.Dataset`` (see ``adcskit.results``)."""
     from adcskit.assemble import initial_state
     from adcskit.results.dataset import make_dataset
 
-    prep = prepare(scenario)
-    seed = prep.scenario.simulation.seed if seed is None else seed
+    prep = prepare(realise(load_scenario(scenario), seed))
+    seed = prep.scenario.simulation.seed
     state = initial_state(prep.model, prep.scenario, jax.random.PRNGKey(seed))
     _, logs, compile_s, wall_s = _execute(prep, state, _segment_fn(prep.segment_logs), progress)
     return make_dataset(prep, logs, compile_s=compile_s, wall_s=wall_s, seeds=None)

@@ -18,8 +18,8 @@ operational conclusion: detumbled well within the one-orbit abort timer (§7.2.5
 import numpy as np
 import pytest
 
-from adcskit import run
-from adcskit.results.metrics import summary
+from adcskit.validation import run_preset as run
+from adcskit.validation import summary_of
 
 PUBLISHED_S = 3500.0
 
@@ -30,7 +30,7 @@ def ideal():
 
 
 def test_detumble_time_matches_section_7_2_3(ideal):
-    s = summary(ideal, 0.005)
+    s = summary_of("compass1-detumble-ideal")
     assert s["detumble_time_s"] == pytest.approx(PUBLISHED_S, rel=0.10)
     assert s["detumble_time_s"] < 5920.8  # within the one-orbit abort timer
     assert s["final_body_rate_rad_s"] < 0.005
@@ -48,11 +48,12 @@ def test_initial_rate_and_settled_currents(ideal):
 def test_realistic_detumble_of_section_7_2_5():
     """§7.2.5: full disturbances, hardware models and multiplexing: "again, the body rates are
     reduced to < 0.005 rad/sec after 3500 s". adcskit: 3509 s."""
-    s = summary(run("compass1-detumble"), 0.005)
+    s = summary_of("compass1-detumble")
     assert s["detumble_time_s"] == pytest.approx(PUBLISHED_S, rel=0.10)
     d = s["disturbance_max_nm"]
     assert set(d) == {"gravity_gradient", "drag", "srp", "magnetic"}
-    assert s["dipole_max_am2"] <= 0.052 + 7.943e-7
+    assert np.linalg.norm(s["dipole_max_am2"]) <= 0.052 * np.sqrt(3)
+    assert max(s["dipole_max_am2"]) <= 0.052 + 7.943e-7
 
 
 def test_worst_case_detumble_of_section_7_2_6():
@@ -60,7 +61,7 @@ def test_worst_case_detumble_of_section_7_2_6():
     0.005 rad/s", about twice as long as the arbitrary case in the document's words, and at the
     one-orbit exit |w| = 0.0025 rad/s (0.00068, -0.0020875, 0.0011837). adcskit: 4346 s and
     0.0022 rad/s (the preset aligns b1 with the field at epoch, see its header)."""
-    s = summary(run("compass1-detumble-worst"), 0.005)
+    s = summary_of("compass1-detumble-worst")
     assert s["detumble_time_s"] == pytest.approx(4500.0, rel=0.10)
     assert s["detumble_time_s"] > 3783.0  # longer than the arbitrary initial condition
     assert s["final_body_rate_rad_s"] == pytest.approx(0.0025, rel=0.25)

@@ -1,4 +1,5 @@
-"""Gießelmann (2006) §7.3.1-7.3.4: the magnetic LQR of Compass-1.
+"""Gießelmann (2006) §7.3.1-7.3.4: Floquet stability of the magnetic LQR of Compass-1 through
+the whole closed loop (the pointing results of §7.3 are rows of ``adcskit.validation``).
 
 Published: with the gains of eq. 7.8 (q = 20000) the monodromy matrix has the eigenvalues
 0.0549 +- 0.0407i, 0.0148, 0.0009, 0, 0.0001, max |.| = 0.0684; with the reduced-yaw gains
@@ -55,51 +56,3 @@ def test_floquet_multipliers_of_the_published_gains(gains, published, dominant):
 def test_stable_with_the_full_igrf_field_too():
     psi, _ = closed_loop_monodromy(lqr_scenario("compass1", field="igrf"))
     assert np.abs(multipliers(psi)).max() < 0.2
-
-
-def nadir_error_by_orbit(ds):
-    import jax.numpy as jnp
-
-    from adcskit.dynamics.quaternion import attitude_matrix
-    from adcskit.ephemeris.frames import orbit_frame
-
-    A = np.asarray(attitude_matrix(jnp.asarray(ds["q_bn"].values)))
-    A_on = orbit_frame(ds["r_eci"].values, ds["v_eci"].values, "compass1")
-    b3_o3 = np.einsum("nij,nij->n", A[:, 2, :][:, None, :], A_on[:, 2, :][:, None, :])
-    nadir = np.degrees(np.arccos(np.clip(b3_o3, -1, 1)))
-    orbit = (ds["time"].values // 5920.8).astype(int)
-    return [nadir[orbit == k] for k in range(orbit.max() + 1)]
-
-
-def test_ideal_lqr_is_sub_degree_after_two_orbits():
-    """§7.3.2. Measured: nadir error max 67 deg in orbit 1, 4.6 deg in orbit 2, 0.89 deg in
-    orbit 3 (mean 0.30 deg)."""
-    from adcskit import run
-
-    per_orbit = nadir_error_by_orbit(run("compass1-lqr-ideal"))
-    assert per_orbit[0].max() > 30
-    assert per_orbit[2].max() < 1.0
-
-
-def test_disturbed_lqr_points_to_about_ten_degrees():
-    """§7.3.3: "the nadir pointing accuracy is app. 10 deg". Measured in orbits 4-5: max
-    10.9 and 11.2 deg, mean 6.0 and 6.3 deg."""
-    from adcskit import run
-
-    per_orbit = nadir_error_by_orbit(run("compass1-lqr-disturbed"))
-    settled = np.concatenate(per_orbit[3:])
-    assert 5.0 < settled.max() < 15.0
-    assert settled.mean() < 10.0
-
-
-@pytest.mark.parametrize("preset, published_deg, measured", [
-    ("compass1-lqr-reduced-yaw", 8.0, "8.9 deg max, 4.2 deg mean"),  # §7.3.4
-    ("compass1-lqr-raan214", 6.0, "6.2 deg max, 2.7 deg mean"),  # §7.3.5
-])
-def test_reduced_yaw_and_raan_sensitivity(preset, published_deg, measured):
-    """Settled nadir pointing (orbits 4-5) against the published value; measured: see the
-    parameter. Tolerance 15 %: the document states them as "about" values read off plots."""
-    from adcskit import run
-
-    settled = np.concatenate(nadir_error_by_orbit(run(preset))[3:])
-    assert settled.max() == pytest.approx(published_deg, rel=0.15), measured

@@ -11,8 +11,8 @@ adcskit to these statements with the magnitudes measured here: GG 2.9e-5 N m, ma
 import numpy as np
 import pytest
 
-from adcskit import run
-from adcskit.results.metrics import summary
+from adcskit.validation import run_preset as run
+from adcskit.validation import summary_of
 
 
 @pytest.fixture(scope="module")
@@ -21,7 +21,7 @@ def ds():
 
 
 def test_disturbance_ranking_of_section_6_5(ds):
-    d = summary(ds, 0.005)["disturbance_max_nm"]
+    d = summary_of("microsat-disturbances")["disturbance_max_nm"]
     assert set(d) == {"gravity_gradient", "drag", "srp", "magnetic"}
     assert d["srp"] < 1e-18  # numerical zero (symmetric facets)
     assert min(d["gravity_gradient"], d["magnetic"]) > 1e3 * d["drag"]

@@ -18,8 +18,10 @@ A controller is any pytree with ``init()`` and ``step(state, readings, refs) -> 
   (eq. 45-48) or to magnetorquers alone. ``mode``: 0 detumble, 1 track.
 - ``MagneticLQR``: Compass-1 attitude control (Gießelmann 2006, §5.2, §7.3): q_bo from
   determination in the orbit frame (or an ideal sensor), q_bo' by differentiation (§6.4),
-  m = u x B / |B| - m_p with u = -K x; outage (eclipse, or the Sun inside the nadir cone)
-  gives zero command (§7.3.10). ``mode``: 1 controlling, 2 outage.
+  m = u x B - m_p with u = -K x (eq. 5.20 prints u x B/|B|; see ``control.lqr_dipole``);
+  outage (eclipse, or the Sun not seen or seen inside the cone of half-angle beta about the
+  payload boresight +b3, the coverage gap of the five sun heads) gives zero command
+  (§7.3.10). ``mode``: 1 controlling, 2 outage.
 """
 
 import jax.numpy as jnp
@@ -183,7 +185,7 @@ class MagneticLQR:
     parasitic_dipole_am2: jnp.ndarray  # (3,)
     determination: VectorDetermination
     sample_time_s: float
-    cos_nadir_cone: float  # Sun inside this cone about nadir: outage (cos of the half-angle)
+    cos_nadir_cone: float  # Sun inside this cone about +b3: outage (cos of the half-angle)
     ideal_attitude: bool = static(False)
     outage: bool = static(True)
     ONBOARD_REFERENCES = ("onboard_r_eci", "onboard_v_eci", "onboard_sun_eci", "onboard_b_eci",
@@ -211,9 +213,9 @@ class MagneticLQR:
             q_dot = jnp.where(s["samples"] == 0, 0.0, (q_bo - q_prev) / self.sample_time_s)
         m = lqr_dipole(self.K, q_bo, q_dot, readings["b_meas"], self.parasitic_dipole_am2)
         available = ok
-        if self.outage:
-            sun_nadir = -(A_on @ refs["sun_eci"])[2]  # cos of the Sun's angle from nadir (o3)
-            available = ok & (refs["eclipse"] < 0.5) & (sun_nadir < self.cos_nadir_cone)
+        if self.outage:  # no Sun seen, or seen inside the cone about +b3 (the coverage gap)
+            sun_seen = readings["sun_valid"] & (readings["sun_meas"][2] < self.cos_nadir_cone)
+            available = ok & (refs["eclipse"] < 0.5) & sun_seen
         mode = jnp.where(available, 1, 2)
         # after an outage the derivative restarts from the next valid estimate
         s_new = {"mode": mode, "q_prev": jnp.where(available, q_bo, s["q_prev"]),

@@ -80,3 +80,70 @@ def plot_floquet_sweep(q, mu, path, label=""):
     ax.legend(loc="upper left", fontsize=8)
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def _time_axis(ds):
+    t = ds["time"].values
+    return (t / 3600.0, "time since epoch [h]") if t[-1] > 4 * 3600 else (t, "time since epoch [s]")
+
+
+def plot_attitude(ds, path, frame: str, boresight_body):
+    """Attitude error per axis (rotation vector of A_BT) and the payload's nadir error, the
+    stacks of Gießelmann Fig. 7.6-7.16 and Pareschi Fig. 9-12."""
+    from adcskit.results.metrics import attitude_error, nadir_error_deg
+
+    t, xlabel = _time_axis(ds)
+    err = np.degrees(attitude_error(ds, frame))
+    nadir = nadir_error_deg(ds, boresight_body)
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True, constrained_layout=True)
+    for k, name in enumerate("xyz"):
+        ax1.plot(t, err[:, k], lw=0.8, label=f"α_{name}")
+    ax1.set_ylabel(f"attitude error w.r.t. {frame} [deg]")
+    ax1.grid(True, alpha=0.3)
+    ax1.legend(loc="upper right", fontsize=8)
+    ax1.set_title(f"{ds.attrs.get('scenario', '')}: attitude and nadir pointing error")
+    ax2.plot(t, nadir, color="k", lw=0.9, label=f"boresight {list(boresight_body)} to nadir")
+    if "mode" in ds and (ds["mode"].values == 2).any():  # Compass-1 outage intervals
+        out = ds["mode"].values == 2
+        ax2.fill_between(t, 0, nadir.max(), where=out, color="tab:orange", alpha=0.25,
+                         label="determination outage")
+    ax2.set_ylabel("nadir error [deg]")
+    ax2.set_xlabel(xlabel)
+    ax2.grid(True, alpha=0.3)
+    ax2.legend(loc="upper right", fontsize=8)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_actuators(ds, path):
+    """Applied dipole, control torque, wheel speeds and the mode flag (Pareschi Fig. 15-17)."""
+    t, xlabel = _time_axis(ds)
+    panels = ["dipole", "torque"] + (["wheels"] if "wheel_speed" in ds else []) + (
+        ["mode"] if "mode" in ds else [])
+    fig, axes = plt.subplots(len(panels), 1, figsize=(9, 2.2 * len(panels) + 1), sharex=True,
+                             constrained_layout=True)
+    for ax, panel in zip(axes, panels, strict=True):
+        if panel == "dipole":
+            for k, name in enumerate("xyz"):
+                ax.plot(t, ds["m_act"].values[:, k], lw=0.7, label=f"m_{name}")
+            ax.set_ylabel("dipole [A m²]")
+            ax.set_title(f"{ds.attrs.get('scenario', '')}: actuators")
+        elif panel == "torque":
+            total = ds["torque_control"].values + (
+                ds["torque_wheels"].values if "torque_wheels" in ds else 0.0)
+            for k, name in enumerate("xyz"):
+                ax.plot(t, total[:, k], lw=0.7, label=f"T_{name}")
+            ax.set_ylabel("control torque [N m]")
+        elif panel == "wheels":
+            speed = ds["wheel_speed"].values * 60 / (2 * np.pi)
+            for k in range(speed.shape[1]):
+                ax.plot(t, speed[:, k], lw=0.8, label=f"wheel {k + 1}")
+            ax.set_ylabel("wheel speed [rpm]")
+        else:
+            ax.step(t, ds["mode"].values, where="post", color="k", lw=0.9, label="mode")
+            ax.set_ylabel("mode flag")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel(xlabel)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -1,9 +1,23 @@
-"""Scalar metrics of a run."""
+"""Scalar metrics of a run (summary.json).
+
+- ``detumble_time_s``: first time after which |w_bn| stays below the threshold (None if it ends
+  above).
+- ``nadir_error_deg`` {mean, max, p95}: angle between the payload boresight and nadir (-r/|r|)
+  over the settled window.
+- ``attitude_error_deg`` {mean_abs, max_abs} per axis: the rotation vector of A_BT (body from
+  target frame), equal to Pareschi's alpha = 1/2 (A_BT^T - A_BT)^V for small errors.
+- ``rate_estimate_error_rad_s`` {mean, max}: |w_est - w_bn| over the settled window.
+- ``mode_switch_times_s``: [{time_s, from, to}] of the flight-software mode flag.
+- ``wheel_speed_max_rpm``, ``dipole_max_am2`` (per axis, applied), ``charge_consumed_c``
+  (Gießelmann eq. 7.5), ``disturbance_max_nm`` per source.
+"""
 
 import numpy as np
 import xarray as xr
 
 from adcskit.sim import DISTURBANCES
+
+BORESIGHTS = {"compass1-orbit": [0.0, 0.0, 1.0], "nadir-x-orbit": [1.0, 0.0, 0.0]}
 
 
 def settling_time(time_s: np.ndarray, value: np.ndarray, threshold: float):
@@ -20,18 +34,91 @@ def body_rate_norm(ds: xr.Dataset) -> xr.DataArray:
     return np.sqrt((ds["w_bn_body"] ** 2).sum("axis"))
 
 
-def summary(ds: xr.Dataset, detumble_threshold_rad_s: float) -> dict:
+def target_frame(scenario) -> str:
+    """The attitude target of the metrics: the preset's, or the controller's natural one."""
+    frame = scenario.metrics.target_frame
+    if frame is None:
+        frame = {"detumble-track": "nadir-x-orbit", "magnetic-lqr": "compass1-orbit"}.get(
+            scenario.fsw.controller, "none")
+    return frame
+
+
+def attitude_error(ds: xr.Dataset, frame: str) -> np.ndarray:
+    """Rotation vector of A_BT (n, 3) [rad]: body w.r.t. the target orbit frame."""
+    import jax.numpy as jnp
+    from scipy.spatial.transform import Rotation
+
+    from adcskit.dynamics.quaternion import attitude_matrix
+    from adcskit.ephemeris.frames import orbit_frame
+
+    A_bn = np.asarray(attitude_matrix(jnp.asarray(ds["q_bn"].values)))
+    A_tn = orbit_frame(ds["r_eci"].values, ds["v_eci"].values, frame.removesuffix("-orbit"))
+    A_bt = A_bn @ np.swapaxes(A_tn, -1, -2)
+    # A_bt maps target to body components: the passive matrix of the body's rotation
+    return Rotation.from_matrix(np.swapaxes(A_bt, -1, -2)).as_rotvec()
+
+
+def nadir_error_deg(ds: xr.Dataset, boresight_body) -> np.ndarray:
+    import jax.numpy as jnp
+
+    from adcskit.dynamics.quaternion import attitude_matrix
+
+    A_bn = np.asarray(attitude_matrix(jnp.asarray(ds["q_bn"].values)))
+    r = ds["r_eci"].values
+    nadir_body = -np.einsum("nij,nj->ni", A_bn, r / np.linalg.norm(r, axis=1, keepdims=True))
+    b = np.asarray(boresight_body, float) / np.linalg.norm(boresight_body)
+    return np.degrees(np.arccos(np.clip(nadir_body @ b, -1.0, 1.0)))
+
+
+def _stats(x: np.ndarray) -> dict:
+    return {"mean": float(np.mean(x)), "max": float(np.max(x)),
+            "p95": float(np.percentile(x, 95))}
+
+
+def mode_switches(ds: xr.Dataset) -> list[dict]:
+    mode, t = ds["mode"].values, ds["time"].values
+    k = np.nonzero(np.diff(mode))[0] + 1
+    return [{"time_s": float(t[i]), "from": int(mode[i - 1]), "to": int(mode[i])} for i in k]
+
+
+def summary(ds: xr.Dataset, scenario) -> dict:
+    met = scenario.metrics
+    t = ds["time"].values
     rate = body_rate_norm(ds).values
-    return {
+    settled_from = t[-1] / 2 if met.settled_from_s is None else met.settled_from_s
+    settled = t >= settled_from
+    out = {
         "scenario": ds.attrs["scenario"],
-        "detumble_time_s": settling_time(ds["time"].values, rate, detumble_threshold_rad_s),
-        "detumble_threshold_rad_s": detumble_threshold_rad_s,
+        "seed": scenario.simulation.seed,
+        "detumble_time_s": settling_time(t, rate, met.detumble_threshold_rad_s),
+        "detumble_threshold_rad_s": met.detumble_threshold_rad_s,
         "final_body_rate_rad_s": float(rate[-1]),
-        "dipole_max_am2": float(np.abs(ds["m_cmd"]).max()),
-        "disturbance_max_nm": {
-            name: float(np.sqrt((ds[f"torque_{name}"] ** 2).sum("axis")).max())
-            for name in DISTURBANCES if f"torque_{name}" in ds},
+        "settled_window_s": [float(settled_from), float(t[-1])],
+    }
+    frame = target_frame(scenario)
+    if frame != "none" and settled.any():
+        boresight = met.boresight_body or BORESIGHTS[frame]
+        out["target_frame"] = frame
+        out["nadir_error_deg"] = _stats(nadir_error_deg(ds, boresight)[settled])
+        err = np.degrees(np.abs(attitude_error(ds, frame)[settled]))
+        out["attitude_error_deg"] = {"mean_abs": err.mean(0).tolist(),
+                                     "max_abs": err.max(0).tolist()}
+    if "w_est" in ds and settled.any():
+        e = np.linalg.norm(ds["w_est"].values - ds["w_bn_body"].values, axis=1)[settled]
+        out["rate_estimate_error_rad_s"] = {"mean": float(e.mean()), "max": float(e.max())}
+    if "mode" in ds:
+        out["mode_switch_times_s"] = mode_switches(ds)
+    if "wheel_speed" in ds:
+        out["wheel_speed_max_rpm"] = (np.abs(ds["wheel_speed"].values).max(0)
+                                      * 60 / (2 * np.pi)).tolist()
+    out["dipole_max_am2"] = np.abs(ds["m_act"].values).max(0).tolist()
+    out["charge_consumed_c"] = float(ds["charge_c"].values[-1])
+    out["disturbance_max_nm"] = {
+        name: float(np.sqrt((ds[f"torque_{name}"] ** 2).sum("axis")).max())
+        for name in DISTURBANCES if f"torque_{name}" in ds}
+    out.update({
         "wall_time_s": float(ds.attrs["wall_time_s"]),
         "compile_time_s": float(ds.attrs["compile_time_s"]),
         "integration_steps": int(ds.attrs["integration_steps"]),
-    }
+    })
+    return out

@@ -4,10 +4,11 @@ from adcskit.scenario.loading import (
     ScenarioError,
     load_scenario,
     preset_names,
+    realise,
     scenario_from_dict,
     to_toml,
 )
 from adcskit.scenario.schema import Scenario
 
-__all__ = ["Scenario", "ScenarioError", "load_scenario", "preset_names", "scenario_from_dict",
-           "to_toml"]
+__all__ = ["Scenario", "ScenarioError", "load_scenario", "preset_names", "realise",
+           "scenario_from_dict", "to_toml"]

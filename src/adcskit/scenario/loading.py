@@ -1,5 +1,8 @@
 """Load scenarios from preset names or TOML files; write them back as TOML.
 
+A scenario may start from a preset: ``base = "compass1-lqr-reduced-yaw"`` takes that preset
+(itself resolved the same way) and the file's tables replace its values key by key.
+
 Every failure becomes a ``ScenarioError`` whose message is one line naming the field, the
 value and what was expected.
 """
@@ -45,16 +48,56 @@ def load_scenario(source: "str | Path | Scenario") -> Scenario:
             f"scenario {text_source!r}: unknown preset; expected a TOML file or one of: "
             + ", ".join(preset_names())
         )
+    return scenario_from_dict(_parse(text, origin))
+
+
+def _parse(text: str, origin: str) -> dict:
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{origin}: invalid TOML: {exc}") from None
-    return scenario_from_dict(data)
+
+
+def _resolve_base(data: dict, chain: tuple[str, ...] = ()) -> dict:
+    """``data`` laid over the preset its ``base`` key names (recursively)."""
+    if "base" not in data:
+        return data
+    data = dict(data)
+    base = data.pop("base")
+    if base not in preset_names():
+        raise ScenarioError(f"base = {base!r}: unknown preset; expected one of: "
+                            + ", ".join(preset_names()))
+    if base in chain:
+        raise ScenarioError(f"base = {base!r}: presets name each other in a cycle "
+                            + " -> ".join(chain + (base,)))
+    parent = _resolve_base(_parse(_preset_text(base), f"preset {base}"), chain + (base,))
+    return _merge(parent, data)
+
+
+# keys that replace one another: a file giving one drops its base's others
+ALTERNATIVES = {
+    "simulation": ({"duration_s", "duration_orbits"},),
+    "initial": ({"q_bn", "euler_312_deg"},),
+    "sensors.magnetometer": ({"noise_density_nt_per_sqrt_hz", "noise_sigma_nt", "noise_peak_nt"},),
+}
+
+
+def _merge(parent: dict, child: dict, path: str = "") -> dict:
+    out = dict(parent)
+    for group in ALTERNATIVES.get(path, ()):
+        if group & child.keys():
+            for key in group - child.keys():
+                out.pop(key, None)
+    for key, value in child.items():
+        both_tables = isinstance(value, dict) and isinstance(out.get(key), dict)
+        sub = f"{path}.{key}" if path else key
+        out[key] = _merge(out[key], value, sub) if both_tables else value
+    return out
 
 
 def scenario_from_dict(data: dict) -> Scenario:
     try:
-        return Scenario.model_validate(data)
+        return Scenario.model_validate(_resolve_base(data))
     except ValidationError as exc:
         raise ScenarioError(_one_line(exc)) from None
 
@@ -98,6 +141,11 @@ def to_toml(scenario: Scenario) -> str:
 
 
 def _write_table(table: dict, prefix: list[str], lines: list[str]) -> None:
+    if prefix == ["dispersions"]:  # dotted field paths: one inline table each
+        if table:
+            lines.append("\n[dispersions]")
+            lines.extend(f'"{k}" = {_toml_value(v)}' for k, v in table.items())
+        return
     scalars = {k: v for k, v in table.items() if not isinstance(v, dict)}
     tables = {k: v for k, v in table.items() if isinstance(v, dict)}
     if prefix and scalars:
@@ -120,3 +168,20 @@ def _toml_value(v) -> str:
     if isinstance(v, dict):  # a table inside a list: inline
         return "{ " + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + " }"
     raise TypeError(f"cannot write {type(v).__name__} to TOML")
+
+
+def realise(scenario: Scenario, seed: int | None = None) -> Scenario:
+    """The concrete scenario of run ``seed`` (default ``simulation.seed``): every dispersion
+    drawn (see ``adcskit.scenario.dispersions``), the table emptied, the seed recorded."""
+    from adcskit.scenario.dispersions import draw_scenario
+
+    seed = scenario.simulation.seed if seed is None else int(seed)
+    data = scenario.model_dump(mode="json", exclude_none=True)
+    dispersions = scenario.dispersions
+    data["dispersions"] = {}
+    try:
+        return draw_scenario(data, dispersions, seed, Scenario.model_validate)
+    except ValidationError as exc:
+        raise ScenarioError("dispersions: " + _one_line(exc)) from None
+    except ValueError as exc:
+        raise ScenarioError(str(exc)) from None

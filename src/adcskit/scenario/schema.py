@@ -11,6 +11,7 @@ from pydantic import Field, field_validator, model_validator
 
 from adcskit.scenario.common import PositiveFloat, Strict, Vector3
 from adcskit.scenario.common import is_multiple as _is_multiple
+from adcskit.scenario.dispersions import Distribution, check_paths
 from adcskit.scenario.hardware import Actuators, Geometry, Sensors
 
 
@@ -239,7 +240,9 @@ class Tracking(Strict):
 
 
 class LQR(Strict):
-    """Magnetic LQR m = u x B/|B| - m_p, u = -K x (Giesselmann eq. 5.20, 7.8, 7.9)."""
+    """Magnetic LQR m = u x B - m_p, u = -K x (Giesselmann eq. 5.20, 7.8, 7.9); outage
+    (§7.3.10): no command in eclipse or while the Sun is unseen or inside the cone of
+    ``nadir_cone_deg`` about the payload boresight +b3 (needs sun sensors)."""
 
     gains: Literal["compass1", "reduced-yaw"] | list[list[float]] = "compass1"
     parasitic_dipole_am2: Vector3 = [0.0, 0.0, 0.0]
@@ -269,7 +272,17 @@ class FlightSoftware(Strict):
 
 
 class Metrics(Strict):
+    """What summary.json reports; pointing metrics need a target frame."""
+
     detumble_threshold_rad_s: PositiveFloat = 0.005
+    target_frame: Literal["compass1-orbit", "nadir-x-orbit", "none"] | None = Field(
+        None, description="attitude target: default compass1-orbit for magnetic-lqr, "
+        "nadir-x-orbit for detumble-track, none otherwise")
+    boresight_body: Vector3 | None = Field(
+        None, description="payload boresight, body axes, nominally nadir: default +b3 for "
+        "compass1-orbit, +x_b for nadir-x-orbit")
+    settled_from_s: Annotated[float, Field(ge=0)] | None = Field(
+        None, description="start of the settled window; default: the last half of the run")
 
 
 class Scenario(Strict):
@@ -289,6 +302,9 @@ class Scenario(Strict):
     sensors: Sensors = Sensors()
     actuators: Actuators = Actuators()
     metrics: Metrics = Metrics()
+    dispersions: dict[str, Distribution] = Field(
+        {}, description="field path -> distribution, drawn per run from its seed "
+        "(see adcskit.scenario.dispersions)")
 
     @field_validator("epoch_utc")
     @classmethod
@@ -342,6 +358,12 @@ class Scenario(Strict):
         if self.spacecraft.deploy_time_s is not None and self.spacecraft.inertia_deployed_kg_m2 \
                 is None:
             raise ValueError("spacecraft.deploy_time_s needs spacecraft.inertia_deployed_kg_m2")
+        check_paths(self.dispersions, self.model_dump(mode="json"))
+        lqr = self.fsw.lqr
+        if self.fsw.controller == "magnetic-lqr" and (lqr.outage or lqr.attitude == "determined") \
+                and self.sensors.sun is None:
+            raise ValueError("fsw.lqr: outage and determined attitude need [sensors.sun]; "
+                             "expected a sun-sensor table or outage = false, attitude = \"ideal\"")
         wheels = self.actuators.wheels
         if wheels is not None and wheels.initial_speed_rpm is not None and \
                 len(wheels.initial_speed_rpm) != len(wheels.axes):

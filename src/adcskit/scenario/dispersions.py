@@ -1,0 +1,154 @@
+"""Dispersions: draw one concrete scenario per run from the ``[dispersions]`` table.
+
+Each entry names a numeric field of the scenario by its dotted path and a distribution::
+
+    [dispersions]
+    "initial.w_bn_body_rad_s" = { distribution = "uniform", low = -0.06, high = 0.06,
+                                  apply = "set" }
+    "initial.q_bn" = { distribution = "uniform-attitude" }
+    "spacecraft.inertia_kg_m2" = { distribution = "normal", sigma = 0.05, apply = "scale" }
+    "spacecraft.cg_m" = { distribution = "normal", sigma = [1e-3, 1e-3, 2e-3], truncate_sigma = 3 }
+
+- ``normal`` (``mean``, ``sigma``, optional ``truncate_sigma``: redrawn beyond it) and
+  ``uniform`` (``low``, ``high``) take a scalar or one value per element (per axis);
+  ``uniform-attitude`` is a uniformly distributed unit quaternion (Shoemake 1992).
+- ``apply``: ``add`` (default: value + draw), ``scale`` (value (1 + draw)), ``set`` (draw).
+- Besides the schema's own fields: ``orbit.raan_deg`` of an SGP4 orbit rewrites the TLE's RAAN
+  (and its checksum); ``epoch_offset_s`` moves the epoch.
+
+A run's draws come from ``numpy.random.Generator(PCG64(seed))`` alone, so run ``seed`` of a
+campaign is the single run ``adcskit run SCENARIO --seed seed``. A draw that makes the
+scenario invalid (an inertia that is not positive definite or breaks the triangle
+inequality, a negative noise) is redrawn from the same stream, up to 100 times.
+"""
+
+import datetime as dt
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from adcskit.scenario.common import Strict
+
+Values = float | list[float]
+_EXTRA_PATHS = ("epoch_offset_s",)
+
+
+class Distribution(Strict):
+    distribution: Literal["normal", "uniform", "uniform-attitude"]
+    mean: Values = 0.0
+    sigma: Values | None = None
+    truncate_sigma: Annotated[float, Field(gt=0)] | None = None
+    low: Values | None = None
+    high: Values | None = None
+    apply: Literal["add", "scale", "set"] = "add"
+
+    @model_validator(mode="after")
+    def _parameters(self):
+        if self.distribution == "normal":
+            if self.sigma is None or np.any(np.asarray(self.sigma) < 0):
+                raise ValueError(f"normal: sigma = {self.sigma!r}; expected sigma >= 0")
+        if self.distribution == "uniform":
+            if self.low is None or self.high is None or np.any(
+                    np.asarray(self.high) < np.asarray(self.low)):
+                raise ValueError(
+                    f"uniform: low = {self.low!r}, high = {self.high!r}; expected low <= high")
+        return self
+
+    def draw(self, rng: np.random.Generator, shape: tuple) -> np.ndarray:
+        if self.distribution == "uniform-attitude":
+            u1, u2, u3 = rng.random(3)
+            a, b = np.sqrt(1 - u1), np.sqrt(u1)
+            return np.array([a * np.sin(2 * np.pi * u2), a * np.cos(2 * np.pi * u2),
+                             b * np.sin(2 * np.pi * u3), b * np.cos(2 * np.pi * u3)])
+        if self.distribution == "uniform":
+            return rng.uniform(np.broadcast_to(self.low, shape), np.broadcast_to(self.high, shape))
+        sigma = np.broadcast_to(np.asarray(self.sigma, float), shape)
+        z = rng.standard_normal(shape)
+        if self.truncate_sigma is not None:
+            while np.any(out := np.abs(z) > self.truncate_sigma):
+                z = np.where(out, rng.standard_normal(shape), z)
+        return np.broadcast_to(self.mean, shape) + sigma * z
+
+
+def check_paths(dispersions: dict[str, Distribution], data: dict) -> None:
+    """Every path names a numeric field of ``data`` (the scenario as a dict)."""
+    for path, dist in dispersions.items():
+        if path in _EXTRA_PATHS:
+            continue
+        value = _get(data, path)
+        if value is None and path != "orbit.raan_deg":
+            raise ValueError(f"dispersions.{path}: no such numeric field in the scenario; "
+                             "expected a dotted path such as initial.w_bn_body_rad_s")
+        if dist.distribution == "uniform-attitude" and path != "initial.q_bn":
+            raise ValueError(f"dispersions.{path}: uniform-attitude applies to initial.q_bn only")
+
+
+def _get(data: dict, path: str):
+    node = data
+    for key in path.split("."):
+        if not isinstance(node, dict) or key not in node:
+            return None
+        node = node[key]
+    numeric = isinstance(node, int | float) and not isinstance(node, bool)
+    return node if numeric or (isinstance(node, list) and np.asarray(node).dtype.kind in "if") \
+        else None
+
+
+def _set(data: dict, path: str, value) -> None:
+    *parents, last = path.split(".")
+    node = data
+    for key in parents:
+        node = node[key]
+    node[last] = value
+
+
+def draw_scenario(data: dict, dispersions: dict[str, Distribution], seed: int, validate):
+    """``validate(dict)`` of ``data`` with one draw of every dispersion (retried if invalid)."""
+    rng = np.random.Generator(np.random.PCG64(seed))
+    error = None
+    for _ in range(100):
+        drawn = _draw_once(data, dispersions, rng)
+        drawn["simulation"]["seed"] = seed
+        try:
+            return validate(drawn)
+        except ValueError as exc:
+            error = exc
+    raise ValueError(f"dispersions: 100 draws in a row gave an invalid scenario, the last: {error}")
+
+
+def _draw_once(data: dict, dispersions: dict[str, Distribution], rng) -> dict:
+    import copy
+
+    drawn = copy.deepcopy(data)
+    for path, dist in dispersions.items():
+        if path == "epoch_offset_s":
+            offset = float(dist.draw(rng, ()))
+            epoch = dt.datetime.fromisoformat(drawn["epoch_utc"].replace("Z", "+00:00"))
+            drawn["epoch_utc"] = (epoch + dt.timedelta(seconds=offset)).isoformat().replace(
+                "+00:00", "Z")
+            continue
+        if path == "orbit.raan_deg" and drawn["orbit"]["model"] == "sgp4":
+            raan = float(drawn["orbit"]["tle_line2"][17:25])
+            new = _combine(raan, dist, rng) % 360.0
+            drawn["orbit"]["tle_line2"] = _tle_with_raan(drawn["orbit"]["tle_line2"], new)
+            continue
+        value = _get(drawn, path)
+        out = dist.draw(rng, ()) if dist.distribution == "uniform-attitude" else \
+            _combine(value, dist, rng)
+        _set(drawn, path, np.asarray(out).tolist())
+    return drawn
+
+
+def _combine(value, dist: Distribution, rng):
+    x = np.asarray(value, float)
+    d = dist.draw(rng, x.shape)
+    if x.ndim == 2:  # a matrix (inertia): a symmetric perturbation
+        d = (d + d.T) / 2
+    return {"add": x + d, "scale": x * (1 + d), "set": d}[dist.apply]
+
+
+def _tle_with_raan(line2: str, raan_deg: float) -> str:
+    body = line2[:17] + f"{raan_deg:8.4f}" + line2[25:68]
+    checksum = sum(int(c) if c.isdigit() else (c == "-") for c in body) % 10
+    return body + str(checksum)
