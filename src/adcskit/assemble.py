@@ -158,20 +158,36 @@ def build_model(sc: Scenario) -> LoopModel:
     )
 
 
+_EPOCH_STATES: dict = {}
+
+
+def epoch_position_velocity(sc: Scenario):
+    """(r, v) GCRS at epoch, computed once per orbit and epoch (campaign runs share them)."""
+    from adcskit.ephemeris.table import truth_orbit
+    from adcskit.ephemeris.time import gcrs_to_itrs_matrix, parse_epoch, time_scales
+
+    key = (sc.epoch_utc, sc.orbit.model_dump_json())
+    if key not in _EPOCH_STATES:
+        t = np.array([0.0])
+        ts = time_scales(parse_epoch(sc.epoch_utc), t)
+        r, v = truth_orbit(sc.orbit, t, ts, gcrs_to_itrs_matrix(ts))
+        _EPOCH_STATES[key] = (r[0], v[0])
+    return _EPOCH_STATES[key]
+
+
 def magnetic_equator_inclination(sc: Scenario) -> float:
     """xi [rad]: angle between the orbit plane and the magnetic equator at epoch (the orbit
     normal against the IGRF dipole axis)."""
     from adcskit.ephemeris.igrf import dipole_parameters
-    from adcskit.ephemeris.table import build_ephemeris
     from adcskit.ephemeris.time import gcrs_to_itrs_matrix, parse_epoch, time_scales
 
-    eph = build_ephemeris(sc, 1.0)
+    r, v = epoch_position_velocity(sc)
     ts = time_scales(parse_epoch(sc.epoch_utc), np.array([0.0]))
     _, theta, phi = dipole_parameters(ts.jd_utc[0] + ts.jd_utc[1])
     axis_ecef = np.array([np.sin(theta[0]) * np.cos(phi[0]), np.sin(theta[0]) * np.sin(phi[0]),
                           np.cos(theta[0])])
     axis = gcrs_to_itrs_matrix(ts)[0].T @ axis_ecef
-    h = np.cross(eph.r_eci[0], eph.v_eci[0])
+    h = np.cross(r, v)
     return float(np.arccos(abs(h @ axis) / np.linalg.norm(h)))
 
 
@@ -246,10 +262,8 @@ def _from_orbit_frame(sc: Scenario, q_bo, w_bo):
     A_BN = A_BO A_ON, w_bn = w_bo + A_BO w_ON with w_ON = |r x v| / r^2 along the orbit normal."""
     from adcskit.dynamics.quaternion import quaternion_multiply
     from adcskit.ephemeris.frames import orbit_frame
-    from adcskit.ephemeris.table import build_ephemeris
 
-    eph = build_ephemeris(sc, 1.0)
-    r, v = eph.r_eci[0], eph.v_eci[0]
+    r, v = epoch_position_velocity(sc)
     convention = "compass1" if sc.initial.relative_to == "compass1-orbit" else "nadir-x"
     A_on = orbit_frame(r[None], v[None], convention)[0]
     rate = np.linalg.norm(np.cross(r, v)) / (r @ r)

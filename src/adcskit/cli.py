@@ -83,6 +83,69 @@ def show(scenario: str = typer.Argument(..., help="preset name or TOML file")):
 
 
 @app.command()
+def campaign(
+    scenario: str = typer.Argument(..., help="preset name or TOML file (with [dispersions])"),
+    runs: int = typer.Option(..., "--runs", "-n", help="number of runs"),
+    out: Path = typer.Option(..., "--out", "-o", help="campaign folder"),
+    chunk: int = typer.Option(64, "--chunk", "-k", help="runs per vmap batch (and per file)"),
+    executor: str = typer.Option("local", "--executor",
+                                 help="local, dask (a LocalCluster) or dask://HOST:PORT"),
+    resume: bool = typer.Option(False, "--resume", help="continue the campaign in OUT"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar or table"),
+):
+    """Monte Carlo campaign: run i has the seed simulation.seed + i (its dispersions and
+    noise). Writes OUT/campaign.nc (per-run metrics, decimated histories; rewritten
+    atomically after each chunk), OUT/summary.json (p50/p95/p99/max, failed seeds),
+    plots and report.html. A killed campaign continues with --resume."""
+    import time
+
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+    from rich.table import Table
+
+    from adcskit.campaign import CampaignError, run_campaign
+
+    sc = _load(scenario)
+    t0 = time.perf_counter()
+    columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+               TextColumn("runs, {task.fields[rate]}"), TimeElapsedColumn(),
+               TimeRemainingColumn())
+    with Progress(*columns, disable=quiet) as bar:
+        task = bar.add_task(sc.name, total=runs, rate="-")
+        start = {}
+
+        def progress(done, total):
+            start.setdefault("done", done)
+            elapsed = time.perf_counter() - t0
+            rate = (done - start["done"]) / elapsed if elapsed > 0 else 0.0
+            bar.update(task, completed=done, total=total, rate=f"{rate:.1f} runs/s")
+
+        try:
+            summ = run_campaign(sc, runs, out, chunk=chunk, executor=executor, resume=resume,
+                                progress=progress)
+        except CampaignError as exc:
+            _fail(str(exc))
+    if not quiet:
+        table = Table(title=f"{summ['runs']} runs, {summ['failed']} failed")
+        for col in ("metric", "p50", "p95", "p99", "max"):
+            table.add_column(col)
+        for name, st in summ["metrics"].items():
+            if st["runs"]:
+                table.add_row(name, *(f"{st[k]:.4g}" for k in ("p50", "p95", "p99", "max")))
+        Console().print(table)
+        if summ["failed"]:
+            typer.echo(f"failed seeds: {summ['failed_seeds']}")
+        typer.echo(f"wrote {out}/campaign.nc, {out}/summary.json, {out}/report.html")
+
+
+@app.command()
 def validate(
     as_json: bool = typer.Option(False, "--json", help="print the rows as a JSON list"),
     only: list[str] = typer.Option(None, "--only", help="row id (repeatable); default: all"),

@@ -414,17 +414,50 @@ def run(scenario, seed: int | None = None, progress=None):
     return make_dataset(prep, logs, compile_s=compile_s, wall_s=wall_s, seeds=None)
 
 
+def _ephemeris_key(sc: Scenario) -> str:
+    """What the ephemeris stage depends on: runs with equal keys share one ephemeris."""
+    return "|".join([str(sc.epoch_utc), sc.orbit.model_dump_json(),
+                     sc.environment.model_dump_json(), sc.fsw.onboard.model_dump_json(),
+                     sc.simulation.model_dump_json(exclude={"seed"})])
+
+
+def _stack(trees):
+    return jax.tree_util.tree_map(lambda *x: jnp.stack(x), *trees)
+
+
 def run_batch(scenario, seeds, progress=None):
-    """Simulate one scenario for each seed under ``jax.vmap``; Dataset with a ``run`` dim."""
-    from adcskit.assemble import initial_state
+    """Run ``seed`` of the scenario for each seed (its dispersions drawn from it, see
+    ``realise``) under ``jax.vmap``; a Dataset with a ``run`` dimension. Runs whose draws
+    leave the model alone share it; runs with equal orbit, epoch and environment share one
+    ephemeris, otherwise each run has its own."""
+    from adcskit.assemble import build_model, initial_state
     from adcskit.results.dataset import make_dataset
 
-    prep = prepare(scenario)
+    base = load_scenario(scenario)
     seeds = [int(s) for s in seeds]
-    keys = jax.vmap(jax.random.PRNGKey)(jnp.asarray(seeds))
-    state = jax.vmap(lambda k: initial_state(prep.model, prep.scenario, k))(keys)
+    runs = [realise(base, s) for s in seeds]
+    prep = prepare(runs[0])
+    shared_model = not base.dispersions
+    models = [prep.model] if shared_model else [build_model(sc) for sc in runs]
+    structure = jax.tree_util.tree_structure(models[0])
+    for sc, m in zip(runs, models, strict=False):
+        if jax.tree_util.tree_structure(m) != structure:
+            raise ValueError(f"dispersions: run {sc.simulation.seed} changes the structure of "
+                             "the loop (a switch or an array size), not only its values; "
+                             "expected dispersions of numeric values")
+    keys = {_ephemeris_key(sc) for sc in runs}
+    if len(keys) == 1:
+        eph, eph_axis = prep.eph, None
+    else:
+        eph = _stack([prepare(sc).eph for sc in runs])
+        eph_axis = 0
+    model = models[0] if shared_model else _stack(models)
+    state = _stack([initial_state(models[0 if shared_model else k], sc,
+                                  jax.random.PRNGKey(sc.simulation.seed))
+                    for k, sc in enumerate(runs)])
     n = prep.segment_logs
     segment = jax.jit(jax.vmap(lambda model, s, eph: model.segment(s, eph, n),
-                               in_axes=(None, 0, None)))
+                               in_axes=(None if shared_model else 0, 0, eph_axis)))
+    prep = Prepared(base, model, eph, prep.n_log, prep.segment_logs, prep.n_segments)
     _, logs, compile_s, wall_s = _execute(prep, state, segment, progress)
     return make_dataset(prep, logs, compile_s=compile_s, wall_s=wall_s, seeds=seeds)

@@ -51,6 +51,13 @@ def interpolate(arrays: dict, step_s, t):
     return {key: a[k] + f * (a[k + 1] - a[k]) for key, a in arrays.items()}
 
 
+def truth_orbit(orb, t, ts, R_ei):
+    """(r, v) GCRS of the scenario's orbit at ``t`` seconds from epoch."""
+    if orb.model == "sgp4":
+        return orbit.sgp4_orbit(orb.tle_line1, orb.tle_line2, ts, R_ei)
+    return orbit.kepler_orbit(kepler_elements(orb), t, j2=orb.model == "kepler-j2")
+
+
 def build_ephemeris(scenario, duration_s: float) -> Ephemeris:
     """Truth orbit and environment from epoch to ``duration_s`` (plus one grid step of margin)."""
     env, orb = scenario.environment, scenario.orbit
@@ -59,10 +66,7 @@ def build_ephemeris(scenario, duration_s: float) -> Ephemeris:
     t = np.arange(int(np.ceil(duration_s / step)) + 2) * step
     ts = time_scales(epoch, t)
     R_ei = gcrs_to_itrs_matrix(ts)
-    if orb.model == "sgp4":
-        r, v = orbit.sgp4_orbit(orb.tle_line1, orb.tle_line2, ts, R_ei)
-    else:
-        r, v = orbit.kepler_orbit(kepler_elements(orb), t, j2=orb.model == "kepler-j2")
+    r, v = truth_orbit(orb, t, ts, R_ei)
     r_ecef = np.einsum("nij,nj->ni", R_ei, r)
     jd = ts.jd_utc[0] + ts.jd_utc[1]
     if env.magnetic_field == "igrf":

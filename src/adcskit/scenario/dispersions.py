@@ -3,8 +3,7 @@
 Each entry names a numeric field of the scenario by its dotted path and a distribution::
 
     [dispersions]
-    "initial.w_bn_body_rad_s" = { distribution = "uniform", low = -0.06, high = 0.06,
-                                  apply = "set" }
+    "initial.w_bn_body_rad_s" = { distribution = "uniform", low = -0.06, high = 0.06 }
     "initial.q_bn" = { distribution = "uniform-attitude" }
     "spacecraft.inertia_kg_m2" = { distribution = "normal", sigma = 0.05, apply = "scale" }
     "spacecraft.cg_m" = { distribution = "normal", sigma = [1e-3, 1e-3, 2e-3], truncate_sigma = 3 }
@@ -12,7 +11,8 @@ Each entry names a numeric field of the scenario by its dotted path and a distri
 - ``normal`` (``mean``, ``sigma``, optional ``truncate_sigma``: redrawn beyond it) and
   ``uniform`` (``low``, ``high``) take a scalar or one value per element (per axis);
   ``uniform-attitude`` is a uniformly distributed unit quaternion (Shoemake 1992).
-- ``apply``: ``add`` (default: value + draw), ``scale`` (value (1 + draw)), ``set`` (draw).
+- ``apply``: ``add`` (default: value + draw), ``scale`` (value (1 + draw)), ``set`` (draw;
+  in the example the drawn rates are added to the scenario's).
 - Besides the schema's own fields: ``orbit.raan_deg`` of an SGP4 orbit rewrites the TLE's RAAN
   (and its checksum); ``epoch_offset_s`` moves the epoch.
 

@@ -1,0 +1,82 @@
+"""Campaign plots (metric histograms with CDFs, envelopes over time) and report.html."""
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from adcskit.report.html import write_report  # noqa: E402
+
+KEY_METRICS = ("detumble_time_s", "final_body_rate_rad_s", "nadir_error_deg_max",
+               "nadir_error_deg_mean", "mode_switch_first_s", "charge_consumed_c",
+               "wheel_speed_max_rpm_1", "wheel_speed_max_rpm_2")
+
+
+def plot_metric_distributions(ds, path) -> bool:
+    ok = ~ds["failed"].values.astype(bool)
+    names = [n for n in KEY_METRICS if n in ds and np.isfinite(ds[n].values[ok]).any()]
+    if not names:
+        return False
+    fig, axes = plt.subplots(len(names), 2, figsize=(10, 2.6 * len(names)),
+                             constrained_layout=True, squeeze=False)
+    for (ax_h, ax_c), name in zip(axes, names, strict=True):
+        x = ds[name].values[ok]
+        x = np.sort(x[np.isfinite(x)])
+        ax_h.hist(x, bins=min(40, max(5, x.size // 5)), color="tab:blue", alpha=0.8)
+        ax_h.set_xlabel(name)
+        ax_h.set_ylabel("runs")
+        ax_c.plot(x, np.arange(1, x.size + 1) / x.size, color="k", lw=1.2)
+        for p, style in ((50, ":"), (95, "--"), (99, "-.")):
+            ax_c.axvline(np.percentile(x, p), color="tab:red", ls=style, lw=1, label=f"p{p}")
+        ax_c.set_xlabel(name)
+        ax_c.set_ylabel("fraction of runs")
+        ax_c.legend(fontsize=8, loc="lower right")
+        for ax in (ax_h, ax_c):
+            ax.grid(True, alpha=0.3)
+    axes[0, 0].set_title(f"{ok.sum()} runs: histograms")
+    axes[0, 1].set_title("empirical CDFs")
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return True
+
+
+def plot_envelopes(ds, path) -> None:
+    names = [n for n in ("body_rate_norm", "nadir_error_deg") if n in ds]
+    ok = ~ds["failed"].values.astype(bool)
+    t = ds["history_time"].values
+    fig, axes = plt.subplots(len(names), 1, figsize=(9, 3.3 * len(names)), sharex=True,
+                             constrained_layout=True, squeeze=False)
+    for ax, name in zip(axes[:, 0], names, strict=True):
+        x = ds[name].values[ok]
+        p5, p50, p95 = np.percentile(x, [5, 50, 95], axis=0)
+        ax.fill_between(t, p5, p95, color="tab:blue", alpha=0.3, label="p5-p95")
+        ax.plot(t, p50, color="tab:blue", lw=1.2, label="median")
+        ax.plot(t, x.max(0), color="tab:red", lw=0.8, label="max")
+        if name == "body_rate_norm":
+            ax.set_yscale("log")
+        ax.set_ylabel(f"{name} [{ds[name].attrs.get('units', '')}]")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8, loc="upper right")
+    axes[0, 0].set_title(f"envelopes over {ok.sum()} runs")
+    axes[-1, 0].set_xlabel("time since epoch [s]")
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def write_campaign_report(ds, summary: dict, scenario_toml: str, out: Path) -> None:
+    images = []
+    if plot_metric_distributions(ds, out / "metrics.png"):
+        images.append(out / "metrics.png")
+    plot_envelopes(ds, out / "envelopes.png")
+    images.append(out / "envelopes.png")
+    table = {"runs": summary["runs"], "failed": summary["failed"],
+             "failed_seeds": summary["failed_seeds"],
+             **{f"{name} {k}": v for name, stats in summary["metrics"].items()
+                for k, v in stats.items() if k != "runs"}}
+    write_report(out / "report.html", scenario_toml, table, images,
+                 title=f"adcskit campaign: {summary['scenario']}",
+                 description=f"{summary['runs']} runs, percentiles over the runs that did "
+                 "not fail")

@@ -1,0 +1,91 @@
+"""The scenario reference (docs/scenario.md), generated from the schema itself.
+
+``python -m adcskit.scenario.reference > docs/scenario.md``; a test keeps the file current.
+"""
+
+import types
+import typing
+
+from pydantic import BaseModel
+
+from adcskit.scenario.dispersions import Distribution
+from adcskit.scenario.schema import Scenario
+
+
+def _type_name(annotation) -> str:
+    origin = typing.get_origin(annotation)
+    if origin is typing.Annotated:
+        return _type_name(typing.get_args(annotation)[0])
+    if origin is typing.Literal:
+        return " \\| ".join(f'`"{a}"`' for a in typing.get_args(annotation))
+    if origin in (typing.Union, types.UnionType):
+        return " or ".join(_type_name(a) for a in typing.get_args(annotation))
+    if origin is list:
+        return f"list of {_type_name(typing.get_args(annotation)[0])}"
+    if origin is dict:
+        return "table of path = distribution"
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return f"table [{annotation.__name__}]"
+    return getattr(annotation, "__name__", str(annotation)).replace("NoneType", "none")
+
+
+def _default(field) -> str:
+    if field.is_required():
+        return "**required**"
+    value = field.default
+    if isinstance(value, BaseModel):
+        return "(table)"
+    return "none" if value is None else f"`{value!r}`".replace("'", '"')
+
+
+def _nested_models(annotation):
+    for arg in typing.get_args(annotation) or (annotation,):
+        if isinstance(arg, type) and issubclass(arg, BaseModel):
+            yield arg
+        elif typing.get_args(arg):
+            yield from _nested_models(arg)
+
+
+def _tables(model: type[BaseModel], path: str):
+    yield path, model
+    for name, field in model.model_fields.items():
+        for sub in _nested_models(field.annotation):
+            if sub is not Distribution:
+                yield from _tables(sub, f"{path}.{name}" if path else name)
+
+
+def reference() -> str:
+    lines = [
+        "# Scenario reference",
+        "",
+        "Generated from the schema (`python -m adcskit.scenario.reference`); do not edit.",
+        "Units are SI unless the key names them (`_km`, `_deg`, `_nt`, `_rpm`, ...). A",
+        "misspelled key is an error. `base = \"PRESET\"` starts from a preset: the file's",
+        "tables replace its values key by key. `adcskit show PRESET` prints any preset in",
+        "full.",
+        "",
+    ]
+    for path, model in _tables(Scenario, ""):
+        lines += [f"## `[{path}]`" if path else "## top level", ""]
+        doc = (model.__doc__ or "").strip()
+        if doc and not doc.startswith("!!!") and model.__module__.startswith("adcskit"):
+            lines += [" ".join(doc.split()), ""]
+        lines += ["| key | type | default | meaning |", "|---|---|---|---|"]
+        for name, field in model.model_fields.items():
+            desc = " ".join((field.description or "").split())
+            lines.append(f"| `{name}` | {_type_name(field.annotation)} | {_default(field)} | "
+                         f"{desc} |")
+        lines.append("")
+    lines += ["## `[dispersions]` entries", "", " ".join(
+        (Distribution.__doc__ or "").split()) or "Each entry: a distribution.", ""]
+    import adcskit.scenario.dispersions as d
+
+    lines += [d.__doc__.strip(), ""]
+    lines += ["| key | type | default |", "|---|---|---|"]
+    for name, field in Distribution.model_fields.items():
+        lines.append(f"| `{name}` | {_type_name(field.annotation)} | {_default(field)} |")
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    print(reference(), end="")

@@ -1,0 +1,127 @@
+"""Campaigns: reproducible whatever the chunking or executor, crash-safe, failures isolated."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from adcskit.campaign import CampaignError, run_campaign
+from adcskit.scenario import scenario_from_dict
+
+
+def scenario(**dispersions):
+    return scenario_from_dict({
+        "base": "compass1-detumble-ideal", "name": "campaign-test",
+        "simulation": {"step_s": 0.5, "duration_s": 300.0, "log_interval_s": 10.0},
+        "dispersions": dispersions or {
+            "initial.w_bn_body_rad_s": {"distribution": "uniform", "low": -0.3, "high": 0.3,
+                                        "apply": "set"},
+            "spacecraft.inertia_kg_m2": {"distribution": "normal", "sigma": 0.05,
+                                         "apply": "scale"}}})
+
+
+def load(folder):
+    with xr.open_dataset(folder / "campaign.nc", engine="h5netcdf") as ds:
+        return ds.load()
+
+
+def assert_same_runs(a, b):
+    assert a["seed"].values.tolist() == b["seed"].values.tolist()
+    for name in a.data_vars:
+        np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ref")
+    summary = run_campaign(scenario(), 6, out, chunk=6)
+    return out, summary
+
+
+def test_summary_has_percentiles_and_the_runs_differ(reference):
+    out, summary = reference
+    assert summary["runs"] == 6 and summary["failed"] == 0
+    stats = summary["metrics"]["final_body_rate_rad_s"]
+    assert stats["p50"] <= stats["p95"] <= stats["p99"] <= stats["max"]
+    ds = load(out)
+    assert ds["seed"].values.tolist() == list(range(6))
+    assert len(set(ds["final_body_rate_rad_s"].values)) == 6  # each run its own draw
+    assert json.loads((out / "summary.json").read_text())["runs"] == 6
+    assert (out / "report.html").exists() and (out / "envelopes.png").exists()
+
+
+def test_chunk_size_does_not_change_a_bit(reference, tmp_path):
+    run_campaign(scenario(), 6, tmp_path, chunk=4)
+    assert_same_runs(load(reference[0]), load(tmp_path))
+
+
+def test_dask_local_cluster_gives_the_same_numbers(reference, tmp_path):
+    pytest.importorskip("dask.distributed")
+    run_campaign(scenario(), 6, tmp_path, chunk=3, executor="dask")
+    assert_same_runs(load(reference[0]), load(tmp_path))
+
+
+def test_a_campaign_run_is_the_single_run_of_its_seed(reference):
+    from adcskit import run
+
+    ds = run(scenario(), seed=4)
+    single = float(np.linalg.norm(ds["w_bn_body"].values[-1]))
+    campaign = float(load(reference[0])["final_body_rate_rad_s"].values[4])
+    assert campaign == pytest.approx(single, rel=1e-12, abs=0)
+
+
+def test_nan_runs_are_marked_failed_and_leave_the_others_alone(tmp_path):
+    # rates of ~40 rad/s at a 0.5 s step: RK4 diverges for some draws (seeds 3-6)
+    wild = {"initial.w_bn_body_rad_s": {"distribution": "normal", "sigma": 40.0,
+                                        "apply": "set"}}
+    summary = run_campaign(scenario(**wild), 8, tmp_path / "all", chunk=8)
+    assert summary["failed"] >= 1 and summary["failed"] < 8
+    failed = summary["failed_seeds"]
+    good = [s for s in range(8) if s not in failed]
+    ds = load(tmp_path / "all")
+    assert ds["failed"].values.tolist() == [s in failed for s in range(8)]
+    assert np.isfinite(summary["metrics"]["final_body_rate_rad_s"]["max"])
+    # the same good runs, computed without the failing ones beside them
+    alone = run_campaign(scenario(**wild), good[-1] + 1, tmp_path / "alone", chunk=1)
+    ds_alone = load(tmp_path / "alone")
+    np.testing.assert_allclose(ds["final_body_rate_rad_s"].values[good],
+                               ds_alone["final_body_rate_rad_s"].values[good], rtol=1e-12)
+    assert alone["failed_seeds"] == [s for s in failed if s <= good[-1]]
+
+
+def test_killed_campaign_resumes_to_exactly_the_uninterrupted_runs(tmp_path):
+    toml = tmp_path / "s.toml"
+    from adcskit.scenario import to_toml
+
+    toml.write_text(to_toml(scenario()))
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "adcskit.cli", "campaign", str(toml), "--runs", "8",
+           "--chunk", "2", "--out", str(out), "--quiet"]
+    proc = subprocess.Popen(cmd)
+    deadline = time.time() + 300
+    while not (out / "chunks" / "chunk-00000.nc").exists():
+        assert time.time() < deadline and proc.poll() is None
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done = sorted(p.name for p in (out / "chunks").glob("*.nc"))
+    assert 1 <= len(done) < 4  # killed part-way
+    subprocess.run(cmd + ["--resume"], check=True)
+    uninterrupted = tmp_path / "whole"
+    run_campaign(scenario(), 8, uninterrupted, chunk=2)
+    assert_same_runs(load(out), load(uninterrupted))
+
+
+def test_campaign_folder_errors(tmp_path, reference):
+    with pytest.raises(CampaignError, match="holds a campaign already"):
+        run_campaign(scenario(), 6, reference[0], chunk=6)
+    with pytest.raises(CampaignError, match="no campaign"):
+        run_campaign(scenario(), 6, tmp_path / "none", chunk=6, resume=True)
+    with pytest.raises(CampaignError, match="chunk differs"):
+        run_campaign(scenario(), 6, reference[0], chunk=3, resume=True)

@@ -1,0 +1,90 @@
+"""Presets built on a base preset, dispersions drawn per run, and the generated reference."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from adcskit.ephemeris.orbit import parse_tle
+from adcskit.scenario import ScenarioError, load_scenario, realise, scenario_from_dict, to_toml
+from adcskit.scenario.reference import reference
+
+BASE = {"base": "compass1-detumble-ideal"}
+
+
+def test_base_preset_is_overlaid_key_by_key():
+    sc = scenario_from_dict({**BASE, "name": "x", "spacecraft": {"cg_m": [0.0, 0.001, 0.0]},
+                             "simulation": {"duration_s": 60.0}})
+    parent = load_scenario("compass1-detumble-ideal")
+    assert sc.spacecraft.cg_m == [0.0, 0.001, 0.0]
+    assert sc.spacecraft.inertia_kg_m2 == parent.spacecraft.inertia_kg_m2
+    # duration_s replaces the base's duration_orbits instead of clashing with it
+    assert sc.simulation.duration_s == 60.0 and sc.simulation.duration_orbits is None
+    assert load_scenario("compass1-lqr-outage").fsw.period_s == 1.0  # three levels down
+
+
+def test_bad_base_is_a_one_line_error():
+    with pytest.raises(ScenarioError, match="base = 'nope': unknown preset"):
+        scenario_from_dict({"base": "nope"})
+
+
+def dispersed(**dispersions):
+    return scenario_from_dict({**BASE, "dispersions": dispersions})
+
+
+def test_same_seed_same_draw_and_seeds_differ():
+    sc = dispersed(**{"initial.w_bn_body_rad_s": {"distribution": "uniform", "low": -0.06,
+                                                  "high": 0.06, "apply": "set"}})
+    a, b, c = realise(sc, 3), realise(sc, 3), realise(sc, 4)
+    assert a.initial.w_bn_body_rad_s == b.initial.w_bn_body_rad_s != c.initial.w_bn_body_rad_s
+    assert a.simulation.seed == 3 and a.dispersions == {}
+    draws = np.array([realise(sc, s).initial.w_bn_body_rad_s for s in range(400)])
+    assert draws.min() >= -0.06 and draws.max() <= 0.06
+    assert abs(draws.mean()) < 0.006 and draws.std() == pytest.approx(0.12 / np.sqrt(12), rel=0.1)
+
+
+def test_truncated_normal_per_axis_and_uniform_attitude():
+    sc = dispersed(**{"spacecraft.cg_m": {"distribution": "normal", "sigma": [1e-3, 2e-3, 0.0],
+                                          "truncate_sigma": 2.0},
+                      "initial.q_bn": {"distribution": "uniform-attitude"}})
+    cg = np.array([realise(sc, s).spacecraft.cg_m for s in range(300)])
+    assert np.abs(cg[:, 0]).max() <= 2e-3 and np.abs(cg[:, 1]).max() <= 4e-3
+    assert np.all(cg[:, 2] == 0.0)
+    from scipy.stats import truncnorm
+
+    assert cg[:, 1].std() == pytest.approx(2e-3 * truncnorm.std(-2, 2), rel=0.15)  # 0.880 sigma
+    q = np.array([realise(sc, s).initial.q_bn for s in range(300)])
+    np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-12)
+    assert np.abs(q.mean(0)).max() < 0.1  # no preferred attitude
+
+
+def test_inertia_stays_physical_and_raan_rewrites_the_tle():
+    sc = scenario_from_dict({"base": "compass1-lqr-disturbed", "dispersions": {
+        "spacecraft.inertia_kg_m2": {"distribution": "normal", "sigma": 0.3, "apply": "scale"},
+        "orbit.raan_deg": {"distribution": "uniform", "low": 10.0, "high": 20.0}}})
+    for s in range(50):
+        drawn = realise(sc, s)
+        I = np.diag(drawn.spacecraft.inertia_kg_m2) if np.ndim(
+            drawn.spacecraft.inertia_kg_m2) == 1 else np.asarray(drawn.spacecraft.inertia_kg_m2)
+        ev = np.linalg.eigvalsh(I)
+        assert ev[0] > 0 and ev[0] + ev[1] >= ev[2] * (1 - 1e-12)
+        sat = parse_tle(drawn.orbit.tle_line1, drawn.orbit.tle_line2)  # checksum valid
+        assert 149.4794 <= np.degrees(sat.nodeo) <= 159.4794
+
+
+def test_bad_dispersion_names_the_field():
+    with pytest.raises(ScenarioError, match="dispersions.initial.nope: no such numeric field"):
+        dispersed(**{"initial.nope": {"distribution": "normal", "sigma": 1.0}})
+    with pytest.raises(ScenarioError, match="sigma = -1.0"):
+        dispersed(**{"spacecraft.cg_m": {"distribution": "normal", "sigma": -1.0}})
+
+
+def test_dispersions_round_trip_through_show():
+    sc = load_scenario("microsat-mission")
+    assert scenario_from_dict(__import__("tomllib").loads(to_toml(sc))) == sc
+
+
+def test_docs_scenario_reference_is_current():
+    path = Path(__file__).parents[2] / "docs" / "scenario.md"
+    assert path.read_text() == reference(), "run: python -m adcskit.scenario.reference > " \
+        "docs/scenario.md"

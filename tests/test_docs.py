@@ -1,0 +1,32 @@
+"""The documentation's scenarios are valid scenarios."""
+
+import re
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from adcskit.scenario import realise, scenario_from_dict
+
+DOCS = Path(__file__).parents[1] / "docs"
+BLOCKS = re.findall(r"```toml\n(.*?)```", (DOCS / "tutorial.md").read_text(), re.S)
+
+
+@pytest.mark.parametrize("text", BLOCKS, ids=[f"block{k + 1}" for k in range(len(BLOCKS))])
+def test_tutorial_scenario_loads(text):
+    sc = realise(scenario_from_dict(tomllib.loads(text)), 1)
+    assert sc.spacecraft.inertia_kg_m2 is not None
+
+
+def test_tutorial_has_its_five_steps():
+    assert len(BLOCKS) == 5
+
+
+def test_tutorial_step_3_is_the_ideal_detumble_preset():
+    from adcskit import run
+    from adcskit.results.metrics import summary
+    from adcskit.validation import summary_of
+
+    sc = scenario_from_dict(tomllib.loads(BLOCKS[2]))
+    mine = summary(run(sc), realise(sc))["detumble_time_s"]
+    assert mine == summary_of("compass1-detumble-ideal")["detumble_time_s"]
