@@ -21,8 +21,15 @@ test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/python -m pytest -q
 
-bench: $(STAMP)
+BSK := benchmarks/.bsk-venv
+
+$(BSK)/bin/python:
+	$(PY) -m venv $(BSK)
+	$(BSK)/bin/python -m pip install -q bsk==2.12.1
+
+bench: $(STAMP) $(BSK)/bin/python
 	$(BIN)/python benchmarks/bench_detumble.py
+	$(BIN)/python benchmarks/bench_vs_basilisk.py --bsk-python $(BSK)/bin/python
 
 clean:
-	rm -rf runs build src/*.egg-info .pytest_cache
+	rm -rf runs build src/*.egg-info .pytest_cache benchmarks/results
