@@ -1,7 +1,9 @@
 """From a validated Scenario to the loop's components and initial state."""
 
+import functools
 import math
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -245,22 +247,9 @@ def build_controller(sc: Scenario):
         reference_rate=trk.reference_rate)
 
 
-def initial_attitude(sc: Scenario):
-    """(q_bn, euler angles, euler set) at t = 0."""
-    ini = sc.initial
-    if ini.euler_312_deg is not None:
-        s = jnp.radians(jnp.asarray(ini.euler_312_deg, float))
-        q = quaternion_from_matrix(euler.matrix_312(s))
-    else:
-        q = jnp.asarray(ini.q_bn, float)
-        s = euler.angles_312(attitude_matrix(q))
-    return q, s, jnp.zeros((), jnp.int64)
-
-
-def _from_orbit_frame(sc: Scenario, q_bo, w_bo):
-    """(q_bn, w_bn) from an attitude and rate given w.r.t. the orbit frame at epoch:
-    A_BN = A_BO A_ON, w_bn = w_bo + A_BO w_ON with w_ON = |r x v| / r^2 along the orbit normal."""
-    from adcskit.dynamics.quaternion import quaternion_multiply
+def _orbit_frame_at_epoch(sc: Scenario):
+    """(A_ON, w_ON in orbit axes) at epoch for ``initial.relative_to``: the rate
+    |r x v| / r^2 about the orbit normal."""
     from adcskit.ephemeris.frames import orbit_frame
 
     r, v = epoch_position_velocity(sc)
@@ -268,22 +257,29 @@ def _from_orbit_frame(sc: Scenario, q_bo, w_bo):
     A_on = orbit_frame(r[None], v[None], convention)[0]
     rate = np.linalg.norm(np.cross(r, v)) / (r @ r)
     w_on_o = np.array([0.0, -rate, 0.0]) if convention == "compass1" else np.array([0, 0, rate])
-    q_bn = quaternion_multiply(q_bo, quaternion_from_matrix(jnp.asarray(A_on)))
-    return q_bn, w_bo + attitude_matrix(q_bo) @ jnp.asarray(w_on_o)
+    return A_on, w_on_o
 
 
-def initial_state(model: LoopModel, sc: Scenario, key):
-    q, s, euler_set = initial_attitude(sc)
-    w0 = jnp.asarray(sc.initial.w_bn_body_rad_s, float)
-    if sc.initial.relative_to != "inertial":
-        q, w0 = _from_orbit_frame(sc, q, w0)
-        s = euler.angles_312(attitude_matrix(q))
+@functools.partial(jax.jit, static_argnames=("from_euler", "relative"))
+def _attitude_and_rate(euler_312_deg, q_given, w_given, A_on, w_on_o, from_euler, relative):
+    """(q_bn, w_bn) at t = 0; given w.r.t. the orbit frame: A_BN = A_BO A_ON and
+    w_bn = w_bo + A_BO w_ON."""
+    from adcskit.dynamics.quaternion import quaternion_multiply
+
+    q = quaternion_from_matrix(euler.matrix_312(jnp.radians(euler_312_deg))) if from_euler \
+        else q_given
+    if not relative:
+        return q, w_given
+    return (quaternion_multiply(q, quaternion_from_matrix(A_on)),
+            w_given + attitude_matrix(q) @ w_on_o)
+
+
+@jax.jit
+def _state(model: LoopModel, q, w0, speed, key):
+    s, euler_set = euler.angles_312(attitude_matrix(q)), jnp.zeros((), jnp.int64)
     if model.kinematics != "quaternion":
         s, euler_set = euler.switch_if_needed(s, euler_set, model.euler_tolerance)
-    n_w = 0 if model.wheels is None else model.wheels.axes_body.shape[0]
-    wh = sc.actuators.wheels
-    speed = (jnp.zeros(n_w) if wh is None or wh.initial_speed_rpm is None
-             else jnp.asarray(wh.initial_speed_rpm, float) * RPM)
+    n_w = speed.shape[0]
     readings = {"b_meas": jnp.zeros(3)}
     if model.sun_sensors is not None:
         readings.update(sun_meas=jnp.zeros(3), sun_valid=jnp.zeros((), bool))
@@ -301,3 +297,19 @@ def initial_state(model: LoopModel, sc: Scenario, key):
         "fsw": model.controller.init() if model.controller is not None else {},
         "charge_c": jnp.zeros(()), "step": jnp.zeros((), jnp.int64), "key": key,
     }
+
+
+def initial_state(model: LoopModel, sc: Scenario, key):
+    """The loop state at t = 0 (two compiled calls, so that campaigns build thousands fast)."""
+    ini = sc.initial
+    relative = ini.relative_to != "inertial"
+    A_on, w_on_o = _orbit_frame_at_epoch(sc) if relative else (np.eye(3), np.zeros(3))
+    q, w0 = _attitude_and_rate(np.asarray(ini.euler_312_deg or [0.0, 0.0, 0.0], float),
+                               np.asarray(ini.q_bn, float), np.asarray(ini.w_bn_body_rad_s, float),
+                               A_on, w_on_o, from_euler=ini.euler_312_deg is not None,
+                               relative=relative)
+    n_w = 0 if model.wheels is None else model.wheels.axes_body.shape[0]
+    wh = sc.actuators.wheels
+    speed = (np.zeros(n_w) if wh is None or wh.initial_speed_rpm is None
+             else np.asarray(wh.initial_speed_rpm, float) * RPM)
+    return _state(model, q, w0, speed, key)

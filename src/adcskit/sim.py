@@ -14,6 +14,8 @@ the decimated log leaves the loop. Long runs go in segments (one compiled functi
 progress bar can follow them.
 """
 
+import dataclasses
+import functools
 import math
 import time
 from dataclasses import dataclass
@@ -22,6 +24,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from adcskit._linalg import mv
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.actuators.magnetorquer import Magnetorquers, magnetic_torque
 from adcskit.actuators.reaction_wheel import ReactionWheels
@@ -36,7 +39,7 @@ from adcskit.dynamics.quaternion import (
     quaternion_from_matrix,
 )
 from adcskit.dynamics.rigid_body import angular_acceleration, rk4_step
-from adcskit.ephemeris.table import build_ephemeris, interpolate
+from adcskit.ephemeris.table import build_ephemeris, interpolate_packed, pack
 from adcskit.scenario import Scenario, load_scenario, realise
 from adcskit.sensors.gyro import Gyro
 from adcskit.sensors.horizon import HorizonSensor
@@ -110,10 +113,16 @@ class LoopModel:
     kinematics: str = static("quaternion")
     disturbances: tuple = static(("gravity_gradient",))
     srp_model: str = static("optical")
+    eph_layout: tuple = static(())  # columns of the packed ephemeris (see ``with_ephemeris``)
 
     # --- environment and attitude -------------------------------------------------------
     def environment(self, eph, t):
-        return interpolate(eph, self.ephemeris_step_s, t)
+        return interpolate_packed(eph, self.eph_layout, self.ephemeris_step_s, t)
+
+    def with_ephemeris(self, arrays: dict):
+        """(model, table): the model reading ``arrays`` packed into one table."""
+        table, layout = pack(arrays)
+        return dataclasses.replace(self, eph_layout=layout), table
 
     def attitude(self, att, euler_set):
         if self.kinematics == "quaternion":
@@ -131,18 +140,18 @@ class LoopModel:
         facets = self.facets.configured(deployed) if self.facets is not None else None
         if "drag" in self.disturbances:
             _, out["torque_drag"] = drag_force_torque(
-                facets, A @ env["v_rel_eci"], w, env["density"])
+                facets, mv(A, env["v_rel_eci"]), w, env["density"])
         if "srp" in self.disturbances:
             _, out["torque_srp"] = srp_force_torque(
-                facets, A @ env["sun_eci"], env["illumination"], self.srp_pressure_pa,
+                facets, mv(A, env["sun_eci"]), env["illumination"], self.srp_pressure_pa,
                 self.srp_model, self.reflectance)
         return out
 
     def torques(self, A, w, env, m_act, inertia, deployed):
-        b_body = A @ env["b_eci"]
+        b_body = mv(A, env["b_eci"])
         out = {"b_body": b_body, "torque_control": magnetic_torque(m_act, b_body)}
         if "gravity_gradient" in self.disturbances:
-            out["torque_gravity_gradient"] = gravity_gradient_torque(inertia, A @ env["r_eci"])
+            out["torque_gravity_gradient"] = gravity_gradient_torque(inertia, mv(A, env["r_eci"]))
         if "magnetic" in self.disturbances:
             out["torque_magnetic"] = residual_dipole_torque(self.residual_dipole_am2, b_body)
         out.update(self.disturbance_torques(A, w, env, deployed))
@@ -161,20 +170,20 @@ class LoopModel:
         p_mag, p_sun, p_hor, p_gyr = self.sensor_period_steps
         r["b_meas"] = jax.lax.cond(
             self._due(n, p_mag, self.tdm_window_steps),
-            lambda: self.magnetometer.measure(sensor_key(key, 0, n), A @ env["b_eci"], t,
+            lambda: self.magnetometer.measure(sensor_key(key, 0, n), mv(A, env["b_eci"]), t,
                                               s["m_act"]),
             lambda: r["b_meas"])
         if self.sun_sensors is not None:
             r["sun_meas"], r["sun_valid"] = jax.lax.cond(
                 self._due(n, p_sun),
-                lambda: self.sun_sensors.measure(sensor_key(key, 1, n), A @ env["sun_eci"],
+                lambda: self.sun_sensors.measure(sensor_key(key, 1, n), mv(A, env["sun_eci"]),
                                                  env["illumination"])[:2],
                 lambda: (r["sun_meas"], r["sun_valid"]))
         if self.horizon is not None:
             r_hat = env["r_eci"] / jnp.linalg.norm(env["r_eci"])
             r["nadir_meas"], r["nadir_valid"] = jax.lax.cond(
                 self._due(n, p_hor),
-                lambda: self.horizon.measure(sensor_key(key, 2, n), -(A @ r_hat)),
+                lambda: self.horizon.measure(sensor_key(key, 2, n), -mv(A, r_hat)),
                 lambda: (r["nadir_meas"], r["nadir_valid"]))
         if self.gyro is not None:
             r["w_meas"], r["gyro_bias"] = jax.lax.cond(
@@ -249,7 +258,7 @@ class LoopModel:
             dspeed = jnp.zeros_like(speed)
             if self.wheels is not None:
                 h_w = self.wheels.momentum_body(speed)
-                h_w_dot = wheel_tau @ self.wheels.axes_body
+                h_w_dot = jnp.sum(wheel_tau[:, None] * self.wheels.axes_body, 0)
                 dspeed = wheel_tau / self.wheels.rotor_inertia_kg_m2
             dw = angular_acceleration(inertia, inertia_inv, w, tau_ext, h_w, h_w_dot)
             datt = (quaternion_derivative(att, w) if self.kinematics == "quaternion"
@@ -369,13 +378,59 @@ def prepare(scenario, segment_s: float = 600.0) -> Prepared:
     seg = max(1, min(n_log, round(segment_s / dt_log)))
     n_segments = math.ceil(n_log / seg)
     # the ephemeris covers every padded interval of the last segment
-    eph = build_ephemeris(scenario, n_segments * seg * dt_log).loop_arrays()
-    eph = {k: eph[k] for k in model.needed_ephemeris()}
+    arrays = _loop_ephemeris(scenario, n_segments * seg * dt_log, tuple(model.needed_ephemeris()))
+    model, eph = model.with_ephemeris(arrays)
     return Prepared(scenario, model, eph, n_log, seg, n_segments)
 
 
-def _segment_fn(n_log):
-    return jax.jit(lambda model, state, eph: model.segment(state, eph, n_log))
+_EPHEMERIS: dict = {}
+
+
+def _loop_ephemeris(scenario, duration: float, keys: tuple) -> dict:
+    """The loop's ephemeris arrays, kept for the last few scenarios with the same orbit,
+    epoch and environment (the chunks of a campaign build it once)."""
+    key = (_ephemeris_key(scenario), duration, keys)
+    if key not in _EPHEMERIS:
+        eph = build_ephemeris(scenario, duration).loop_arrays()
+        if len(_EPHEMERIS) >= 4:
+            _EPHEMERIS.pop(next(iter(_EPHEMERIS)))
+        _EPHEMERIS[key] = {k: eph[k] for k in keys}
+    return _EPHEMERIS[key]
+
+
+@functools.cache
+def _segment_fn(n_log, in_axes=None):
+    """The jitted segment of ``n_log`` intervals; vmapped with ``in_axes`` (model, state,
+    ephemeris) for a batch. One function object per signature, so that compilations are
+    reused (see ``_compiled``)."""
+    def segment(model, state, eph):
+        return model.segment(state, eph, n_log)
+
+    if in_axes is None:
+        return jax.jit(segment)
+    model_axis, eph_axis = in_axes
+
+    def batch(model, state, eph):
+        # the runs of a batch step in lockstep: one step counter for all, so that the
+        # multi-rate schedule stays a branch (lax.cond) and is not turned into a select
+        axes = {k: None if k == "step" else 0 for k in state}
+        return jax.vmap(segment, in_axes=(model_axis, axes, eph_axis), out_axes=(axes, 0))(
+            model, state, eph)
+
+    return jax.jit(batch)
+
+
+_COMPILED: dict = {}
+
+
+def _compiled(segment, *args):
+    """Ahead-of-time compilation of ``segment`` for these arguments, cached on the function
+    and the arguments' structure, shapes and dtypes (campaign chunks compile once)."""
+    leaves, tree = jax.tree_util.tree_flatten(args)
+    key = (segment, tree, tuple((jnp.shape(x), jnp.result_type(x)) for x in leaves))
+    if key not in _COMPILED:
+        _COMPILED[key] = segment.lower(*args).compile()
+    return _COMPILED[key]
 
 
 def _execute(prep: Prepared, state, segment, progress=None):
@@ -383,7 +438,7 @@ def _execute(prep: Prepared, state, segment, progress=None):
 
     ``progress(done, total)`` is called after each segment."""
     t0 = time.perf_counter()
-    compiled = segment.lower(prep.model, state, prep.eph).compile()
+    compiled = _compiled(segment, prep.model, state, prep.eph)
     compile_s = time.perf_counter() - t0
     t1 = time.perf_counter()
     chunks = []
@@ -395,7 +450,7 @@ def _execute(prep: Prepared, state, segment, progress=None):
             progress(k + 1, prep.n_segments)
     jax.block_until_ready(state)
     wall_s = time.perf_counter() - t1
-    axis = 1 if jnp.ndim(state["step"]) == 1 else 0
+    axis = 1 if jnp.ndim(state["w"]) == 2 else 0  # a batch: (run, time, ...)
     logs = {k: np.concatenate([np.asarray(c[k]) for c in chunks], axis=axis) for k in chunks[0]}
     logs = {k: (v[:, : prep.n_log] if axis else v[: prep.n_log]) for k, v in logs.items()}
     return state, logs, compile_s, wall_s
@@ -422,7 +477,9 @@ def _ephemeris_key(sc: Scenario) -> str:
 
 
 def _stack(trees):
-    return jax.tree_util.tree_map(lambda *x: jnp.stack(x), *trees)
+    """One pytree with a leading run axis (stacked in numpy: thousands of small leaves)."""
+    return jax.tree_util.tree_map(lambda *x: jnp.asarray(np.stack([np.asarray(a) for a in x])),
+                                  *trees)
 
 
 def run_batch(scenario, seeds, progress=None):
@@ -438,7 +495,8 @@ def run_batch(scenario, seeds, progress=None):
     runs = [realise(base, s) for s in seeds]
     prep = prepare(runs[0])
     shared_model = not base.dispersions
-    models = [prep.model] if shared_model else [build_model(sc) for sc in runs]
+    models = [prep.model] if shared_model else [
+        dataclasses.replace(build_model(sc), eph_layout=prep.model.eph_layout) for sc in runs]
     structure = jax.tree_util.tree_structure(models[0])
     for sc, m in zip(runs, models, strict=False):
         if jax.tree_util.tree_structure(m) != structure:
@@ -452,12 +510,11 @@ def run_batch(scenario, seeds, progress=None):
         eph = _stack([prepare(sc).eph for sc in runs])
         eph_axis = 0
     model = models[0] if shared_model else _stack(models)
-    state = _stack([initial_state(models[0 if shared_model else k], sc,
-                                  jax.random.PRNGKey(sc.simulation.seed))
-                    for k, sc in enumerate(runs)])
-    n = prep.segment_logs
-    segment = jax.jit(jax.vmap(lambda model, s, eph: model.segment(s, eph, n),
-                               in_axes=(None if shared_model else 0, 0, eph_axis)))
+    states = [initial_state(models[0 if shared_model else k], sc,
+                            jax.random.PRNGKey(sc.simulation.seed)) for k, sc in enumerate(runs)]
+    state = {**_stack([{k: v for k, v in st.items() if k != "step"} for st in states]),
+             "step": states[0]["step"]}
+    segment = _segment_fn(prep.segment_logs, (None if shared_model else 0, eph_axis))
     prep = Prepared(base, model, eph, prep.n_log, prep.segment_logs, prep.n_segments)
     _, logs, compile_s, wall_s = _execute(prep, state, segment, progress)
     return make_dataset(prep, logs, compile_s=compile_s, wall_s=wall_s, seeds=seeds)

@@ -40,7 +40,7 @@ class ReactionWheels:
         return jnp.where(blocked, 0.0, torque_cmd)
 
     def momentum_body(self, speed):
-        return (self.rotor_inertia_kg_m2 * speed) @ self.axes_body
+        return jnp.sum((self.rotor_inertia_kg_m2 * speed)[..., None] * self.axes_body, -2)
 
     def measure_speed(self, key, speed):
         return speed + self.speed_noise_rad_s * jax.random.normal(key, speed.shape)

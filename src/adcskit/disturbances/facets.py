@@ -85,7 +85,7 @@ def drag_force_torque(f: Facets, v_rel_body, w_body, density):
 def srp_force_torque(f: Facets, sun_body, illumination, pressure, model="optical",
                      reflectance=0.0):
     """Total solar-radiation force [N] and torque [N m] about the CG, body axes."""
-    cos = f.normal_body @ sun_body
+    cos = jnp.sum(f.normal_body * sun_body, -1)
     lit = jnp.where(cos > 0, cos, 0.0) * f.area_m2 * pressure * illumination  # (F,)
     if model == "optical":
         rho_s, rho_d = f.rho[:, 0], f.rho[:, 1]

@@ -9,9 +9,10 @@ T_gg = 3 w0^2 (o3 x I o3).
 
 import jax.numpy as jnp
 
+from adcskit._linalg import mv
 from adcskit.ephemeris.constants import MU_EARTH
 
 
 def gravity_gradient_torque(inertia, r_body, mu=MU_EARTH):
     r2 = jnp.sum(r_body**2)
-    return 3.0 * mu / (r2 * r2 * jnp.sqrt(r2)) * jnp.cross(r_body, inertia @ r_body)
+    return 3.0 * mu / (r2 * r2 * jnp.sqrt(r2)) * jnp.cross(r_body, mv(inertia, r_body))

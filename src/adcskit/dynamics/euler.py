@@ -18,6 +18,8 @@ attitude matrix (eq. 9) and continues there. Set 0 is 312, set 1 is 313.
 
 import jax.numpy as jnp
 
+from adcskit._linalg import mm
+
 
 def _r1(a):
     c, s, o, z = jnp.cos(a), jnp.sin(a), jnp.ones_like(a), jnp.zeros_like(a)
@@ -38,11 +40,11 @@ def _r3(a):
 
 
 def matrix_312(s):
-    return _r2(s[..., 2]) @ _r1(s[..., 1]) @ _r3(s[..., 0])
+    return mm(mm(_r2(s[..., 2]), _r1(s[..., 1])), _r3(s[..., 0]))
 
 
 def matrix_313(s):
-    return _r3(s[..., 2]) @ _r1(s[..., 1]) @ _r3(s[..., 0])
+    return mm(mm(_r3(s[..., 2]), _r1(s[..., 1])), _r3(s[..., 0]))
 
 
 def angles_312(A):

@@ -13,6 +13,8 @@ function accepts leading batch dimensions.
 
 import jax.numpy as jnp
 
+from adcskit._linalg import mv
+
 
 def cross_matrix(a):
     """[a x], so that ``cross_matrix(a) @ b == cross(a, b)`` (Gießelmann 2006, eq. 2.12)."""
@@ -56,7 +58,7 @@ def omega_matrix(w):
 
 def quaternion_derivative(q, w_body):
     """q' = 1/2 Omega(w) q  (Gießelmann 2006, eq. 2.14)."""
-    return 0.5 * jnp.einsum("...ij,...j->...i", omega_matrix(w_body), q)
+    return 0.5 * mv(omega_matrix(w_body), q)
 
 
 def quaternion_multiply(p, q):

@@ -12,13 +12,14 @@ with w = w_bn_body and tau the external torque, together with the quaternion kin
 import jax
 import jax.numpy as jnp
 
+from adcskit._linalg import mv
 from adcskit.dynamics.quaternion import quaternion_derivative
 
 
 def angular_acceleration(inertia, inertia_inv, w, torque, h_wheel=0.0, h_wheel_dot=0.0):
     """w' = I^-1 (-w x (I w + h_w) + tau - h_w')."""
-    h_total = inertia @ w + h_wheel
-    return inertia_inv @ (-jnp.cross(w, h_total) + torque - h_wheel_dot)
+    h_total = mv(inertia, w) + h_wheel
+    return mv(inertia_inv, -jnp.cross(w, h_total) + torque - h_wheel_dot)
 
 
 def attitude_derivative(inertia, inertia_inv, q, w, torque, h_wheel=0.0, h_wheel_dot=0.0):

@@ -4,6 +4,7 @@ vectorised numpy and linearly interpolated inside the attitude loop."""
 from dataclasses import dataclass
 from datetime import datetime
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -40,6 +41,30 @@ class Ephemeris:
     def loop_arrays(self) -> dict:
         """The arrays the attitude loop interpolates, as JAX arrays."""
         return {k: jnp.asarray(getattr(self, k)) for k in self.LOOP_FIELDS}
+
+
+def pack(arrays: dict) -> tuple:
+    """(table (n, D), layout): the arrays side by side, so that the loop interpolates all of
+    them with one gather; ``layout`` holds (key, first column, trailing shape)."""
+    layout, columns, start = [], [], 0
+    for key, a in arrays.items():
+        a = jnp.asarray(a, float)
+        shape = a.shape[1:]
+        width = int(np.prod(shape)) if shape else 1
+        layout.append((key, start, shape))
+        columns.append(a.reshape(a.shape[0], width))
+        start += width
+    return jnp.concatenate(columns, axis=1), tuple(layout)
+
+
+def interpolate_packed(table, layout: tuple, step_s, t) -> dict:
+    """Linear interpolation of a packed table at time t [s] (JAX, traceable)."""
+    x = t / step_s
+    k = jnp.clip(jnp.floor(x).astype(jnp.int64), 0, table.shape[0] - 2)
+    rows = jax.lax.dynamic_slice_in_dim(table, k, 2, axis=0)
+    v = rows[0] + (x - k) * (rows[1] - rows[0])
+    return {key: v[start:start + (int(np.prod(shape)) if shape else 1)].reshape(shape)
+            for key, start, shape in layout}
 
 
 def interpolate(arrays: dict, step_s, t):

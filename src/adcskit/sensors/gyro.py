@@ -11,6 +11,7 @@ correlation time tau, starting from the fixed bias b0.
 import jax
 import jax.numpy as jnp
 
+from adcskit._linalg import mv
 from adcskit._pytree import pytree_dataclass
 
 
@@ -29,7 +30,7 @@ class Gyro:
     def measure(self, key, w_body, bias):
         k1, k2 = jax.random.split(key)
         sigma_w = self.arw_rad_per_sqrt_s / jnp.sqrt(self.sample_time_s)
-        w = self.misalignment @ w_body + bias + sigma_w * jax.random.normal(k1, (3,))
+        w = mv(self.misalignment, w_body) + bias + sigma_w * jax.random.normal(k1, (3,))
         a = jnp.exp(-self.sample_time_s / self.bias_correlation_s)
         bias_next = a * bias + self.bias_instability_rad_s * jnp.sqrt(1 - a * a) * \
             jax.random.normal(k2, (3,))

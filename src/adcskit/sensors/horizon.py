@@ -10,6 +10,7 @@ Valid when the nadir lies within FOV / 2 of the boresight; otherwise the output 
 import jax
 import jax.numpy as jnp
 
+from adcskit._linalg import mv
 from adcskit._pytree import pytree_dataclass
 
 
@@ -21,7 +22,7 @@ class HorizonSensor:
     sigma_rad: float
 
     def measure(self, key, nadir_body):
-        n = self.misalignment @ nadir_body + self.sigma_rad * jax.random.normal(key, (3,))
+        n = mv(self.misalignment, nadir_body) + self.sigma_rad * jax.random.normal(key, (3,))
         n = n / jnp.linalg.norm(n)
-        valid = nadir_body @ self.boresight_body >= self.cos_half_fov
+        valid = jnp.sum(nadir_body * self.boresight_body) >= self.cos_half_fov
         return jnp.where(valid, n, 0.0), valid

@@ -13,6 +13,7 @@ to the resolution.
 
 import jax.numpy as jnp
 
+from adcskit._linalg import mv
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.sensors.noise import gaussian, quantise, uniform_peak
 
@@ -31,14 +32,14 @@ class Magnetometer:
     noise_kind: str = static("none")  # none, gaussian (noise_t = sigma), uniform (peak)
 
     def measure(self, key, b_body, t, m_coils):
-        b = (1.0 + self.scale_factor) * (self.misalignment @ b_body) + self.bias_t
+        b = (1.0 + self.scale_factor) * mv(self.misalignment, b_body) + self.bias_t
         b = b + self.periodic_amplitude_t * jnp.sin(
             2 * jnp.pi * t / self.periodic_period_s + self.periodic_phase_rad)
         if self.noise_kind == "gaussian":
             b = b + gaussian(key, (3,), self.noise_t)
         elif self.noise_kind == "uniform":
             b = b + uniform_peak(key, (3,), self.noise_t)
-        b = b + self.coil_coupling_t_per_am2 @ m_coils
+        b = b + mv(self.coil_coupling_t_per_am2, m_coils)
         return quantise(b, self.resolution_t)
 
 

@@ -16,6 +16,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from adcskit._linalg import mv
 from adcskit._pytree import pytree_dataclass
 
 
@@ -40,8 +41,7 @@ class SunSensorHeads:
 
     def measure(self, key, sun_body, illumination):
         """(s_meas_body (3,), valid, head_valid (H,))."""
-        s_ss = jnp.einsum("hij,hj->hi", self.misalignment, jnp.einsum("hji,j->hi", self.frames,
-                                                                        sun_body))
+        s_ss = mv(self.misalignment, jnp.sum(self.frames * sun_body[None, :, None], -2))
         in_fov = s_ss[:, 2] >= self.cos_half_fov
         valid = in_fov & (illumination > 0.5)
         safe_z = jnp.where(in_fov, s_ss[:, 2], 1.0)
@@ -50,7 +50,7 @@ class SunSensorHeads:
         beta = jnp.arctan2(s_ss[:, 0], safe_z) + noise[:, 1]
         v = jnp.stack([jnp.tan(beta), jnp.tan(alpha), jnp.ones_like(alpha)], -1)
         v = v / jnp.linalg.norm(v, axis=-1, keepdims=True)
-        v_body = jnp.einsum("hij,hj->hi", self.frames, v) * valid[:, None]
+        v_body = mv(self.frames, v) * valid[:, None]
         total = jnp.sum(v_body, 0)
         norm = jnp.linalg.norm(total)
         any_valid = jnp.any(valid)
