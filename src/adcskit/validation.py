@@ -68,6 +68,24 @@ def _mode_switch_s(name: str) -> float:
     return switches[0]["time_s"] if switches else float("inf")
 
 
+def _sizing(key: str) -> float:
+    import math
+
+    from adcskit.design import sizing
+    from adcskit.design.magnetorquer import magnetorquer_table
+    from adcskit.design.presets import PRESETS
+
+    if key == "c-bound":
+        return sizing.bdot_gain(0.052, 0.328, 4.65e-5)["c_bound"]
+    if key == "k-w":
+        m = PRESETS["microsat-stowed"]
+        return sizing.bdot_gain(15.0, 0.06, 5e-5, m.mean_motion, math.radians(m.xi_deg),
+                                8.1667)["k_w"]
+    if key == "budget":
+        return sizing.disturbance_budget()["total_nm"]
+    return magnetorquer_table()["temperatures"]["0"]["dipole_mam2"]
+
+
 def _design(key: str) -> float:
     from adcskit.design.lqr import compass1_lqr
     from adcskit.design.presets import PRESETS
@@ -189,6 +207,14 @@ ROWS: list[Row] = [
         "±2 %", lambda: _design("mu-7.8"), _within(0.0684, 0.02)),
     Row("floquet-7.9", f"{G} §7.3.4", "max |Floquet multiplier|, reduced yaw", "-", "0.2892",
         "±3 %", lambda: _design("mu-7.9"), _within(0.2892, 0.03)),
+    Row("bdot-gain-bound", f"{G} eq. 7.3", "B-dot gain bound C", "A m^2 s/T", "3409.4",
+        "±0.1", lambda: _sizing("c-bound"), lambda v: abs(v - 3409.4) <= 0.1),
+    Row("microsat-k-w", f"{P} eq. 36", "normalised B-dot gain k_w, stowed", "kg m^2/s",
+        "0.0363", "±5e-5", lambda: _sizing("k-w"), lambda v: abs(v - 0.0363) <= 5e-5),
+    Row("disturbance-budget", f"{G} Table 3.5", "worst-case total disturbance torque", "N m",
+        "5.95e-7", "±1 %", lambda: _sizing("budget"), _within(5.95e-7, 0.01)),
+    Row("magnetorquer-0c", f"{G} Table 4.3", "magnetorquer dipole at 0 C", "mA m^2", "80.62",
+        "±0.01", lambda: _sizing("dipole"), lambda v: abs(v - 80.62) <= 0.01),
 ]
 
 

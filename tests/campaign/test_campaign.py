@@ -125,3 +125,29 @@ def test_campaign_folder_errors(tmp_path, reference):
         run_campaign(scenario(), 6, tmp_path / "none", chunk=6, resume=True)
     with pytest.raises(CampaignError, match="chunk differs"):
         run_campaign(scenario(), 6, reference[0], chunk=3, resume=True)
+
+
+def test_existing_dask_scheduler_by_address(reference, tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        address = cluster.scheduler_address.removeprefix("tcp://")
+        run_campaign(scenario(), 6, tmp_path, chunk=6, executor=f"dask://{address}")
+    assert_same_runs(load(reference[0]), load(tmp_path))
+
+
+def test_epoch_and_raan_dispersions_give_each_run_its_own_ephemeris():
+    from adcskit import run, run_batch
+
+    sc = scenario_from_dict({
+        "base": "compass1-lqr-disturbed", "fsw": {"period_s": 0.5},
+        "simulation": {"step_s": 0.5, "duration_s": 200.0, "log_interval_s": 10.0},
+        "dispersions": {"epoch_offset_s": {"distribution": "uniform", "low": 0, "high": 3000},
+                        "orbit.raan_deg": {"distribution": "normal", "sigma": 5.0}}})
+    batch = run_batch(sc, [3, 4])
+    for k, seed in enumerate([3, 4]):
+        single = run(sc, seed=seed)
+        np.testing.assert_allclose(batch["r_eci"].values[k], single["r_eci"].values, rtol=1e-12)
+        np.testing.assert_allclose(batch["w_bn_body"].values[k], single["w_bn_body"].values,
+                                   rtol=1e-10, atol=1e-15)
+    assert not np.allclose(batch["r_eci"].values[0], batch["r_eci"].values[1])
