@@ -14,7 +14,8 @@ takes it from the Kepler solution.
 Prints one table and writes benchmarks/results/vs_basilisk.json. Figures: Basilisk's
 ExecuteSimulation time only (its imports and set-up excluded, which favours it); adcskit's
 compiled execution (compile time reported apart), single run best of --reps, a vmap batch,
-and a --campaign-runs campaign through ``run_campaign`` (metrics and files included).
+and a --campaign-runs campaign through ``run_campaign`` with one worker process per core
+(their start-up and compilation, metrics and files included).
 """
 
 import argparse
@@ -99,14 +100,19 @@ def adcskit_batch(field: str, runs: int) -> dict:
 
 
 def adcskit_campaign(field: str, runs: int, chunk: int) -> dict:
+    """As ``adcskit campaign``: one worker process per core, each compiling its own loop."""
+    import os
+
     from adcskit.campaign import run_campaign
     from adcskit.scenario import scenario_from_dict
 
     sc = scenario_from_dict(scenario_dict(field, dispersed=True))
+    workers = os.cpu_count() or 1
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        run_campaign(sc, runs, Path(tmp) / "c", chunk=chunk)
-        return {"runs": runs, "chunk": chunk, "total_s": time.perf_counter() - t0}
+        run_campaign(sc, runs, Path(tmp) / "c", chunk=chunk, workers=workers)
+        return {"runs": runs, "chunk": chunk, "workers": workers,
+                "total_s": time.perf_counter() - t0}
 
 
 def main():

@@ -84,19 +84,23 @@ def show(scenario: str = typer.Argument(..., help="preset name or TOML file")):
 
 @app.command()
 def campaign(
-    scenario: str = typer.Argument(..., help="preset name or TOML file (with [dispersions])"),
+    scenario: str = typer.Argument(
+        ..., help="preset name or TOML file; its dispersions are drawn per run"),
     runs: int = typer.Option(..., "--runs", "-n", help="number of runs"),
     out: Path = typer.Option(..., "--out", "-o", help="campaign folder"),
     chunk: int = typer.Option(64, "--chunk", "-k", help="runs per vmap batch (and per file)"),
     executor: str = typer.Option("local", "--executor",
                                  help="local, dask (a LocalCluster) or dask://HOST:PORT"),
     resume: bool = typer.Option(False, "--resume", help="continue the campaign in OUT"),
+    workers: int = typer.Option(None, "--workers", "-j",
+                                help="local executor: processes (default: the CPU count)"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar or table"),
 ):
     """Monte Carlo campaign: run i has the seed simulation.seed + i (its dispersions and
     noise). Writes OUT/campaign.nc (per-run metrics, decimated histories; rewritten
     atomically after each chunk), OUT/summary.json (p50/p95/p99/max, failed seeds),
     plots and report.html. A killed campaign continues with --resume."""
+    import os
     import time
 
     from rich.console import Console
@@ -129,7 +133,7 @@ def campaign(
 
         try:
             summ = run_campaign(sc, runs, out, chunk=chunk, executor=executor, resume=resume,
-                                progress=progress)
+                                progress=progress, workers=workers or os.cpu_count() or 1)
         except CampaignError as exc:
             _fail(str(exc))
     if not quiet:

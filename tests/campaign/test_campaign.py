@@ -61,6 +61,11 @@ def test_chunk_size_does_not_change_a_bit(reference, tmp_path):
     assert_same_runs(load(reference[0]), load(tmp_path))
 
 
+def test_local_worker_processes_give_the_same_numbers(reference, tmp_path):
+    run_campaign(scenario(), 6, tmp_path, chunk=2, workers=2)
+    assert_same_runs(load(reference[0]), load(tmp_path))
+
+
 def test_dask_local_cluster_gives_the_same_numbers(reference, tmp_path):
     pytest.importorskip("dask.distributed")
     run_campaign(scenario(), 6, tmp_path, chunk=3, executor="dask")
@@ -102,7 +107,7 @@ def test_killed_campaign_resumes_to_exactly_the_uninterrupted_runs(tmp_path):
     toml.write_text(to_toml(scenario()))
     out = tmp_path / "killed"
     cmd = [sys.executable, "-m", "adcskit.cli", "campaign", str(toml), "--runs", "8",
-           "--chunk", "2", "--out", str(out), "--quiet"]
+           "--chunk", "2", "--out", str(out), "--quiet", "--workers", "1"]
     proc = subprocess.Popen(cmd)
     deadline = time.time() + 300
     while not (out / "chunks" / "chunk-00000.nc").exists():

@@ -58,7 +58,7 @@ def simulate_chunk(scenario_toml: str, seeds: list[int]) -> xr.Dataset:
     import tomllib
 
     from adcskit.results.metrics import BORESIGHTS, nadir_error_deg, summary, target_frame
-    from adcskit.scenario import realise, scenario_from_dict
+    from adcskit.scenario import scenario_from_dict
     from adcskit.sim import run_batch
 
     base = scenario_from_dict(tomllib.loads(scenario_toml))
@@ -78,8 +78,10 @@ def simulate_chunk(scenario_toml: str, seeds: list[int]) -> xr.Dataset:
             nadir = nadir_error_deg(one, base.metrics.boresight_body or BORESIGHTS[frame])
             nadir_hist.append(nadir[::stride])
         if finite:
-            with np.errstate(invalid="ignore"):
-                rows.append(flat_metrics(summary(one, realise(base, seed))))
+            # the metrics read only the scenario's [metrics], controller and seed
+            run_k = base.model_copy(update={"simulation": base.simulation.model_copy(
+                update={"seed": seed})})
+            rows.append(flat_metrics(summary(one, run_k)))
         else:
             rows.append({})
     names = sorted({n for r in rows for n in r})
@@ -101,9 +103,19 @@ class CampaignError(ValueError):
     """A campaign that cannot start or resume; the message says why and what to do."""
 
 
-def _local(tasks) -> Iterator:
-    for task in tasks:
-        yield task, simulate_chunk(*task[1:])
+def _local(tasks, workers: int = 1) -> Iterator:
+    """In this process, or in ``workers`` spawned processes (one chunk each at a time)."""
+    if workers <= 1:
+        for task in tasks:
+            yield task, simulate_chunk(*task[1:])
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = {pool.submit(simulate_chunk, *task[1:]): task for task in tasks}
+        for future in as_completed(futures):
+            yield futures[future], future.result()
 
 
 def _dask(address: str | None, tasks) -> Iterator:
@@ -129,9 +141,9 @@ def _dask(address: str | None, tasks) -> Iterator:
             cluster.close()
 
 
-def executor_map(executor: str) -> Callable:
+def executor_map(executor: str, workers: int = 1) -> Callable:
     if executor == "local":
-        return _local
+        return lambda tasks: _local(tasks, workers)
     if executor == "dask":
         return lambda tasks: _dask(None, tasks)
     if executor.startswith("dask://"):
@@ -140,15 +152,18 @@ def executor_map(executor: str) -> Callable:
 
 
 def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str = "local",
-                 resume: bool = False, progress: Callable | None = None) -> dict:
+                 resume: bool = False, progress: Callable | None = None,
+                 workers: int = 1) -> dict:
     """Run the campaign into ``out``; returns the summary (also written as summary.json).
 
-    ``progress(done_runs, total_runs)`` is called after each chunk."""
+    ``workers``: processes of the local executor. ``progress(done_runs, total_runs)`` is
+    called after each chunk."""
     from adcskit.campaign.report import write_campaign_report
     from adcskit.scenario import load_scenario, to_toml
 
-    if runs < 1 or chunk < 1:
-        raise CampaignError(f"--runs {runs}, --chunk {chunk}: expected positive integers")
+    if runs < 1 or chunk < 1 or workers < 1:
+        raise CampaignError(f"--runs {runs}, --chunk {chunk}, --workers {workers}: expected "
+                            "positive integers")
     base = load_scenario(scenario)
     scenario_toml = to_toml(base)
     seed0 = base.simulation.seed
@@ -177,7 +192,7 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
     if progress is not None:
         progress(done_runs, runs)
     t0 = time.perf_counter()
-    for task, result in executor_map(executor)(todo):
+    for task, result in executor_map(executor, workers)(todo):
         write_netcdf(result, path_of[task[0]])
         done_runs += len(task[2])
         _assemble(path_of, out / "campaign.nc", scenario_toml, runs)

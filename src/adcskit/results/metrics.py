@@ -30,8 +30,8 @@ def settling_time(time_s: np.ndarray, value: np.ndarray, threshold: float):
     return float(time_s[above[-1] + 1])
 
 
-def body_rate_norm(ds: xr.Dataset) -> xr.DataArray:
-    return np.sqrt((ds["w_bn_body"] ** 2).sum("axis"))
+def body_rate_norm(ds: xr.Dataset) -> np.ndarray:
+    return np.linalg.norm(ds["w_bn_body"].values, axis=-1)
 
 
 def target_frame(scenario) -> str:
@@ -84,7 +84,7 @@ def mode_switches(ds: xr.Dataset) -> list[dict]:
 def summary(ds: xr.Dataset, scenario) -> dict:
     met = scenario.metrics
     t = ds["time"].values
-    rate = body_rate_norm(ds).values
+    rate = body_rate_norm(ds)
     settled_from = t[-1] / 2 if met.settled_from_s is None else met.settled_from_s
     settled = t >= settled_from
     out = {
@@ -114,7 +114,7 @@ def summary(ds: xr.Dataset, scenario) -> dict:
     out["dipole_max_am2"] = np.abs(ds["m_act"].values).max(0).tolist()
     out["charge_consumed_c"] = float(ds["charge_c"].values[-1])
     out["disturbance_max_nm"] = {
-        name: float(np.sqrt((ds[f"torque_{name}"] ** 2).sum("axis")).max())
+        name: float(np.linalg.norm(ds[f"torque_{name}"].values, axis=-1).max())
         for name in DISTURBANCES if f"torque_{name}" in ds}
     out.update({
         "wall_time_s": float(ds.attrs["wall_time_s"]),
