@@ -6,6 +6,7 @@
 from pathlib import Path
 
 from adcskit.report.plots import plot_actuators, plot_attitude, plot_rate_and_dipole
+from adcskit.scenario import load_scenario
 from adcskit.validation import run_preset, summary_of
 
 OUT = Path(__file__).parent / "img"
@@ -16,7 +17,8 @@ def main():
     for name in ("compass1-detumble-ideal", "compass1-detumble-worst", "compass1-passive"):
         s = summary_of(name)
         plot_rate_and_dipole(run_preset(name), OUT / f"{name}-rates.png",
-                             s["detumble_threshold_rad_s"], s["detumble_time_s"])
+                             s["detumble_threshold_rad_s"], s["detumble_time_s"],
+                             inertia=load_scenario(name).inertia)
     for name in ("compass1-lqr-ideal", "compass1-lqr-reduced-yaw", "compass1-lqr-cg-y",
                  "compass1-lqr-inverted", "compass1-lqr-outage", "compass1-passive"):
         plot_attitude(run_preset(name), OUT / f"{name}-attitude.png", "compass1-orbit",

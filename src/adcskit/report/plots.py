@@ -7,12 +7,18 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def plot_rate_and_dipole(ds, path, threshold_rad_s=None, detumble_time_s=None):
-    """|w_bn| (log scale) and the commanded dipole per axis over time."""
+def plot_rate_and_dipole(ds, path, threshold_rad_s=None, detumble_time_s=None, inertia=None):
+    """|w_bn| (log scale), the commanded dipole per axis and, given the inertia, the kinetic
+    energy 1/2 w^T I w with the coils' total current (Gießelmann Fig. 7.1-7.4)."""
     t = ds["time"].values
     w = np.linalg.norm(ds["w_bn_body"].values, axis=-1)
     m = ds["m_cmd"].values
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True, constrained_layout=True)
+    commanded = bool(np.any(m != 0))  # a passive run has no dipole or current to show
+    rows = 1 + commanded + (inertia is not None)
+    fig, axes = plt.subplots(rows, 1, figsize=(9, 3.2 * rows + 0.2), sharex=True,
+                             constrained_layout=True, squeeze=False)
+    axes = axes[:, 0]
+    ax1 = axes[0]
     ax1.semilogy(t, w, color="k", lw=1.2, label="|ω_bn|")
     for k, name in enumerate("xyz"):
         ax1.semilogy(t, np.abs(ds["w_bn_body"].values[:, k]), lw=0.6, alpha=0.6,
@@ -20,20 +26,37 @@ def plot_rate_and_dipole(ds, path, threshold_rad_s=None, detumble_time_s=None):
     if threshold_rad_s is not None:
         ax1.axhline(threshold_rad_s, color="tab:red", ls="--", lw=1,
                     label=f"threshold {threshold_rad_s} rad/s")
-    if detumble_time_s is not None:
+    if detumble_time_s is not None and detumble_time_s > t[0]:
         ax1.axvline(detumble_time_s, color="tab:red", lw=1,
                     label=f"detumbled at {detumble_time_s:.0f} s")
     ax1.set_ylabel("body rate [rad/s]")
     ax1.set_ylim(bottom=max(1e-5, w.min() / 2))
     ax1.grid(True, which="both", alpha=0.3)
     ax1.legend(loc="upper right", fontsize=8, ncol=2)
-    ax1.set_title(f"{ds.attrs.get('scenario', '')}: body rate and commanded dipole")
-    for k, name in enumerate("xyz"):
-        ax2.plot(t, m[:, k] * 1e3, lw=0.7, label=f"m_{name}")
-    ax2.set_ylabel("dipole [mA m²]")
-    ax2.set_xlabel("time since epoch [s]")
-    ax2.grid(True, alpha=0.3)
-    ax2.legend(loc="upper right", fontsize=8)
+    ax1.set_title(f"{ds.attrs.get('scenario', '')}: body rate"
+                  + (" and commanded dipole" if commanded else ""))
+    if commanded:
+        ax2 = axes[1]
+        for k, name in enumerate("xyz"):
+            ax2.plot(t, m[:, k] * 1e3, lw=0.7, label=f"m_{name}")
+        ax2.set_ylabel("dipole [mA m²]")
+        ax2.grid(True, alpha=0.3)
+        ax2.legend(loc="upper right", fontsize=8)
+    if inertia is not None:
+        I = np.diag(inertia) if np.ndim(inertia) == 1 else np.asarray(inertia)
+        wb = ds["w_bn_body"].values
+        energy = 0.5 * np.einsum("ni,ij,nj->n", wb, I, wb)
+        ax3 = axes[-1]
+        ax3.semilogy(t, np.maximum(energy, 1e-30), color="k", lw=1.0, label="kinetic energy")
+        ax3.set_ylabel("kinetic energy [J]")
+        ax3.grid(True, which="both", alpha=0.3)
+        if commanded:
+            current_ma = np.gradient(ds["charge_c"].values, t) * 1e3
+            ax4 = ax3.twinx()
+            ax4.plot(t, current_ma, color="tab:orange", lw=0.6, label="coil current (sum)")
+            ax4.set_ylabel("coil current [mA]", color="tab:orange")
+        ax3.legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("time since epoch [s]")
     fig.savefig(path, dpi=110)
     plt.close(fig)
 

@@ -20,7 +20,7 @@ def write_run(ds, scenario, summary: dict, out: Path) -> list[str]:
     write_json(summary, out / "summary.json")
     plots = ["rates.png"]
     plot_rate_and_dipole(ds, out / "rates.png", summary["detumble_threshold_rad_s"],
-                         summary["detumble_time_s"])
+                         summary["detumble_time_s"], inertia=scenario.inertia)
     frame = target_frame(scenario)
     if frame != "none":
         plot_attitude(ds, out / "attitude.png", frame,
