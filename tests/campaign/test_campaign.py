@@ -56,6 +56,12 @@ def test_summary_has_percentiles_and_the_runs_differ(reference):
     assert (out / "report.html").exists() and (out / "envelopes.png").exists()
 
 
+def test_campaign_report_renders_in_headless_chromium(reference, chromium_dom):
+    dom, console = chromium_dom(reference[0] / "report.html")
+    assert 'data-images="2/2"' in dom and not console, console  # metrics.png, envelopes.png
+    assert "final_body_rate_rad_s p95" in dom
+
+
 def test_chunk_size_does_not_change_a_bit(reference, tmp_path):
     run_campaign(scenario(), 6, tmp_path, chunk=4)
     assert_same_runs(load(reference[0]), load(tmp_path))

@@ -1,8 +1,6 @@
 """`adcskit run` writes a report a person can open: checked in headless Chromium."""
 
 import json
-import os
-import shutil
 import subprocess
 import sys
 
@@ -46,18 +44,8 @@ def test_run_writes_every_file_with_the_metrics(run_dir):
     assert "src='data:image/png;base64," in html and "http" not in html.split("<body>")[1]
 
 
-def test_report_renders_in_headless_chromium(run_dir):
-    if shutil.which("chromium") is None:
-        if os.environ.get("ADCSKIT_REQUIRE_CHROMIUM"):
-            pytest.fail("chromium is required (ADCSKIT_REQUIRE_CHROMIUM) but not installed")
-        pytest.skip("Debian chromium not installed (.ci/run installs it)")
-    proc = subprocess.run(
-        ["chromium", "--headless", "--no-sandbox", "--disable-gpu", "--enable-logging=stderr",
-         "--v=0", "--virtual-time-budget=5000", "--dump-dom",
-         (run_dir / "report.html").as_uri()],
-        capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    assert 'data-images="4/4"' in proc.stdout  # every plot decoded (the page's own check)
-    console = [line for line in proc.stderr.splitlines() if "CONSOLE" in line]
+def test_report_renders_in_headless_chromium(run_dir, chromium_dom):
+    dom, console = chromium_dom(run_dir / "report.html")
+    assert 'data-images="4/4"' in dom  # every plot decoded (the page's own check)
     assert not console, console
-    assert "<table>" in proc.stdout and "report-check" in proc.stdout
+    assert "<table>" in dom and "report-check" in dom
