@@ -28,7 +28,7 @@ def plot_metric_distributions(ds, path) -> bool:
         ax_h.hist(x, bins=min(40, max(5, x.size // 5)), color="tab:blue", alpha=0.8)
         ax_h.set_xlabel(name)
         ax_h.set_ylabel("runs")
-        ax_c.plot(x, np.arange(1, x.size + 1) / x.size, color="k", lw=1.2)
+        ax_c.step(x, np.arange(1, x.size + 1) / x.size, where="post", color="k", lw=1.2)
         for p, style in ((50, ":"), (95, "--"), (99, "-.")):
             ax_c.axvline(np.percentile(x, p), color="tab:red", ls=style, lw=1, label=f"p{p}")
         ax_c.set_xlabel(name)
@@ -57,7 +57,8 @@ def plot_envelopes(ds, path) -> None:
         ax.plot(t, x.max(0), color="tab:red", lw=0.8, label="max")
         if name == "body_rate_norm":
             ax.set_yscale("log")
-        ax.set_ylabel(f"{name} [{ds[name].attrs.get('units', '')}]")
+        label = {"body_rate_norm": "|ω_bn|", "nadir_error_deg": "nadir error"}[name]
+        ax.set_ylabel(f"{label} [{ds[name].attrs.get('units', '?')}]")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8, loc="upper right")
     axes[0, 0].set_title(f"envelopes over {ok.sum()} runs")

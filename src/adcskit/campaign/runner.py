@@ -219,9 +219,9 @@ def _assemble(paths: list[Path], target: Path, scenario_toml: str, runs: int) ->
             with xr.open_dataset(p, engine="h5netcdf") as d:
                 parts.append(d.load())
     ds = xr.concat(parts, dim="run", data_vars="all", coords="minimal", compat="override",
-                   join="outer", combine_attrs="drop")
-    ds.attrs.update({"scenario_toml": scenario_toml, "runs_planned": runs,
-                     "runs_done": int(ds.sizes["run"])})
+                   join="outer", combine_attrs="override")  # variables keep their units
+    ds.attrs = {"scenario_toml": scenario_toml, "runs_planned": runs,
+                "runs_done": int(ds.sizes["run"])}
     write_netcdf(ds, target)
 
 
