@@ -391,11 +391,15 @@ def _loop_ephemeris(scenario, duration: float, keys: tuple) -> dict:
     epoch and environment (the chunks of a campaign build it once)."""
     key = (_ephemeris_key(scenario), duration, keys)
     if key not in _EPHEMERIS:
-        eph = build_ephemeris(scenario, duration).loop_arrays()
         if len(_EPHEMERIS) >= 4:
             _EPHEMERIS.pop(next(iter(_EPHEMERIS)))
-        _EPHEMERIS[key] = {k: eph[k] for k in keys}
+        _EPHEMERIS[key] = _ephemeris_arrays(scenario, duration, keys)
     return _EPHEMERIS[key]
+
+
+def _ephemeris_arrays(scenario, duration: float, keys: tuple) -> dict:
+    eph = build_ephemeris(scenario, duration).loop_arrays()
+    return {k: eph[k] for k in keys}
 
 
 @functools.cache
@@ -507,7 +511,9 @@ def run_batch(scenario, seeds, progress=None):
     if len(keys) == 1:
         eph, eph_axis = prep.eph, None
     else:
-        eph = _stack([prepare(sc).eph for sc in runs])
+        duration = prep.n_segments * prep.segment_logs * prep.scenario.simulation.log_interval_s
+        layout_keys = tuple(key for key, _, _ in prep.model.eph_layout)
+        eph = _stack([pack(_ephemeris_arrays(sc, duration, layout_keys))[0] for sc in runs])
         eph_axis = 0
     model = models[0] if shared_model else _stack(models)
     states = [initial_state(models[0 if shared_model else k], sc,

@@ -67,15 +67,6 @@ def interpolate_packed(table, layout: tuple, step_s, t) -> dict:
             for key, start, shape in layout}
 
 
-def interpolate(arrays: dict, step_s, t):
-    """Linear interpolation of every loop array at time t [s] (JAX, traceable)."""
-    n = next(iter(arrays.values())).shape[0]
-    x = t / step_s
-    k = jnp.clip(jnp.floor(x).astype(jnp.int64), 0, n - 2)
-    f = x - k
-    return {key: a[k] + f * (a[k + 1] - a[k]) for key, a in arrays.items()}
-
-
 def truth_orbit(orb, t, ts, R_ei):
     """(r, v) GCRS of the scenario's orbit at ``t`` seconds from epoch."""
     if orb.model == "sgp4":

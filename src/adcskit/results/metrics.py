@@ -43,15 +43,22 @@ def target_frame(scenario) -> str:
     return frame
 
 
-def attitude_error(ds: xr.Dataset, frame: str) -> np.ndarray:
-    """Rotation vector of A_BT (n, 3) [rad]: body w.r.t. the target orbit frame."""
+def attitude_matrices(ds: xr.Dataset) -> np.ndarray:
+    """A_BN (n, 3, 3) of the logged quaternions."""
     import jax.numpy as jnp
-    from scipy.spatial.transform import Rotation
 
     from adcskit.dynamics.quaternion import attitude_matrix
+
+    return np.asarray(attitude_matrix(jnp.asarray(ds["q_bn"].values)))
+
+
+def attitude_error(ds: xr.Dataset, frame: str) -> np.ndarray:
+    """Rotation vector of A_BT (n, 3) [rad]: body w.r.t. the target orbit frame."""
+    from scipy.spatial.transform import Rotation
+
     from adcskit.ephemeris.frames import orbit_frame
 
-    A_bn = np.asarray(attitude_matrix(jnp.asarray(ds["q_bn"].values)))
+    A_bn = attitude_matrices(ds)
     A_tn = orbit_frame(ds["r_eci"].values, ds["v_eci"].values, frame.removesuffix("-orbit"))
     A_bt = A_bn @ np.swapaxes(A_tn, -1, -2)
     # A_bt maps target to body components: the passive matrix of the body's rotation
@@ -59,11 +66,7 @@ def attitude_error(ds: xr.Dataset, frame: str) -> np.ndarray:
 
 
 def nadir_error_deg(ds: xr.Dataset, boresight_body) -> np.ndarray:
-    import jax.numpy as jnp
-
-    from adcskit.dynamics.quaternion import attitude_matrix
-
-    A_bn = np.asarray(attitude_matrix(jnp.asarray(ds["q_bn"].values)))
+    A_bn = attitude_matrices(ds)
     r = ds["r_eci"].values
     nadir_body = -np.einsum("nij,nj->ni", A_bn, r / np.linalg.norm(r, axis=1, keepdims=True))
     b = np.asarray(boresight_body, float) / np.linalg.norm(boresight_body)

@@ -176,6 +176,8 @@ def realise(scenario: Scenario, seed: int | None = None) -> Scenario:
     from adcskit.scenario.dispersions import draw_scenario
 
     seed = scenario.simulation.seed if seed is None else int(seed)
+    if not scenario.dispersions and seed == scenario.simulation.seed:
+        return scenario  # already concrete (drawn, or nothing to draw)
     data = scenario.model_dump(mode="json", exclude_none=True)
     dispersions = scenario.dispersions
     data["dispersions"] = {}
