@@ -9,11 +9,8 @@ compilation within a process (0.00 s after the first), as campaign chunks do.
 
 import time
 
-import jax
-
-from adcskit.assemble import initial_state
 from adcskit.scenario import load_scenario, preset_names, realise
-from adcskit.sim import _segment_fn, prepare
+from adcskit.simulate import compile_segment, prepare
 
 
 def main():
@@ -23,8 +20,7 @@ def main():
         t0 = time.perf_counter()
         prep = prepare(realise(load_scenario(name)))
         t1 = time.perf_counter()
-        state = initial_state(prep.model, prep.scenario, jax.random.PRNGKey(0))
-        _segment_fn(prep.segment_logs).lower(prep.model, state, prep.eph).compile()
+        compile_segment(prep, prep.initial_state())
         t2 = time.perf_counter()
         worst = max(worst, t2 - t1)
         print(f"{name:34s} {t1 - t0:14.2f} {t2 - t1:12.2f}", flush=True)

@@ -12,25 +12,19 @@ import time
 
 import jax
 
-import adcskit  # noqa: F401  (float64)
-from adcskit import sim
-from adcskit.assemble import initial_state
+from adcskit import simulate
 
 
 def time_single(prep, repeat):
-    state = initial_state(prep.model, prep.scenario, jax.random.PRNGKey(0))
-    fn = sim._segment_fn(prep.segment_logs)
-    _, _, compile_s, _ = sim._execute(prep, state, fn)
-    walls = [sim._execute(prep, state, fn)[3] for _ in range(repeat)]
+    state = prep.initial_state(0)
+    _, _, compile_s, _ = simulate.execute(prep, state)
+    walls = [simulate.execute(prep, state)[3] for _ in range(repeat)]
     return compile_s, min(walls)
 
 
 def time_batch(prep, n):
-    keys = jax.vmap(jax.random.PRNGKey)(jax.numpy.arange(n))
-    state = jax.vmap(lambda k: initial_state(prep.model, prep.scenario, k))(keys)
-    seg = prep.segment_logs
-    fn = jax.jit(jax.vmap(lambda m, s, e: m.segment(s, e, seg), in_axes=(None, 0, None)))
-    _, _, compile_s, wall_s = sim._execute(prep, state, fn)
+    state = simulate.stack_states([prep.initial_state(k) for k in range(n)])
+    _, _, compile_s, wall_s = simulate.execute(prep, state, in_axes=(None, None))
     return compile_s, wall_s
 
 
@@ -41,7 +35,7 @@ def main():
     ap.add_argument("--batch", type=int, default=0, help="also time N runs under vmap")
     args = ap.parse_args()
     t0 = time.perf_counter()
-    prep = sim.prepare(args.scenario)
+    prep = simulate.prepare(args.scenario)
     ephemeris_s = time.perf_counter() - t0
     steps = round((prep.n_log - 1) * prep.scenario.simulation.log_interval_s
                   / prep.scenario.simulation.step_s)

@@ -64,21 +64,17 @@ def basilisk(python: str, field: str, reps: int) -> dict:
 
 
 def adcskit_single(field: str, reps: int) -> dict:
-    import jax
-
-    from adcskit.assemble import initial_state
     from adcskit.results.metrics import settling_time
     from adcskit.scenario import scenario_from_dict
-    from adcskit.sim import _execute, _segment_fn, prepare
+    from adcskit.simulate import execute, prepare
 
     t0 = time.perf_counter()
     prep = prepare(scenario_from_dict(scenario_dict(field)))
     ephemeris_s = time.perf_counter() - t0
-    state = initial_state(prep.model, prep.scenario, jax.random.PRNGKey(0))
-    segment = _segment_fn(prep.segment_logs)
+    state = prep.initial_state(0)
     times, compile_s = [], None
     for _ in range(reps + 1):
-        _, logs, c, wall = _execute(prep, state, segment)
+        _, logs, c, wall = execute(prep, state)
         compile_s = c if compile_s is None else compile_s
         times.append(wall)
     w = np.linalg.norm(logs["w_bn_body"], axis=1)
@@ -89,7 +85,7 @@ def adcskit_single(field: str, reps: int) -> dict:
 
 def adcskit_batch(field: str, runs: int) -> dict:
     from adcskit.scenario import scenario_from_dict
-    from adcskit.sim import run_batch
+    from adcskit.simulate import run_batch
 
     sc = scenario_from_dict(scenario_dict(field, dispersed=True))
     run_batch(sc, range(runs))  # compile

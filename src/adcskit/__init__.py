@@ -1,24 +1,43 @@
 """adcskit: simulation and design toolkit for small-satellite ADCS.
 
-JAX runs in float64 throughout: ``jax_enable_x64`` is set on import. The top-level names are
-imported lazily so that ``adcskit --help`` stays fast.
+The public names are imported on first use, so that ``import adcskit`` and ``adcskit --help``
+stay fast; JAX is imported (and set to float64, ``jax_enable_x64``) when a simulation needs it.
+
+- ``load_scenario``, ``Scenario``, ``ScenarioError``: scenarios from presets, TOML or dicts;
+- ``run``, ``run_batch``, ``prepare``: simulate (``adcskit.simulate``);
+- ``Controller``: the protocol of a user's flight software (``adcskit.controller``);
+- ``summary``: the metrics of a run (``adcskit.results.metrics``);
+- ``register``: add a sensor, actuator or disturbance (``adcskit.components``).
 """
 
-import jax
+import importlib
+import os
+import sys
 
-jax.config.update("jax_enable_x64", True)
+# float64 in JAX, set before JAX is first imported (or on it, if the caller imported it first)
+os.environ["JAX_ENABLE_X64"] = "1"
+if "jax" in sys.modules:
+    sys.modules["jax"].config.update("jax_enable_x64", True)
 
 __version__ = "0.1.0"
-__all__ = ["Scenario", "ScenarioError", "load_scenario", "run", "run_batch"]
+
+_PUBLIC = {
+    "Scenario": "adcskit.scenario", "ScenarioError": "adcskit.scenario",
+    "load_scenario": "adcskit.scenario", "run": "adcskit.simulate",
+    "run_batch": "adcskit.simulate", "prepare": "adcskit.simulate",
+    "Controller": "adcskit.controller", "summary": "adcskit.results.metrics",
+    "register": "adcskit.components",
+}
+__all__ = sorted(_PUBLIC) + ["__version__"]
 
 
 def __getattr__(name):
-    if name in ("Scenario", "ScenarioError", "load_scenario"):
-        from adcskit import scenario
-
-        return getattr(scenario, name)
-    if name in ("run", "run_batch"):
-        from adcskit import sim
-
-        return getattr(sim, name)
+    if name in _PUBLIC:
+        value = getattr(importlib.import_module(_PUBLIC[name]), name)
+        globals()[name] = value
+        return value
     raise AttributeError(f"module 'adcskit' has no attribute {name!r}")
+
+
+def __dir__():
+    return __all__

@@ -42,7 +42,7 @@ def run(
     from adcskit.report.run_report import write_run
     from adcskit.results.metrics import summary
     from adcskit.scenario import realise
-    from adcskit.sim import run as simulate
+    from adcskit.simulate import run as simulate
 
     try:
         sc = realise(_load(scenario), seed)

@@ -33,14 +33,14 @@ def summary_of(name: str) -> dict:
 
 def nadir_by_orbit(name: str) -> list[np.ndarray]:
     """Nadir error of the payload boresight [deg], split by orbit (index 0 = the first)."""
+    from adcskit.ephemeris.table import orbital_period_s
     from adcskit.results.metrics import BORESIGHTS, nadir_error_deg, target_frame
     from adcskit.scenario import load_scenario
-    from adcskit.sim import orbital_period_s
 
     sc = load_scenario(name)
     ds = run_preset(name)
     err = nadir_error_deg(ds, sc.metrics.boresight_body or BORESIGHTS[target_frame(sc)])
-    orbit = (ds["time"].values // orbital_period_s(sc)).astype(int)
+    orbit = (ds["time"].values // orbital_period_s(sc.orbit)).astype(int)
     return [err[orbit == k] for k in range(orbit.max() + 1)]
 
 

@@ -1,18 +1,14 @@
 """Actuator models inside the attitude loop, driven by small user-written controllers."""
 
-import dataclasses
-
-import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
 
 from adcskit._pytree import pytree_dataclass
 from adcskit.actuators.magnetorquer import Magnetorquers
-from adcskit.assemble import initial_state
 from adcskit.dynamics.quaternion import attitude_matrix
 from adcskit.scenario import scenario_from_dict
-from adcskit.sim import _execute, _segment_fn, prepare
+from adcskit.simulate import execute, prepare
 
 
 @pytree_dataclass
@@ -50,16 +46,14 @@ def base(**over):
 
 
 def run_with(sc, controller):
-    prep = prepare(sc)
-    prep = dataclasses.replace(prep, model=dataclasses.replace(prep.model, controller=controller))
-    state = initial_state(prep.model, sc, jax.random.PRNGKey(0))
-    final, logs, _, _ = _execute(prep, state, _segment_fn(prep.segment_logs))
+    prep = prepare(sc, controller)
+    final, logs, _, _ = execute(prep, prep.initial_state(0))
     return final, logs
 
 
 def inertial_momentum(final, I):
-    A = np.asarray(attitude_matrix(final["att"]))
-    return A.T @ (np.asarray(I) @ np.asarray(final["w"]))
+    A = np.asarray(attitude_matrix(final.att))
+    return A.T @ (np.asarray(I) @ np.asarray(final.w))
 
 
 def test_multiplexing_reduces_the_mean_torque_by_the_duty_fraction():
@@ -71,8 +65,8 @@ def test_multiplexing_reduces_the_mean_torque_by_the_duty_fraction():
         sc = base(**{"spacecraft.inertia_kg_m2": [1e6, 1e6, 1e6],
                      "actuators.magnetorquer.measurement_window_s": window})
         final, _ = run_with(sc, ctl)
-        results[window] = (inertial_momentum(final, 1e6 * np.eye(3)), float(final["charge_c"]),
-                           int(final["step"]) * 0.05)
+        results[window] = (inertial_momentum(final, 1e6 * np.eye(3)),
+                           float(final.actuators[0]["charge_c"]), int(final.step) * 0.05)
     ratio = np.linalg.norm(results[0.05][0]) / np.linalg.norm(results[0.0][0])
     assert ratio == pytest.approx(0.9, rel=2e-3)  # 450 ms of every 500 ms (Giesselmann Fig. 7.2)
     assert results[0.05][1] / results[0.0][1] == pytest.approx(0.9, rel=1e-9)
@@ -84,8 +78,8 @@ def test_rl_lag_mean_dipole_and_quantised_command():
     sc = base(**{"actuators.magnetorquer.time_constant_s": 0.2,
                  "actuators.magnetorquer.quantisation_am2": 7.943e-7})
     prep = prepare(sc)
-    tq: Magnetorquers = prep.model.torquers
-    m = tq.command(jnp.array([0.0123456, -0.03, 0.06]))
+    tq: Magnetorquers = prep.model.actuators[0]
+    m = tq.dipole_command(jnp.array([0.0123456, -0.03, 0.06]))
     np.testing.assert_allclose(m / 7.943e-7, np.round(m / 7.943e-7), atol=1e-9)
     assert float(jnp.abs(m).max()) <= 0.052 + 7.943e-7 / 2  # saturated first, then quantised
     end, mean = tq.respond(jnp.zeros(3), m, 0.2)
@@ -112,9 +106,9 @@ def test_wheel_at_maximum_speed_stops_accelerating():
     t = np.arange(len(speed)) * 0.5
     np.testing.assert_allclose(speed[:, 1], -20.0 * t, rtol=1e-9, atol=1e-9)
     # total angular momentum (body + wheels) is conserved in inertial space
-    A = np.asarray(attitude_matrix(final["att"]))
-    h_w = 1e-4 * np.asarray(final["wheel_speed"]) @ np.eye(3)[:2]
-    total = A.T @ (10.0 * np.asarray(final["w"]) + h_w)
+    A = np.asarray(attitude_matrix(final.att))
+    h_w = 1e-4 * np.asarray(final.spin[0]) @ np.eye(3)[:2]
+    total = A.T @ (10.0 * np.asarray(final.w) + h_w)
     np.testing.assert_allclose(total, 0.0, atol=1e-12)
     del sc
 
@@ -150,13 +144,12 @@ def test_coil_field_reaches_the_magnetometer_only_without_multiplexing():
 
 
 def test_stowed_microsat_has_no_panel_drag():
-    from adcskit.assemble import build_facets
-    from adcskit.disturbances.facets import drag_force_torque
+    from adcskit.disturbances.facets import drag_force_torque, facets_from_config
 
     sc = base(**{"spacecraft.inertia_kg_m2": [8.1667] * 3,
                  "spacecraft.inertia_deployed_kg_m2": [22.9724, 7.7770, 23.1895],
                  "spacecraft.geometry": {"preset": "microsat"}})
-    f = build_facets(sc)
+    f = facets_from_config(sc.spacecraft)
     flow = jnp.array([0.0, 0.0, 7500.0])  # onto the panels' faces and the +z body face
     F_stowed, _ = drag_force_torque(f.configured(False), flow, jnp.zeros(3), 1e-12)
     F_deployed, _ = drag_force_torque(f.configured(True), flow, jnp.zeros(3), 1e-12)

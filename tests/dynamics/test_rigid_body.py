@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from adcskit import run
+from adcskit.constants import MU_EARTH
 from adcskit.dynamics.quaternion import attitude_matrix
-from adcskit.ephemeris.constants import MU_EARTH
 from adcskit.scenario import scenario_from_dict
 
 A_KM = 7070.8
@@ -70,8 +70,8 @@ def test_gravity_gradient_pitch_libration_period(inertia):
     """Small pitch libration about the orbit normal: f_p = w0 sqrt(3 (I1 - I3) / I2)
     (Gießelmann 2006, eq. 2.38)."""
     from adcskit.dynamics.quaternion import quaternion_from_matrix, quaternion_multiply
-    from adcskit.ephemeris.frames import orbit_frame
     from adcskit.ephemeris.orbit import KeplerElements, kepler_orbit
+    from adcskit.geometry import orbit_frame
 
     I1, I2, I3 = inertia
     n = np.sqrt(MU_EARTH / (A_KM * 1e3) ** 3)

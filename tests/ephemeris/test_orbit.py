@@ -1,9 +1,10 @@
 import numpy as np
 import pytest
 
+from adcskit.constants import MU_EARTH
 from adcskit.ephemeris import orbit
-from adcskit.ephemeris.constants import MU_EARTH
 from adcskit.ephemeris.time import parse_epoch, time_scales
+from adcskit.scenario.tle import TLEError, parse_tle
 
 L1 = "1 28892U 05043C   05318.17328418  .00000229  00000-0  58313-4 0   765"
 L2 = "2 28892  98.1816 139.4794 0018343 119.4987 240.8056 14.59254957  2614"
@@ -38,7 +39,7 @@ def test_sgp4_teme_equals_the_sgp4_package():
     from sgp4.api import WGS72, Satrec
 
     ts = time_scales(parse_epoch("2005-11-14T04:09:31.753Z"), np.linspace(0, 6000, 50))
-    r, v = orbit.sgp4_teme(orbit.parse_tle(L1, L2), ts.jd_utc)
+    r, v = orbit.sgp4_teme(parse_tle(L1, L2), ts.jd_utc)
     sat = Satrec.twoline2rv(L1, L2, WGS72)
     for k in (0, 17, 49):
         e, rr, vv = sat.sgp4(ts.jd_utc[0][k], ts.jd_utc[1][k])
@@ -59,11 +60,11 @@ def test_teme_to_gcrs_matches_astropy():
     )
     from astropy.time import Time
 
-    from adcskit.ephemeris.constants import OMEGA_EARTH
+    from adcskit.constants import OMEGA_EARTH
     from adcskit.ephemeris.time import gcrs_to_itrs_matrix
 
     ts = time_scales(parse_epoch("2005-11-14T04:09:31.753Z"), np.linspace(0, 6000, 7))
-    r_teme, v_teme = orbit.sgp4_teme(orbit.parse_tle(L1, L2), ts.jd_utc)
+    r_teme, v_teme = orbit.sgp4_teme(parse_tle(L1, L2), ts.jd_utc)
     r, v = orbit.teme_to_gcrs(r_teme, v_teme, ts)
     t = Time(ts.jd_utc[0], ts.jd_utc[1], format="jd", scale="utc")
     rep = CartesianRepresentation(r_teme.T * u.m, differentials=CartesianDifferential(
@@ -90,5 +91,5 @@ def test_teme_to_gcrs_matches_astropy():
     ("2" + L1[1:], "starting with '1 '"),
 ])
 def test_malformed_tle_is_refused(bad, match):
-    with pytest.raises(orbit.TLEError, match=match):
-        orbit.parse_tle(bad, L2)
+    with pytest.raises(TLEError, match=match):
+        parse_tle(bad, L2)

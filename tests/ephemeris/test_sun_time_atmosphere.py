@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
+from adcskit.constants import OMEGA_EARTH, R_EARTH_EQUATORIAL
 from adcskit.ephemeris import atmosphere, sun
-from adcskit.ephemeris.constants import OMEGA_EARTH, R_EARTH_EQUATORIAL
 from adcskit.ephemeris.orbit import KeplerElements, kepler_orbit
 from adcskit.ephemeris.time import (
     earth_rotation_angle,
@@ -54,8 +54,8 @@ def test_shadow_models_agree_on_entry_and_exit():
     r, _ = kepler_orbit(el, t)
     ts = time_scales(EPOCH, t)
     sun_pos = sun.sun_position_gcrs(ts)
-    cyl = sun.cylindrical_shadow(r, sun_pos / np.linalg.norm(sun_pos, axis=1, keepdims=True))
-    con = sun.conical_shadow(r, sun_pos)
+    cyl = sun.cylindrical_illumination(r, sun_pos / np.linalg.norm(sun_pos, axis=1, keepdims=True))
+    con = sun.conical_illumination(r, sun_pos)
     edges_cyl = t[np.nonzero(np.diff(cyl))[0]]
     edges_half = t[np.nonzero(np.diff(con < 0.5))[0]]  # middle of the penumbra
     assert len(edges_cyl) == len(edges_half) >= 2

@@ -70,7 +70,8 @@ def test_direction_preserving_saturation():
     small = jnp.array([0.01, 0.0, -0.02])
     np.testing.assert_array_equal(saturate_direction_preserving(small, 0.052), small)
     np.testing.assert_array_equal(saturate_direction_preserving(jnp.zeros(3), 0.052), 0.0)
-    clip = np.asarray(Magnetorquers(jnp.full(3, 0.052), saturation="per-axis-clip").command(m))
+    clip_torquers = Magnetorquers(jnp.full(3, 0.052), saturation="per-axis-clip")
+    clip = np.asarray(clip_torquers.dipole_command(m))
     np.testing.assert_allclose(clip, [0.052, -0.05, 0.01])
 
 

@@ -7,8 +7,8 @@ from scipy.spatial.transform import Rotation
 
 from adcskit import run
 from adcskit.dynamics.quaternion import attitude_matrix, quaternion_from_matrix
-from adcskit.ephemeris.frames import orbit_frame
 from adcskit.ephemeris.orbit import KeplerElements, kepler_orbit
+from adcskit.geometry import orbit_frame
 from adcskit.scenario import scenario_from_dict
 
 MICROSAT_ORBIT = {"model": "kepler", "semi_major_axis_km": 6851.0, "eccentricity": 0.0018,

@@ -5,11 +5,10 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from adcskit.ephemeris import onboard
 from adcskit.ephemeris.igrf import igrf_ecef
-from adcskit.ephemeris.sun import cylindrical_shadow as truth_shadow
 from adcskit.ephemeris.sun import sun_direction_gcrs
 from adcskit.ephemeris.time import parse_epoch, time_scales
-from adcskit.fsw import onboard
 
 TS = time_scales(parse_epoch("2005-11-14T04:09:31Z"), np.linspace(0, 365 * 86400, 500))
 
@@ -37,22 +36,6 @@ def test_gmst_and_gast():
     err_gast = np.abs(wrap(np.asarray(onboard.gast(jd)) - gast_ref)).max()
     err_gmst_as_gast = np.abs(wrap(np.asarray(onboard.gmst(jd)) - gast_ref)).max()
     assert err_gast < 1e-5 < err_gmst_as_gast  # the equation of the equinoxes helps
-
-
-def test_orbit_frame_and_shadow_match_the_truth_models():
-    from adcskit.ephemeris.frames import orbit_frame
-    from adcskit.ephemeris.orbit import KeplerElements, kepler_orbit
-
-    el = KeplerElements(7070.8e3, 0.0018, np.radians(98.18), np.radians(214.6), 2.0, 0.5)
-    t = np.linspace(0, 2 * el.period_s, 3000)
-    r, v = kepler_orbit(el, t)
-    np.testing.assert_allclose(onboard.orbit_frame(jnp.asarray(r), jnp.asarray(v)),
-                               orbit_frame(r, v, "compass1"), atol=1e-14)
-    ts = time_scales(parse_epoch("2005-11-14T04:09:31Z"), t)
-    s = sun_direction_gcrs(ts)
-    np.testing.assert_array_equal(np.asarray(onboard.cylindrical_shadow(jnp.asarray(r),
-                                                                        jnp.asarray(s))),
-                                  truth_shadow(r, s) == 0)
 
 
 @pytest.fixture(scope="module")

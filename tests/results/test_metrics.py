@@ -7,7 +7,7 @@ import xarray as xr
 from scipy.spatial.transform import Rotation
 
 from adcskit.dynamics.quaternion import quaternion_from_matrix
-from adcskit.ephemeris.frames import orbit_frame
+from adcskit.geometry import orbit_frame
 from adcskit.results.metrics import attitude_error, mode_switches, nadir_error_deg
 
 

@@ -5,9 +5,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from adcskit.ephemeris.orbit import parse_tle
 from adcskit.scenario import ScenarioError, load_scenario, realise, scenario_from_dict, to_toml
 from adcskit.scenario.reference import reference
+from adcskit.scenario.tle import parse_tle
 
 BASE = {"base": "compass1-detumble-ideal"}
 

@@ -34,7 +34,7 @@ B = jnp.array([2e-5, -1e-5, 3e-5])
 ])
 def test_magnetometer_noise_statistics(kind, level, std):
     m = magnetometer(noise_t=level, noise_kind=kind)
-    out = np.asarray(jax.vmap(lambda k: m.measure(k, B, 0.0, jnp.zeros(3)))(KEYS)) - np.asarray(B)
+    out = np.asarray(jax.vmap(lambda k: m.reading(k, B, 0.0, jnp.zeros(3)))(KEYS)) - np.asarray(B)
     assert np.all(np.abs(out.std(0) / std - 1) < 0.02)
     assert np.all(np.abs(out.mean(0)) < 0.02 * std)
     if kind == "uniform":
@@ -61,7 +61,7 @@ def test_magnetometer_deterministic_errors():
     m = magnetometer(bias_t=jnp.array([25.0, 0, 0]) * NT, scale_factor=jnp.array([0.01, 0, 0]),
                      periodic_amplitude_t=jnp.array([0, 30.0, 0]) * NT,
                      periodic_phase_rad=np.pi / 2, resolution_t=5 * NT)
-    out = np.asarray(m.measure(KEYS[0], B, 0.0, jnp.zeros(3)))
+    out = np.asarray(m.reading(KEYS[0], B, 0.0, jnp.zeros(3)))
     expected = np.array([2e-5 * 1.01 + 25e-9, -1e-5 + 30e-9, 3e-5])
     np.testing.assert_allclose(out, np.round(expected / 5e-9) * 5e-9, rtol=0, atol=1e-18)
 
@@ -85,21 +85,21 @@ def test_misalignment_is_a_small_rotation():
 def test_sun_sensor_fov_masking_and_eclipse():
     heads = sun_sensor_heads(COMPASS1_BORESIGHTS, 120.0, 0.0)
     # the Sun along +b3 (the nadir face has no head): 60 deg from the side heads, all masked
-    s, valid, per_head = heads.measure(KEYS[0], jnp.array([0.0, 0.0, 1.0]), 1.0)
+    s, valid, per_head = heads.reading(KEYS[0], jnp.array([0.0, 0.0, 1.0]), 1.0)
     assert not bool(valid) and np.all(np.asarray(s) == 0)
     # 55 deg off +b3 towards +b1: 35 deg from the +b1 head, inside its 60 deg half-FOV
     a = np.radians(55)
     sun = jnp.array([np.sin(a), 0.0, np.cos(a)])
-    s, valid, per_head = heads.measure(KEYS[0], sun, 1.0)
+    s, valid, per_head = heads.reading(KEYS[0], sun, 1.0)
     assert bool(valid) and list(np.asarray(per_head)) == [True, False, False, False, False]
     np.testing.assert_allclose(s, sun, atol=1e-14)
-    assert not bool(heads.measure(KEYS[0], sun, 0.0)[1])  # eclipse: no output
+    assert not bool(heads.reading(KEYS[0], sun, 0.0)[1])  # eclipse: no output
 
 
 def test_sun_sensor_slit_angle_noise():
     heads = sun_sensor_heads([(1.0, 0, 0)], 140.0, 0.3)
     sun = jnp.array([1.0, 0.0, 0.0])
-    out = np.asarray(jax.vmap(lambda k: heads.measure(k, sun, 1.0)[0])(KEYS))
+    out = np.asarray(jax.vmap(lambda k: heads.reading(k, sun, 1.0)[0])(KEYS))
     # errors of the two slit angles: tan(angle) components in the sensor frame
     off_axis = np.degrees(np.arctan2(out[:, 1:], out[:, :1]))
     assert np.all(np.abs(off_axis.std(0) / 0.3 - 1) < 0.02)
@@ -107,10 +107,10 @@ def test_sun_sensor_slit_angle_noise():
 
 def test_horizon_sensor_accuracy_and_fov():
     hs = HorizonSensor(jnp.array([1.0, 0, 0]), np.eye(3), np.cos(np.radians(16.5)), np.radians(1.0))
-    out = np.asarray(jax.vmap(lambda k: hs.measure(k, jnp.array([1.0, 0.0, 0.0]))[0])(KEYS))
+    out = np.asarray(jax.vmap(lambda k: hs.reading(k, jnp.array([1.0, 0.0, 0.0]))[0])(KEYS))
     np.testing.assert_allclose(np.degrees(out[:, 1:].std(0)), 1.0, rtol=0.02)
     tilted = jnp.array([np.cos(np.radians(20)), np.sin(np.radians(20)), 0.0])
-    n, valid = hs.measure(KEYS[0], tilted)
+    n, valid = hs.reading(KEYS[0], tilted)
     assert not bool(valid) and np.all(np.asarray(n) == 0)
 
 
@@ -118,11 +118,11 @@ def test_gyro_noise_and_bias_statistics():
     ts = 0.1
     arw = np.radians(0.15) / 60  # 0.15 deg/sqrt(h)
     g = Gyro(np.eye(3), arw, np.radians(3.0) / 3600, 1.0, jnp.zeros(3), ts)
-    w_meas, _ = jax.vmap(lambda k: g.measure(k, jnp.zeros(3), jnp.zeros(3)))(KEYS)
+    w_meas, _ = jax.vmap(lambda k: g.reading(k, jnp.zeros(3), jnp.zeros(3)))(KEYS)
     np.testing.assert_allclose(np.asarray(w_meas).std(0), arw / np.sqrt(ts), rtol=0.02)
 
     def walk(bias, k):
-        _, b = g.measure(k, jnp.zeros(3), bias)
+        _, b = g.reading(k, jnp.zeros(3), bias)
         return b, b
 
     _, biases = jax.lax.scan(walk, jnp.zeros(3), KEYS)

@@ -10,14 +10,21 @@ Command chain (at each flight-software command):
 - rate limiter [A m^2/s] and white noise (Pareschi et al. 2024, §9.1).
 Between commands the produced dipole follows the command as a first-order RL circuit,
 m' = (m_cmd - m) / tau with tau = L / R(T) (Gießelmann 2006, eq. 4.31-4.32, Table 4.5), solved
-exactly over each integration step. The coil current is |m_i| / (N A) and the charge drawn is
-its time integral summed over the coils (eq. 7.5). Torque T = m x B (eq. 5.3).
+exactly over each integration step; the torque of the step is that of the mean dipole. With
+time-division multiplexing the coils are off for the first ``window_steps`` of each
+flight-software period, while the magnetometer samples. The coil current is |m_i| / (N A) and
+the charge drawn is its time integral summed over the coils (eq. 7.5). Torque T = m x B
+(eq. 5.3).
 """
+
+from typing import ClassVar
 
 import jax
 import jax.numpy as jnp
 
+from adcskit._linalg import mv
 from adcskit._pytree import pytree_dataclass, static
+from adcskit.component import Actuator, Signal
 from adcskit.sensors.noise import quantise
 
 
@@ -37,7 +44,7 @@ def magnetic_torque(m_body, b_body):
 
 
 @pytree_dataclass
-class Magnetorquers:
+class Magnetorquers(Actuator):
     """Three orthogonal coils along the body axes."""
 
     max_dipole_am2: jnp.ndarray  # (3,)
@@ -49,8 +56,60 @@ class Magnetorquers:
     saturation: str = static("direction-preserving")
     noisy: bool = static(False)
     lagged: bool = static(False)
+    window_steps: int = static(0)  # multiplexing: coils off at the start of each FSW period
+    fsw_period_steps: int = static(1)
 
-    def command(self, m_req, key=None, previous=None, dt=0.0):
+    stream: ClassVar[str] = "magnetorquers"
+    command_key: ClassVar[str] = "m_req"
+    signals: ClassVar = (
+        Signal("m_cmd", "A m^2", "commanded magnetic dipole after the actuator model, body axes"),
+        Signal("m_act", "A m^2", "dipole the coils produce (RL lag, multiplexing), body axes"),
+        Signal("charge_c", "C", "charge drawn by the coils since the start (Giesselmann eq. 7.5)"),
+        Signal("torque_control", "N m", "magnetic control torque m x B, body axes"),
+    )
+    ephemeris_needs: ClassVar = ("b_eci",)
+
+    @classmethod
+    def from_config(cls, table, clock, scenario):
+        """``[actuators.magnetorquer]``: limits in A m^2, the RL time constant in s."""
+        return cls(
+            jnp.full(3, table.max_dipole_am2), table.quantisation_am2, table.rate_limit_am2_s,
+            table.noise_am2, table.time_constant_s, table.turns_area_m2, table.saturation,
+            noisy=table.noise_am2 > 0, lagged=table.time_constant_s > 0,
+            window_steps=round(table.measurement_window_s / clock.step_s),
+            fsw_period_steps=clock.fsw_period_steps)
+
+    def init(self):
+        z = jnp.zeros(3)
+        return {"m_cmd": z, "m_act": z, "charge_c": jnp.zeros(())}
+
+    def command(self, state, request, key, dt):
+        return {**state, "m_cmd": self.dipole_command(request, key, state["m_cmd"], dt)}
+
+    def advance(self, state, spin, step, h):
+        """The coils' exact response over the step; its mean dipole acts during the step."""
+        target = state["m_cmd"]
+        if self.window_steps > 0:
+            in_window = (step % self.fsw_period_steps) < self.window_steps
+            target = jnp.where(in_window, 0.0, target)
+        m_end, m_mean = self.respond(state["m_act"], target, h)
+        charge = state["charge_c"] + jnp.sum(self.current_a(m_mean)) * h
+        return {**state, "m_act": m_end, "charge_c": charge}, m_mean
+
+    def torque(self, effective, truth):
+        return magnetic_torque(effective, mv(truth.A_bn, truth.env["b_eci"]))
+
+    def dipole_am2(self, state):
+        return state["m_act"]
+
+    def log(self, state, truth, spin=None):
+        b_body = mv(truth.A_bn, truth.env["b_eci"])
+        return {"m_cmd": state["m_cmd"], "m_act": state["m_act"], "charge_c": state["charge_c"],
+                "torque_control": magnetic_torque(state["m_act"], b_body)}
+
+    def dipole_command(self, m_req, key=None, previous=None, dt=0.0):
+        """The dipole the driver commands for the request ``m_req`` (saturation, rate limit
+        from ``previous``, quantisation, noise)."""
         if self.saturation == "direction-preserving":
             m = saturate_direction_preserving(m_req, self.max_dipole_am2)
         else:

@@ -59,7 +59,7 @@ def simulate_chunk(scenario_toml: str, seeds: list[int]) -> xr.Dataset:
 
     from adcskit.results.metrics import BORESIGHTS, nadir_error_deg, summary, target_frame
     from adcskit.scenario import scenario_from_dict
-    from adcskit.sim import run_batch
+    from adcskit.simulate import run_batch
 
     base = scenario_from_dict(tomllib.loads(scenario_toml))
     t0 = time.perf_counter()

@@ -47,7 +47,8 @@ def closed_loop_monodromy(scenario):
     The scenario's orbit must be circular Keplerian (the equilibrium is then periodic); the
     run lasts exactly one orbital period from epoch.
     """
-    from adcskit.assemble import initial_state
+    import dataclasses
+
     from adcskit.dynamics.quaternion import (
         attitude_matrix,
         cross_matrix,
@@ -55,11 +56,11 @@ def closed_loop_monodromy(scenario):
         quaternion_from_matrix,
         quaternion_multiply,
     )
-    from adcskit.ephemeris.frames import orbit_frame
     from adcskit.ephemeris.orbit import kepler_orbit
     from adcskit.ephemeris.table import kepler_elements
-    from adcskit.scenario import load_scenario
-    from adcskit.sim import prepare
+    from adcskit.geometry import orbit_frame
+    from adcskit.scenario import load_scenario, scenario_from_dict
+    from adcskit.simulate import advance, prepare
 
     sc = load_scenario(scenario)
     if sc.orbit.model != "kepler" or sc.orbit.eccentricity != 0.0:
@@ -72,8 +73,6 @@ def closed_loop_monodromy(scenario):
     data = sc.model_dump()
     data["simulation"].update(duration_s=steps * h, duration_orbits=None,
                               log_interval_s=steps * h)
-    from adcskit.scenario import scenario_from_dict
-
     prep = prepare(scenario_from_dict(data), segment_s=steps * h)
     r, v = kepler_orbit(el, np.array([0.0, steps * h]))
     A_on = jnp.asarray(orbit_frame(r, v, "compass1"))
@@ -90,13 +89,11 @@ def closed_loop_monodromy(scenario):
 
     def flow(x):
         q_bn, w_bn = to_state(x)
-        s = initial_state(prep.model, prep.scenario, jax.random.PRNGKey(0))
-        s = {**s, "att": q_bn, "w": w_bn}
-        s = jax.lax.fori_loop(0, steps, lambda i, st: prep.model.propagate(
-            prep.model.before_step(st, prep.eph), prep.eph), s)
-        A_bo = attitude_matrix(s["att"]) @ A_on[1].T
+        s = dataclasses.replace(prep.initial_state(0), att=q_bn, w=w_bn)
+        s = advance(prep, s, steps)
+        A_bo = attitude_matrix(s.att) @ A_on[1].T
         q_bo = quaternion_from_matrix(A_bo)
-        q_dot = quaternion_derivative(q_bo, s["w"] - A_bo @ w_oi)
+        q_dot = quaternion_derivative(q_bo, s.w - A_bo @ w_oi)
         return jnp.concatenate([q_bo[:3], q_dot[:3]])
 
     return jax.jit(jax.jacfwd(flow))(jnp.zeros(6)), steps * h

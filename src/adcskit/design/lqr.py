@@ -26,6 +26,7 @@ import math
 import numpy as np
 from scipy.linalg import solve_continuous_are
 
+from adcskit.constants import R_EARTH_WGS72
 from adcskit.design.floquet import linear_monodromy, multipliers
 
 
@@ -58,16 +59,7 @@ def control_input_matrix(I, b_orbit_t):
     return G
 
 
-def dipole_orbit_field(t, w0, radius_m, incl_mag_rad, b0_t, r_earth_m=6378.135e3):
-    """Eq. 5.24 in the orbit frame, t from the magnetic ascending node."""
-    k = b0_t * (r_earth_m / radius_m) ** 3
-    t = np.asarray(t, float)
-    return np.stack([k * np.cos(w0 * t) * np.sin(incl_mag_rad),
-                     -k * np.cos(incl_mag_rad) * np.ones_like(t),
-                     2 * k * np.sin(w0 * t) * np.sin(incl_mag_rad)], -1)
-
-
-def averaged_control_input_analytic(I, radius_m, incl_mag_rad, b0_t, r_earth_m=6378.135e3):
+def averaged_control_input_analytic(I, radius_m, incl_mag_rad, b0_t, r_earth_m=R_EARTH_WGS72):
     """G_avg by eq. 5.42."""
     k2 = (b0_t * (r_earth_m / radius_m) ** 3) ** 2
     s2 = math.sin(incl_mag_rad) ** 2
@@ -108,7 +100,7 @@ def compass1_lqr(I, radius_m, incl_mag_rad, b0_t, q=20000.0, k1=0.001, k2=1e-5, 
         G_avg = averaged_control_input_analytic(I, radius_m, incl_mag_rad, b0_t)
     if K is None:
         K, _ = lqr_gain(F, G_avg, weighting_matrix(q, k1, k2))
-    k = b0_t * (6378.135e3 / radius_m) ** 3
+    k = b0_t * (R_EARTH_WGS72 / radius_m) ** 3
     Ij = jnp.asarray(I)
 
     def G_of_t(t):
@@ -132,8 +124,8 @@ def averaged_control_input_igrf(I, scenario="compass1-detumble-ideal", duration_
                                 step_s=10.0):
     """G_avg from the real IGRF field along the scenario's truth orbit, in the orbit frame
     (nadir attitude), averaged over one sidereal day (eq. 5.26; §5.2.5)."""
-    from adcskit.ephemeris.frames import orbit_frame
     from adcskit.ephemeris.table import build_ephemeris
+    from adcskit.geometry import orbit_frame
     from adcskit.scenario import load_scenario, scenario_from_dict
 
     data = load_scenario(scenario).model_dump()
@@ -141,5 +133,6 @@ def averaged_control_input_igrf(I, scenario="compass1-detumble-ideal", duration_
                               duration_orbits=None, log_interval_s=step_s, step_s=step_s)
     data["fsw"]["period_s"] = step_s
     eph = build_ephemeris(scenario_from_dict(data), duration_s)
-    b_o = np.einsum("nij,nj->ni", orbit_frame(eph.r_eci, eph.v_eci, "compass1"), eph.b_eci)
+    b_o = np.einsum("nij,nj->ni", np.asarray(orbit_frame(eph.r_eci, eph.v_eci, "compass1")),
+                    eph.b_eci)
     return averaged_control_input_numeric(I, b_o)

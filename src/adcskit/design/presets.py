@@ -12,7 +12,7 @@ yaw, its orbit's semi-major axis and inclination.
 import math
 from dataclasses import dataclass
 
-from adcskit.ephemeris.constants import MU_EARTH
+from adcskit.constants import MU_EARTH
 
 
 @dataclass(frozen=True)
@@ -69,11 +69,13 @@ def design_case(preset=None, file=None) -> DesignCase:
     sc = load_scenario(source)
     import numpy as np
 
-    from adcskit.assemble import magnetic_equator_inclination
-    from adcskit.ephemeris.table import scenario_inclination_deg
-    from adcskit.sim import orbital_period_s
+    from adcskit.ephemeris.table import (
+        magnetic_equator_inclination,
+        orbital_period_s,
+        scenario_inclination_deg,
+    )
 
-    a = (MU_EARTH * (orbital_period_s(sc) / (2 * math.pi)) ** 2) ** (1 / 3)
+    a = (MU_EARTH * (orbital_period_s(sc.orbit) / (2 * math.pi)) ** 2) ** (1 / 3)
     return DesignCase(sc.name, tuple(np.diag(sc.inertia)), (0, 1, 2), a,
                       scenario_inclination_deg(sc), m_max_am2=sc.actuators.magnetorquer.
                       max_dipole_am2, w_max_rad_s=float(np.linalg.norm(

@@ -14,7 +14,7 @@
 
 import math
 
-from adcskit.ephemeris.constants import MU_EARTH
+from adcskit.constants import MU_EARTH, R_EARTH_WGS72
 
 
 def bdot_gain(m_max_am2, w_max_rad_s, b_max_t, mean_motion_rad_s=None, xi_rad=None,
@@ -28,7 +28,7 @@ def bdot_gain(m_max_am2, w_max_rad_s, b_max_t, mean_motion_rad_s=None, xi_rad=No
 def disturbance_budget(side_m=0.1, altitude_km=600.0, density_kg_m3=6.2e-12, cd=2.2,
                        cp_cg_offset_m=0.02, solar_flux_w_m2=1428.0, reflectance=0.6,
                        incidence_deg=0.0, residual_dipole_am2=0.01, dipole_moment_t_m3=7.79e15,
-                       r_earth_m=6378.135e3, speed_of_light=3e8):
+                       r_earth_m=R_EARTH_WGS72, speed_of_light=3e8):
     """Worst-case torques [N m]; defaults are Gießelmann's §3.2 assumptions (600 km, high solar
     activity, 2 cm CP-CG, the perihelion flux 1428 W/m^2 of Table 3.4)."""
     area = side_m**2 / 2 * (1 + math.sqrt(6))
@@ -58,7 +58,7 @@ def cap_overlap_sr(rho, eps, alpha):
                             / (math.sin(eps) * math.sin(rho))))
 
 
-def sun_coverage(fov_half_deg=60.0, altitude_km=800.0, r_earth_m=6378.135e3):
+def sun_coverage(fov_half_deg=60.0, altitude_km=800.0, r_earth_m=R_EARTH_WGS72):
     """Five face heads (no head on the nadir face): S_x = 2 (pi - S_cap + S_OL) (eq. 4.55)."""
     beta = math.radians(fov_half_deg)
     s_x = 2 * (math.pi - spherical_cap_sr(beta) + cap_overlap_sr(beta, beta, math.pi / 2))
@@ -70,7 +70,7 @@ def sun_coverage(fov_half_deg=60.0, altitude_km=800.0, r_earth_m=6378.135e3):
             "earth_radius_deg": math.degrees(alpha), "earth_sr": spherical_cap_sr(alpha)}
 
 
-def dipole_field(jd, r_earth_m=6378.135e3):
+def dipole_field(jd, r_earth_m=R_EARTH_WGS72):
     from adcskit.ephemeris.igrf import dipole_parameters
 
     b0, theta, phi = (float(x[0]) for x in dipole_parameters(jd))

@@ -24,8 +24,6 @@ import numpy as np
 
 from adcskit._pytree import pytree_dataclass
 
-SPEED_OF_LIGHT = 299_792_458.0
-
 
 @pytree_dataclass
 class Facets:
@@ -94,3 +92,48 @@ def srp_force_torque(f: Facets, sun_body, illumination, pressure, model="optical
     else:
         force = -(lit * (1 + reflectance))[:, None] * sun_body
     return jnp.sum(force, 0), jnp.sum(jnp.cross(f.centre_body_m, force), 0)
+
+
+def microsat_facets(body, panels):
+    """70 cm cube and, deployed, four 70 x 70 x 1 cm panels along +-y_b with normals +-z_b
+    (Pareschi et al. 2024, §3.1); each panel contributes its two faces, both placed on the
+    panel's mid-plane (thin plates, so that the symmetric spacecraft feels no SRP torque, as
+    the document finds)."""
+    area, normal, centre, rho, cd = box_facets([0.7, 0.7, 0.7], body, body[3])
+    deployed_only = [0.0] * 6
+    for y in (0.7, 1.4, -0.7, -1.4):
+        for nz in (1.0, -1.0):
+            area.append(0.49)
+            normal.append([0.0, 0.0, nz])
+            centre.append([0.0, y, 0.0])
+            rho.append(panels)
+            cd.append(panels[3])
+            deployed_only.append(1.0)
+    return area, normal, centre, rho, cd, deployed_only
+
+
+def facets_from_config(spacecraft) -> Facets | None:
+    """The facets of ``[spacecraft.geometry]`` (cube, microsat or custom), centres from the CG;
+    None without a geometry."""
+    g = spacecraft.geometry
+    coeff = lambda c: (c.rho_s, c.rho_d, c.rho_a, c.drag_coefficient)  # noqa: E731
+    if g.preset == "none":
+        return None
+    deployed_only = None
+    if g.preset == "cube":
+        area, normal, centre, rho, cd = box_facets([g.cube_side_m] * 3, coeff(g.body)[:3],
+                                                   g.body.drag_coefficient)
+    elif g.preset == "microsat":
+        area, normal, centre, rho4, _, deployed_only = microsat_facets(coeff(g.body),
+                                                                       coeff(g.panels))
+        rho = [r[:3] for r in rho4]
+        cd = [r[3] for r in rho4]
+        if spacecraft.inertia_deployed_kg_m2 is None:  # never stowed: panels always out
+            deployed_only = None
+    else:
+        area = [f.area_m2 for f in g.facets]
+        normal = [f.normal for f in g.facets]
+        centre = [f.centre_m for f in g.facets]
+        rho = [(f.rho_s, f.rho_d, f.rho_a) for f in g.facets]
+        cd = [f.drag_coefficient for f in g.facets]
+    return facets_from_arrays(area, normal, centre, rho, cd, spacecraft.cg_m, deployed_only)

@@ -12,7 +12,7 @@
 import erfa
 import numpy as np
 
-from adcskit.ephemeris.constants import OMEGA_EARTH
+from adcskit.constants import OMEGA_EARTH
 
 # h0 [km], rho0 [kg/m^3], H [km]   (Vallado 2013, Table 8-4)
 EXPONENTIAL_BANDS = np.array(

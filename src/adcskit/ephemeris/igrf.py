@@ -19,7 +19,7 @@ from importlib import resources
 import erfa
 import numpy as np
 
-from adcskit.ephemeris.constants import R_EARTH_IGRF
+from adcskit.constants import R_EARTH_IGRF
 
 MAX_DEGREE = 13
 

@@ -9,8 +9,9 @@ import erfa
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from adcskit.constants import J2_EARTH, MU_EARTH, OMEGA_EARTH, R_EARTH_EQUATORIAL
 from adcskit.ephemeris import time as timescales
-from adcskit.ephemeris.constants import J2_EARTH, MU_EARTH, OMEGA_EARTH, R_EARTH_EQUATORIAL
+from adcskit.scenario.tle import parse_tle
 
 
 @dataclass(frozen=True)
@@ -113,46 +114,6 @@ def kepler_orbit_ode(el: KeplerElements, t_s, rtol=1e-12, atol=1e-12):
     r_p, v_p = perifocal_state(el.a, e, nu)
     R = rotation_pqw_to_eci(el.raan, el.i, el.argp)
     return r_p @ R.T, v_p @ R.T
-
-
-class TLEError(ValueError):
-    """A two-line element set that cannot be parsed."""
-
-
-def _tle_checksum(line: str) -> int:
-    return sum(int(c) if c.isdigit() else (1 if c == "-" else 0) for c in line[:68]) % 10
-
-
-def check_tle_line(line: str, k: int) -> str:
-    """Line k (1 or 2) of a TLE: 69 characters, its line number, a valid modulo-10 checksum."""
-    if len(line) != 69 or line[:2] != f"{k} ":
-        raise TLEError(f"{len(line)} characters; expected 69 characters starting with '{k} '")
-    if not line[68].isdigit() or int(line[68]) != _tle_checksum(line):
-        raise TLEError(f"checksum {line[68]!r} does not match; expected {_tle_checksum(line)}")
-    return line
-
-
-def parse_tle(line1: str, line2: str):
-    """Satrec of a TLE, checking line numbers, length, checksums and satellite numbers."""
-    from sgp4.api import WGS72, Satrec
-
-    for k, line in ((1, line1), (2, line2)):
-        try:
-            check_tle_line(line, k)
-        except TLEError as exc:
-            raise TLEError(f"line {k} {line!r}: {exc}") from None
-    if line1[2:7] != line2[2:7]:
-        raise TLEError(f"satellite numbers differ: {line1[2:7]!r} vs {line2[2:7]!r}")
-    try:
-        sat = Satrec.twoline2rv(line1, line2, WGS72)
-    except Exception as exc:  # sgp4 raises ValueError with its own words
-        raise TLEError(f"sgp4 cannot parse the TLE: {exc}") from None
-    return sat
-
-
-def tle_epoch_jd(line1: str, line2: str):
-    sat = parse_tle(line1, line2)
-    return sat.jdsatepoch, sat.jdsatepochF
 
 
 def sgp4_teme(sat, jd_utc):

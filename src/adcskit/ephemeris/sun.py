@@ -14,10 +14,9 @@ Shadow models return an illumination fraction nu in [0, 1]:
 import erfa
 import numpy as np
 
-from adcskit.ephemeris.constants import AU, R_EARTH_EQUATORIAL, R_SUN, SECONDS_PER_DAY
+from adcskit.constants import AU, R_EARTH_EQUATORIAL, R_SUN, SECONDS_PER_DAY, SPEED_OF_LIGHT
 from adcskit.ephemeris.time import TimeScales
-
-SPEED_OF_LIGHT = 299_792_458.0
+from adcskit.geometry import in_cylindrical_shadow
 
 
 def sun_position_gcrs(ts: TimeScales) -> np.ndarray:
@@ -38,16 +37,14 @@ def sun_direction_gcrs(ts: TimeScales) -> np.ndarray:
     return s / np.linalg.norm(s, axis=-1, keepdims=True)
 
 
-def cylindrical_shadow(r_eci, sun_hat, r_earth=R_EARTH_EQUATORIAL):
+def cylindrical_illumination(r_eci, sun_hat, r_earth=R_EARTH_EQUATORIAL):
     """Illumination 0 in the shadow cylinder, else 1 (Gießelmann 2006, eq. 6.33-6.34; the
-    test itself is ``adcskit.fsw.onboard.cylindrical_shadow``)."""
-    from adcskit.fsw.onboard import cylindrical_shadow as in_shadow
-
-    return np.where(np.asarray(in_shadow(np.asarray(r_eci, float), np.asarray(sun_hat, float),
-                                         r_earth)), 0.0, 1.0)
+    test itself is ``adcskit.geometry.in_cylindrical_shadow``)."""
+    shadow = in_cylindrical_shadow(np.asarray(r_eci, float), np.asarray(sun_hat, float), r_earth)
+    return np.where(np.asarray(shadow), 0.0, 1.0)
 
 
-def conical_shadow(r_eci, sun_pos_eci, r_earth=R_EARTH_EQUATORIAL):
+def conical_illumination(r_eci, sun_pos_eci, r_earth=R_EARTH_EQUATORIAL):
     """Visible fraction of the solar disc, with umbra and penumbra (Montenbruck & Gill 2000,
     eq. 3.85-3.87)."""
     d = sun_pos_eci - r_eci

@@ -9,8 +9,9 @@ import jax.numpy as jnp
 import numpy as np
 
 from adcskit.ephemeris import atmosphere, igrf, orbit, sun
-from adcskit.ephemeris.frames import orbit_frame
+from adcskit.ephemeris import onboard as ob
 from adcskit.ephemeris.time import gcrs_to_itrs_matrix, parse_epoch, time_scales
+from adcskit.geometry import in_cylindrical_shadow, orbit_frame
 
 
 @dataclass(frozen=True)
@@ -94,9 +95,9 @@ def build_ephemeris(scenario, duration_s: float) -> Ephemeris:
     sun_pos = sun.sun_position_gcrs(ts)
     sun_hat = sun_pos / np.linalg.norm(sun_pos, axis=-1, keepdims=True)
     if env.shadow == "cylindrical":
-        illumination = sun.cylindrical_shadow(r, sun_hat)
+        illumination = sun.cylindrical_illumination(r, sun_hat)
     else:
-        illumination = sun.conical_shadow(r, sun_pos)
+        illumination = sun.conical_illumination(r, sun_pos)
     lon, lat, h = atmosphere.geodetic(r_ecef)
     if env.atmosphere == "exponential":
         density = atmosphere.exponential_density(h, env.exponential_rho0_kg_m3,
@@ -125,10 +126,6 @@ def build_onboard(scenario, ts, r, v, b_eci, sun_hat) -> dict:
     the cylindrical shadow. Mixing truth and on-board pieces mixes GCRS and of-date axes
     (0.07 deg apart in 2005 by precession): that is part of what the on-board models cost.
     """
-    import jax.numpy as jnp
-
-    from adcskit.fsw import onboard as ob
-
     cfg = scenario.fsw.onboard
     if cfg.orbit == "tle":
         sat = orbit.parse_tle(cfg.tle_line1, cfg.tle_line2)
@@ -148,7 +145,7 @@ def build_onboard(scenario, ts, r, v, b_eci, sun_hat) -> dict:
         b_ob = np.einsum("nji,nj->ni", R, b_ecef)
     else:
         b_ob = b_eci / np.linalg.norm(b_eci, axis=-1, keepdims=True)
-    eclipse = np.asarray(ob.cylindrical_shadow(jnp.asarray(r_ob), jnp.asarray(sun_ob)), float)
+    eclipse = np.asarray(in_cylindrical_shadow(jnp.asarray(r_ob), jnp.asarray(sun_ob)), float)
     return {"onboard_r_eci": r_ob, "onboard_v_eci": v_ob, "onboard_sun_eci": sun_ob,
             "onboard_b_eci": b_ob, "onboard_eclipse": eclipse}
 
@@ -175,7 +172,7 @@ def _orbit_dipole_eci(r, v, R_ei0, jd0):
     pole_ecef = -np.array([np.sin(theta_m) * np.cos(phi_m), np.sin(theta_m) * np.sin(phi_m),
                            np.cos(theta_m)])
     z_m = R_ei0.T @ pole_ecef
-    A_on = orbit_frame(r, v, "compass1")
+    A_on = np.asarray(orbit_frame(r, v, "compass1"))
     h_hat = -A_on[:, 1]
     node = np.cross(z_m, h_hat)
     node /= np.linalg.norm(node, axis=-1, keepdims=True)
@@ -184,3 +181,38 @@ def _orbit_dipole_eci(r, v, R_ei0, jd0):
     incl_m = np.arccos(np.clip(h_hat @ z_m, -1, 1))
     b_o = igrf.orbit_dipole_field(u, np.linalg.norm(r, axis=-1), incl_m, b0)
     return np.einsum("nji,nj->ni", A_on, b_o)
+
+
+def orbital_period_s(orb) -> float:
+    """Orbital period [s] of an ``[orbit]`` table: 2 pi / n from the TLE's Kozai mean motion
+    for SGP4, 2 pi sqrt(a^3 / mu) for Keplerian elements."""
+    if orb.model == "sgp4":
+        return 2 * np.pi / (orbit.parse_tle(orb.tle_line1, orb.tle_line2).no_kozai / 60.0)
+    return kepler_elements(orb).period_s
+
+
+_EPOCH_STATES: dict = {}
+
+
+def epoch_position_velocity(scenario):
+    """(r, v) GCRS at epoch, computed once per orbit and epoch (campaign runs share them)."""
+    key = (scenario.epoch_utc, scenario.orbit.model_dump_json())
+    if key not in _EPOCH_STATES:
+        t = np.array([0.0])
+        ts = time_scales(parse_epoch(scenario.epoch_utc), t)
+        r, v = truth_orbit(scenario.orbit, t, ts, gcrs_to_itrs_matrix(ts))
+        _EPOCH_STATES[key] = (r[0], v[0])
+    return _EPOCH_STATES[key]
+
+
+def magnetic_equator_inclination(scenario) -> float:
+    """xi [rad]: angle between the orbit plane and the magnetic equator at epoch (the orbit
+    normal against the IGRF dipole axis)."""
+    r, v = epoch_position_velocity(scenario)
+    ts = time_scales(parse_epoch(scenario.epoch_utc), np.array([0.0]))
+    _, theta, phi = igrf.dipole_parameters(ts.jd_utc[0] + ts.jd_utc[1])
+    axis_ecef = np.array([np.sin(theta[0]) * np.cos(phi[0]), np.sin(theta[0]) * np.sin(phi[0]),
+                          np.cos(theta[0])])
+    axis = gcrs_to_itrs_matrix(ts)[0].T @ axis_ecef
+    h = np.cross(r, v)
+    return float(np.arccos(abs(h @ axis) / np.linalg.norm(h)))

@@ -15,7 +15,8 @@ from functools import lru_cache
 import erfa
 import numpy as np
 
-from adcskit.ephemeris.constants import SECONDS_PER_DAY
+from adcskit.constants import SECONDS_PER_DAY
+from adcskit.scenario.common import parse_epoch  # noqa: F401  (the epoch's one parser)
 
 
 class TimeRangeError(ValueError):
@@ -49,11 +50,6 @@ def _tai_minus_utc(mjd_utc):
     return erfa.dat(y, m, d, fd)
 
 
-def iers_range_mjd():
-    mjd = _iers_table()[0]
-    return float(mjd[0]), float(mjd[-1])
-
-
 def earth_orientation(mjd_utc):
     """UT1-UTC [s] and polar motion x_p, y_p [rad] at UTC MJDs (linear interpolation).
 
@@ -68,14 +64,6 @@ def earth_orientation(mjd_utc):
         )
     ut1_utc = np.interp(mjd_utc, mjd, ut1_tai) + _tai_minus_utc(mjd_utc)
     return ut1_utc, np.interp(mjd_utc, mjd, xp), np.interp(mjd_utc, mjd, yp)
-
-
-def parse_epoch(epoch_utc: str) -> datetime:
-    """ISO-8601 UTC string ('2005-11-14T04:09:31.2' or with 'Z'/'+00:00') to an aware datetime."""
-    dt = datetime.fromisoformat(epoch_utc.replace("Z", "+00:00"))
-    if dt.tzinfo is None:
-        dt = dt.replace(tzinfo=UTC)
-    return dt.astimezone(UTC)
 
 
 @dataclass(frozen=True)

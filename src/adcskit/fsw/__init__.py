@@ -1,8 +1,12 @@
 """Flight software: the algorithms that run on the satellite's computer, as a public library.
 
 Every function is JAX, batched over leading dimensions, and states its equation and source.
+The on-board reference models (low-precision Sun, sidereal time, the int16 field map) live in
+``adcskit.ephemeris.onboard``, where the ephemeris stage evaluates them; the orbit frames and the
+shadow test in ``adcskit.geometry``. They are exported here as part of the library.
 """
 
+from adcskit.ephemeris.onboard import FieldMap, build_field_map, gast, gmst, low_precision_sun
 from adcskit.fsw.bdot import BDotController, StateVariableFilter
 from adcskit.fsw.control import (
     K_LQR_COMPASS1,
@@ -23,16 +27,7 @@ from adcskit.fsw.filters import (
     rate_from_quaternions,
 )
 from adcskit.fsw.modes import DetumbleTrack, MagneticLQR, VectorDetermination
-from adcskit.fsw.onboard import (
-    FieldMap,
-    build_field_map,
-    cylindrical_shadow,
-    gast,
-    gmst,
-    low_precision_sun,
-    lvlh_nadir_x,
-    orbit_frame,
-)
+from adcskit.geometry import in_cylindrical_shadow, orbit_frame
 
 __all__ = [
     "BDotController", "StateVariableFilter", "K_LQR_COMPASS1", "K_LQR_REDUCED_YAW",
@@ -40,6 +35,6 @@ __all__ = [
     "normalised_bdot_dipole", "normalised_bdot_gain", "pd_tracking_torque", "q_method", "quest",
     "svd_method", "triad", "Butterworth", "butterworth", "orthonormalise",
     "rate_from_attitude_matrices", "rate_from_quaternions", "DetumbleTrack", "MagneticLQR",
-    "VectorDetermination", "FieldMap", "build_field_map", "cylindrical_shadow", "gast", "gmst",
-    "low_precision_sun", "lvlh_nadir_x", "orbit_frame",
+    "VectorDetermination", "FieldMap", "build_field_map", "in_cylindrical_shadow", "gast",
+    "gmst", "low_precision_sun", "orbit_frame",
 ]

@@ -55,6 +55,7 @@ class BDotController:
     gain: float
     filter: StateVariableFilter
     engage_delay_samples: int = static(0)
+    ephemeris_needs = ()  # the magnetometer alone
 
     def init(self):
         return {"b_hat": self.filter.init(), "samples": jnp.zeros((), jnp.int64)}

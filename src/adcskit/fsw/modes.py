@@ -41,7 +41,7 @@ from adcskit.fsw.control import (
     pd_tracking_torque,
 )
 from adcskit.fsw.filters import Butterworth, orthonormalise, rate_from_attitude_matrices
-from adcskit.fsw.onboard import lvlh_nadir_x, orbit_frame
+from adcskit.geometry import orbit_frame
 
 SOLVERS = {"svd": det.svd_method, "quest": det.quest, "q-method": det.q_method}
 
@@ -102,7 +102,7 @@ class DetumbleTrack:
     filters: bool = static(True)
     reference_rate: str = static("mean-motion")
     gyroscopic_compensation: bool = static(False)
-    ONBOARD_REFERENCES = ("onboard_r_eci", "onboard_v_eci", "onboard_sun_eci", "onboard_b_eci")
+    ephemeris_needs = ("onboard_r_eci", "onboard_v_eci", "onboard_sun_eci", "onboard_b_eci")
 
     def init(self):
         z3 = jnp.zeros(3)
@@ -141,7 +141,7 @@ class DetumbleTrack:
             A_est = A_r = A_det
         w_att = jnp.where(start, 0.0, rate_from_attitude_matrices(s["A_rate_prev"], A_r, ts))
         w_est = readings["w_meas"] if self.rate_source == "gyro" else w_att
-        A_ln = lvlh_nadir_x(refs["r_eci"], refs["v_eci"])
+        A_ln = orbit_frame(refs["r_eci"], refs["v_eci"], "nadir-x")
         A_bl = A_est @ A_ln.T
         if self.reference_rate == "orbit":
             r_ob = refs["r_eci"]
@@ -188,8 +188,8 @@ class MagneticLQR:
     cos_nadir_cone: float  # Sun inside this cone about +b3: outage (cos of the half-angle)
     ideal_attitude: bool = static(False)
     outage: bool = static(True)
-    ONBOARD_REFERENCES = ("onboard_r_eci", "onboard_v_eci", "onboard_sun_eci", "onboard_b_eci",
-                          "onboard_eclipse")
+    ephemeris_needs = ("onboard_r_eci", "onboard_v_eci", "onboard_sun_eci", "onboard_b_eci",
+                       "onboard_eclipse")
 
     def init(self):
         return {"mode": jnp.ones((), jnp.int64), "q_prev": jnp.array([0.0, 0, 0, 1]),

@@ -63,12 +63,13 @@ def plot_rate_and_dipole(ds, path, threshold_rad_s=None, detumble_time_s=None, i
 
 def plot_disturbances(ds, path):
     """|T| of each disturbance source on a log scale, and the components of the largest."""
-    names = [n for n in ("gravity_gradient", "magnetic", "drag", "srp") if f"torque_{n}" in ds]
+    torques = {var.attrs["source"]: var.values for var in ds.data_vars.values()
+               if "source" in var.attrs}
     t = ds["time"].values
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True, constrained_layout=True)
     peak = {}
-    for n in names:
-        mag = np.linalg.norm(ds[f"torque_{n}"].values, axis=-1)
+    for n, torque in torques.items():
+        mag = np.linalg.norm(torque, axis=-1)
         peak[n] = mag.max()
         ax1.semilogy(t, np.maximum(mag, 1e-30), lw=0.9, label=n.replace("_", " "))
     ax1.set_ylabel("|torque| [N m]")
@@ -79,7 +80,7 @@ def plot_disturbances(ds, path):
     ax1.set_ylim(bottom=floor)
     top = max(peak, key=peak.get)
     for k, axis in enumerate("xyz"):
-        ax2.plot(t, ds[f"torque_{top}"].values[:, k], lw=0.8, label=f"{axis}")
+        ax2.plot(t, torques[top][:, k], lw=0.8, label=f"{axis}")
     ax2.set_ylabel(f"{top.replace('_', ' ')} [N m]")
     ax2.set_xlabel("time since epoch [s]")
     ax2.grid(True, alpha=0.3)

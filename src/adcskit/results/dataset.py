@@ -5,26 +5,27 @@ import json
 import numpy as np
 import xarray as xr
 
+from adcskit.scenario import to_toml
+
 COMPONENTS = {3: ("axis", ["x", "y", "z"]), 4: ("q_index", ["q1", "q2", "q3", "q4"])}
 
 
 def make_dataset(prep, logs: dict, compile_s: float, wall_s: float, seeds=None) -> xr.Dataset:
-    from adcskit.scenario import to_toml
-    from adcskit.sim import LOG_SIGNALS
-
     dt = prep.scenario.simulation.log_interval_s
     time = np.arange(prep.n_log) * dt
     lead = ("run", "time") if seeds is not None else ("time",)
     data_vars = {}
     for name, arr in logs.items():
-        unit, description = LOG_SIGNALS[name]
+        signal, extra = prep.signals.get(name, (None, {}))
+        attrs = ({"long_name": f"{name} (controller output)"} if signal is None else
+                 {"units": signal.unit, "long_name": signal.description, **extra})
         if arr.ndim == len(lead):
             dims = lead
         elif name.startswith("wheel_"):
             dims = lead + ("wheel",)
         else:
             dims = lead + (COMPONENTS[arr.shape[-1]][0],)
-        data_vars[name] = (dims, arr, {"units": unit, "long_name": description})
+        data_vars[name] = (dims, arr, attrs)
     coords = {"time": ("time", time, {"units": "s", "long_name": "time since epoch"}),
               "axis": COMPONENTS[3][1], "q_index": COMPONENTS[4][1]}
     if seeds is not None:

@@ -15,8 +15,6 @@
 import numpy as np
 import xarray as xr
 
-from adcskit.sim import DISTURBANCES
-
 BORESIGHTS = {"compass1-orbit": [0.0, 0.0, 1.0], "nadir-x-orbit": [1.0, 0.0, 0.0]}
 
 
@@ -56,10 +54,11 @@ def attitude_error(ds: xr.Dataset, frame: str) -> np.ndarray:
     """Rotation vector of A_BT (n, 3) [rad]: body w.r.t. the target orbit frame."""
     from scipy.spatial.transform import Rotation
 
-    from adcskit.ephemeris.frames import orbit_frame
+    from adcskit.geometry import orbit_frame
 
     A_bn = attitude_matrices(ds)
-    A_tn = orbit_frame(ds["r_eci"].values, ds["v_eci"].values, frame.removesuffix("-orbit"))
+    A_tn = np.asarray(orbit_frame(ds["r_eci"].values, ds["v_eci"].values,
+                                  frame.removesuffix("-orbit")))
     A_bt = A_bn @ np.swapaxes(A_tn, -1, -2)
     # A_bt maps target to body components: the passive matrix of the body's rotation
     return Rotation.from_matrix(np.swapaxes(A_bt, -1, -2)).as_rotvec()
@@ -117,8 +116,8 @@ def summary(ds: xr.Dataset, scenario) -> dict:
     out["dipole_max_am2"] = np.abs(ds["m_act"].values).max(0).tolist()
     out["charge_consumed_c"] = float(ds["charge_c"].values[-1])
     out["disturbance_max_nm"] = {
-        name: float(np.linalg.norm(ds[f"torque_{name}"].values, axis=-1).max())
-        for name in DISTURBANCES if f"torque_{name}" in ds}
+        var.attrs["source"]: float(np.linalg.norm(var.values, axis=-1).max())
+        for var in ds.data_vars.values() if "source" in var.attrs}
     out.update({
         "wall_time_s": float(ds.attrs["wall_time_s"]),
         "compile_time_s": float(ds.attrs["compile_time_s"]),

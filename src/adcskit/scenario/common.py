@@ -1,5 +1,6 @@
 """Shared pieces of the scenario schema."""
 
+from datetime import UTC, datetime
 from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -18,3 +19,11 @@ FOV = Annotated[float, Field(gt=0, le=180, description="full cone angle [deg], a
 def is_multiple(x: float, step: float) -> bool:
     k = x / step
     return abs(k - round(k)) < 1e-9 * max(1.0, k) and round(k) >= 1
+
+
+def parse_epoch(epoch_utc: str) -> datetime:
+    """ISO-8601 UTC string ('2005-11-14T04:09:31.2' or with 'Z'/'+00:00') to an aware datetime."""
+    dt = datetime.fromisoformat(epoch_utc.replace("Z", "+00:00"))
+    if dt.tzinfo is None:
+        dt = dt.replace(tzinfo=UTC)
+    return dt.astimezone(UTC)

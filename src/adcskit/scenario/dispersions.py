@@ -29,6 +29,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from adcskit.scenario.common import Strict
+from adcskit.scenario.tle import tle_checksum
 
 Values = float | list[float]
 _EXTRA_PATHS = ("epoch_offset_s",)
@@ -150,5 +151,4 @@ def _combine(value, dist: Distribution, rng):
 
 def _tle_with_raan(line2: str, raan_deg: float) -> str:
     body = line2[:17] + f"{raan_deg:8.4f}" + line2[25:68]
-    checksum = sum(int(c) if c.isdigit() else (c == "-") for c in body) % 10
-    return body + str(checksum)
+    return body + str(tle_checksum(body))

@@ -6,13 +6,15 @@ is an error, never ignored.
 
 from typing import Annotated, Literal
 
+import erfa
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from adcskit.scenario.common import PositiveFloat, Strict, Vector3
+from adcskit.scenario.common import PositiveFloat, Strict, Vector3, parse_epoch
 from adcskit.scenario.common import is_multiple as _is_multiple
 from adcskit.scenario.dispersions import Distribution, check_paths
 from adcskit.scenario.hardware import Actuators, Geometry, Sensors
+from adcskit.scenario.tle import check_tle_line, parse_tle, require_tle
 
 
 class Spacecraft(Strict):
@@ -67,18 +69,12 @@ class Orbit(Strict):
     @field_validator("tle_line1", "tle_line2")
     @classmethod
     def _tle_line(cls, v, info):
-        from adcskit.ephemeris.orbit import check_tle_line
-
         return v if v is None else check_tle_line(v, int(info.field_name[-1]))
 
     @model_validator(mode="after")
     def _complete(self):
         if self.model == "sgp4":
-            if self.tle_line1 is None or self.tle_line2 is None:
-                raise ValueError("model 'sgp4' needs tle_line1 and tle_line2")
-            from adcskit.ephemeris.orbit import parse_tle
-
-            parse_tle(self.tle_line1, self.tle_line2)
+            require_tle(self, "model 'sgp4'")
         else:
             need = ["semi_major_axis_km", "eccentricity", "inclination_deg", "raan_deg",
                     "arg_perigee_deg", "true_anomaly_deg"]
@@ -185,11 +181,7 @@ class OnboardModels(Strict):
     @model_validator(mode="after")
     def _tle(self):
         if self.orbit == "tle":
-            if self.tle_line1 is None or self.tle_line2 is None:
-                raise ValueError("orbit 'tle' needs tle_line1 and tle_line2")
-            from adcskit.ephemeris.orbit import parse_tle
-
-            parse_tle(self.tle_line1, self.tle_line2)
+            require_tle(self, "orbit 'tle'")
         return self
 
 
@@ -311,8 +303,6 @@ class Scenario(Strict):
     def _iso(cls, v):
         if v is None:
             return v
-        from adcskit.ephemeris.time import parse_epoch
-
         try:
             parse_epoch(v)
         except ValueError:
@@ -324,11 +314,7 @@ class Scenario(Strict):
         if self.epoch_utc is None:
             if self.orbit.model != "sgp4":
                 raise ValueError("epoch_utc is needed for Keplerian orbits")
-            from adcskit.ephemeris.orbit import parse_tle
-
             sat = parse_tle(self.orbit.tle_line1, self.orbit.tle_line2)
-            import erfa
-
             y, mo, d, hmsf = erfa.d2dtf("UTC", 6, sat.jdsatepoch, sat.jdsatepochF)
             self.epoch_utc = (
                 f"{y:04d}-{mo:02d}-{d:02d}T{hmsf[0]:02d}:{hmsf[1]:02d}:{hmsf[2]:02d}."

@@ -49,7 +49,3 @@ def misalignment_matrix(angles_rad) -> np.ndarray:
     ax = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
     return np.cos(phi) * np.eye(3) + (1 - np.cos(phi)) * np.outer(a, a) - np.sin(phi) * ax
 
-
-def sensor_key(key, sensor_id: int, step):
-    """The key of one sensor sample: a pure function of (run key, sensor, step)."""
-    return jax.random.fold_in(jax.random.fold_in(key, sensor_id), step)

@@ -12,12 +12,16 @@ valid heads' vectors, with a validity flag; with no valid head the vector is zer
 made-up direction.
 """
 
+from typing import ClassVar
+
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 from adcskit._linalg import mv
-from adcskit._pytree import pytree_dataclass
+from adcskit._pytree import pytree_dataclass, static
+from adcskit.component import Sensor, Signal
+from adcskit.sensors.noise import misalignment_matrix
 
 
 def sensor_frame(boresight_body):
@@ -33,13 +37,46 @@ def sensor_frame(boresight_body):
 
 
 @pytree_dataclass
-class SunSensorHeads:
+class SunSensorHeads(Sensor):
     frames: jnp.ndarray  # (H, 3, 3) sensor -> body
     misalignment: jnp.ndarray  # (H, 3, 3)
     cos_half_fov: jnp.ndarray  # (H,)
     sigma_rad: jnp.ndarray  # (H,) per slit angle
+    period_steps: int = static(1)
+    phase_steps: int = static(0)
 
-    def measure(self, key, sun_body, illumination):
+    stream: ClassVar[str] = "sun_sensors"
+    signals: ClassVar = (
+        Signal("sun_meas", "1", "measured Sun unit vector, body axes (zero when invalid)"),
+        Signal("sun_valid", "1", "sun sensor output valid"),
+        Signal("sun_body", "1", "true Sun unit vector, body axes"),
+    )
+    ephemeris_needs: ClassVar = ("sun_eci", "illumination")
+
+    @classmethod
+    def from_config(cls, table, clock, scenario):
+        """``[sensors.sun]``: the heads' boresights (the Compass-1 layout or a list), FOV and
+        accuracy in degrees; the rate defaults to the flight software's."""
+        bs = COMPASS1_BORESIGHTS if table.layout == "compass1" else table.boresights
+        mis = np.broadcast_to(np.asarray(misalignment_matrix(np.radians(
+            table.misalignment_deg))), (len(bs), 3, 3))
+        heads = sun_sensor_heads(bs, table.fov_deg, table.accuracy_deg, mis)
+        period = clock.steps(1 / (table.rate_hz or 1 / clock.fsw_period_s))
+        return cls(heads.frames, heads.misalignment, heads.cos_half_fov, heads.sigma_rad,
+                   period_steps=period)
+
+    def init(self):
+        return {"sun_meas": jnp.zeros(3), "sun_valid": jnp.zeros((), bool)}
+
+    def measure(self, state, key, truth):
+        sun_meas, sun_valid, _ = self.reading(key, mv(truth.A_bn, truth.env["sun_eci"]),
+                                              truth.env["illumination"])
+        return {"sun_meas": sun_meas, "sun_valid": sun_valid}
+
+    def log(self, state, truth):
+        return {**state, "sun_body": truth.A_bn @ truth.env["sun_eci"]}
+
+    def reading(self, key, sun_body, illumination):
         """(s_meas_body (3,), valid, head_valid (H,))."""
         s_ss = mv(self.misalignment, jnp.sum(self.frames * sun_body[None, :, None], -2))
         in_fov = s_ss[:, 2] >= self.cos_half_fov

@@ -1,12 +1,13 @@
 """On-board reference models: what the flight computer knows, not the truth
 (Gießelmann 2006, §6.3). JAX, batched over leading dimensions; the field map is built once,
-on the ground, with numpy.
+on the ground, with numpy. The ephemeris stage evaluates them along the on-board orbit
+(``adcskit.ephemeris.table.build_onboard``); ``adcskit.fsw`` exports them as part of the
+flight-software library. The orbit frame and the shadow test they share with the truth models
+are in ``adcskit.geometry``.
 
 - ``low_precision_sun(jd)``: eq. 6.27-6.32 (mean anomaly, ecliptic longitude, obliquity;
   the Sun line of date, the spacecraft's parallax neglected, eq. 6.26).
-- ``cylindrical_shadow(r, s_hat)``: eq. 6.33-6.34.
 - ``gmst(jd_ut1)``: eq. 6.44-6.45 [rad]; ``gast(jd_ut1)``: eq. 6.46-6.48.
-- ``orbit_frame(r, v)``: eq. 6.40 (o3 nadir, o2 = v x r / |v x r|, o1 = o2 x o3).
 - ``ecef_from_eci(gmst)``: eq. 6.43, a rotation about z.
 - ``FieldMap``: IGRF unit vectors in ECEF on a latitude/longitude grid at one radius and date,
   stored as int16 (unit vector * 10^4, error <= 5e-5 per component: about 0.005 deg, eq.
@@ -17,7 +18,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from adcskit._pytree import pytree_dataclass, static
-from adcskit.ephemeris.constants import R_EARTH_EQUATORIAL
+from adcskit.ephemeris.igrf import igrf_ecef
 
 J2000 = 2451545.0
 
@@ -43,16 +44,6 @@ def low_precision_sun(jd, constants: str = "thesis"):
     eps = jnp.radians(23.439291 - 3.5603559e-7 * t)
     return jnp.stack([jnp.cos(lam_ecl), jnp.sin(lam_ecl) * jnp.cos(eps),
                       jnp.sin(lam_ecl) * jnp.sin(eps)], -1)
-
-
-def cylindrical_shadow(r_eci, sun_hat, r_earth=R_EARTH_EQUATORIAL):
-    """True in eclipse: u_sh . r_hat > 0 and |r| |u_sh x r_hat| <= R_E, u_sh = -s_hat
-    (Gießelmann 2006, eq. 6.33-6.34)."""
-    r = jnp.linalg.norm(r_eci, axis=-1)
-    r_hat = r_eci / r[..., None]
-    u_sh = -sun_hat
-    night = jnp.sum(u_sh * r_hat, -1) > 0
-    return night & (r * jnp.linalg.norm(jnp.cross(u_sh, r_hat), axis=-1) <= r_earth)
 
 
 def gmst(jd_ut1):
@@ -86,22 +77,6 @@ def ecef_from_eci(theta):
                       jnp.stack([z, z, o], -1)], -2)
 
 
-def orbit_frame(r_eci, v_eci):
-    """A_O,ECI with rows o1, o2, o3 (Gießelmann 2006, eq. 6.40)."""
-    o3 = -r_eci / jnp.linalg.norm(r_eci, axis=-1, keepdims=True)
-    n = jnp.cross(v_eci, r_eci)
-    o2 = n / jnp.linalg.norm(n, axis=-1, keepdims=True)
-    return jnp.stack([jnp.cross(o2, o3), o2, o3], -2)
-
-
-def lvlh_nadir_x(r_eci, v_eci):
-    """A_LN with rows x = nadir, y = z x x, z = orbit normal (Pareschi et al. 2024, §3.1)."""
-    x = -r_eci / jnp.linalg.norm(r_eci, axis=-1, keepdims=True)
-    h = jnp.cross(r_eci, v_eci)
-    z = h / jnp.linalg.norm(h, axis=-1, keepdims=True)
-    return jnp.stack([x, jnp.cross(z, x), z], -2)
-
-
 @pytree_dataclass
 class FieldMap:
     """int16 unit field vectors (ECEF) on a regular latitude/longitude grid."""
@@ -130,8 +105,6 @@ class FieldMap:
 def build_field_map(radius_m, jd, inclination_deg=90.0, step_deg=0.5, max_degree=13,
                     quantise=True) -> FieldMap:
     """Map IGRF unit vectors (ECEF) at one radius and date (Gießelmann 2006, §6.3.4)."""
-    from adcskit.ephemeris.igrf import igrf_ecef
-
     lat_max = 90.0 - abs(90.0 - inclination_deg)
     n_half = int(np.ceil(lat_max / step_deg))
     lats = np.arange(-n_half, n_half + 1) * step_deg

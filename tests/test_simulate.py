@@ -41,19 +41,15 @@ def test_command_is_held_between_flight_software_calls():
 
 
 def test_segments_do_not_change_the_result():
-    import jax
-
-    from adcskit import sim
-    from adcskit.assemble import initial_state
+    from adcskit import simulate
 
     sc = short(duration_s=200.0)
-    prep_one = sim.prepare(sc, segment_s=1000.0)
-    prep_many = sim.prepare(sc, segment_s=30.0)
+    prep_one = simulate.prepare(sc, segment_s=1000.0)
+    prep_many = simulate.prepare(sc, segment_s=30.0)
     assert prep_one.n_segments == 1 and prep_many.n_segments == 7
     results = []
     for prep in (prep_one, prep_many):
-        state = initial_state(prep.model, prep.scenario, jax.random.PRNGKey(0))
-        _, logs, _, _ = sim._execute(prep, state, sim._segment_fn(prep.segment_logs))
+        _, logs, _, _ = simulate.execute(prep, prep.initial_state(0))
         results.append(logs["w_bn_body"])
     np.testing.assert_array_equal(results[0], results[1])
 

@@ -1,0 +1,168 @@
+"""From a concrete Scenario to the loop: its components, its controller and the state at t = 0.
+
+The components come from the registry (``adcskit.components``); the mission assemblies of
+``adcskit.fsw`` from ``[fsw]``. Gains that depend on the spacecraft are computed here when the
+scenario leaves them to adcskit (the normalised B-dot gain from the orbit and the inertia).
+"""
+
+import functools
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from adcskit.component import LoopClock
+from adcskit.components import build_components
+from adcskit.controller import controller_needs, loop_controller
+from adcskit.dynamics import euler
+from adcskit.dynamics.quaternion import (
+    attitude_matrix,
+    quaternion_from_matrix,
+    quaternion_multiply,
+)
+from adcskit.ephemeris.table import (
+    epoch_position_velocity,
+    magnetic_equator_inclination,
+    orbital_period_s,
+)
+from adcskit.fsw.bdot import BDotController, StateVariableFilter
+from adcskit.fsw.control import K_LQR_COMPASS1, K_LQR_REDUCED_YAW, normalised_bdot_gain
+from adcskit.fsw.filters import butterworth
+from adcskit.fsw.modes import DetumbleTrack, MagneticLQR, VectorDetermination
+from adcskit.geometry import orbit_frame
+from adcskit.loop import LoopModel, LoopState
+from adcskit.scenario import Scenario
+
+
+def loop_clock(sc: Scenario) -> LoopClock:
+    """The integer schedule of the scenario's loop; the flight software runs at the end of the
+    coils' multiplexing window."""
+    h = sc.simulation.step_s
+    return LoopClock(h, sc.fsw.period_s,
+                     round(sc.actuators.magnetorquer.measurement_window_s / h))
+
+
+def build_model(sc: Scenario, controller=None) -> LoopModel:
+    """The loop of a concrete scenario: its registered components, the controller (the
+    scenario's ``[fsw]``, or ``controller``, an ``adcskit.Controller``) and the schedule."""
+    clock = loop_clock(sc)
+    parts = build_components(sc, clock)
+    I_s = np.asarray(sc.inertia)
+    I_d = (np.asarray(sc.spacecraft.inertia_deployed_kg_m2)
+           if sc.spacecraft.inertia_deployed_kg_m2 is not None else I_s)
+    inertia = jnp.asarray(np.stack([I_s, I_d]))
+    fsw = build_controller(sc) if controller is None else loop_controller(controller)
+    deploy = sc.spacecraft.deploy_time_s
+    return LoopModel(
+        inertia=inertia, inertia_inv=jnp.linalg.inv(inertia),
+        euler_tolerance=sc.dynamics.euler_switch_tolerance, sensors=parts["sensor"],
+        actuators=parts["actuator"], disturbances=parts["disturbance"], controller=fsw,
+        step_s=clock.step_s, ephemeris_step_s=sc.simulation.ephemeris_step_s,
+        fsw_period_steps=clock.fsw_period_steps,
+        steps_per_log=clock.steps(sc.simulation.log_interval_s),
+        fsw_phase_steps=clock.fsw_phase_steps,
+        deploy_step=-1 if deploy is None else round(deploy / clock.step_s),
+        deployable=sc.spacecraft.inertia_deployed_kg_m2 is not None,
+        kinematics=sc.dynamics.kinematics,
+        controller_needs=() if fsw is None else controller_needs(fsw),
+    )
+
+
+def build_controller(sc: Scenario):
+    """The scenario's ``[fsw]`` controller (None for ``controller = "none"``)."""
+    fsw = sc.fsw
+    ts = fsw.period_s
+    if fsw.controller == "none":
+        return None
+    if fsw.controller == "bdot":
+        b = fsw.bdot
+        return BDotController(
+            gain=b.gain, filter=StateVariableFilter(b.cutoff_rad_s, ts, b.discretisation),
+            engage_delay_samples=math.ceil(b.engage_delay_s / ts - 1e-9))
+    d = fsw.determination
+    determination = VectorDetermination(jnp.asarray(d.weights), jnp.asarray(d.weights_no_horizon),
+                                        d.method)
+    if fsw.controller == "magnetic-lqr":
+        q = fsw.lqr
+        K = {"compass1": K_LQR_COMPASS1, "reduced-yaw": K_LQR_REDUCED_YAW}.get(
+            q.gains if isinstance(q.gains, str) else "", None)
+        K = jnp.asarray(q.gains) if K is None else K
+        return MagneticLQR(K, jnp.asarray(q.parasitic_dipole_am2), determination, ts,
+                           math.cos(math.radians(q.nadir_cone_deg)),
+                           ideal_attitude=q.attitude == "ideal", outage=q.outage)
+    det_cfg, trk, wheels = fsw.detumble, fsw.tracking, sc.actuators.wheels
+    n = 2 * math.pi / orbital_period_s(sc.orbit)
+    k_w = det_cfg.gain_kw
+    if k_w is None:
+        xi = (math.radians(det_cfg.xi_deg) if det_cfg.xi_deg is not None
+              else magnetic_equator_inclination(sc))
+        k_w = float(normalised_bdot_gain(n, xi, float(np.linalg.eigvalsh(sc.inertia)[0])))
+    return DetumbleTrack(
+        k_w=k_w, bdot_filter=butterworth(det_cfg.derivative_order,
+                                         det_cfg.derivative_cutoff_rad_s, ts),
+        exit_rate_per_s=det_cfg.exit_rate_per_s,
+        min_detumble_samples=round(det_cfg.min_time_s / ts),
+        exit_samples=0 if det_cfg.exit_time_s is None else round(det_cfg.exit_time_s / ts),
+        determination=determination,
+        attitude_filter=butterworth(trk.attitude_filter_order, trk.attitude_cutoff_rad_s, ts),
+        rate_filter=butterworth(trk.rate_filter_order, trk.rate_cutoff_rad_s, ts),
+        k1=trk.k1, k2=trk.k2, mean_motion_rad_s=n, sample_time_s=ts,
+        wheel_threshold_t=trk.wheel_threshold_t,
+        inertia=jnp.asarray(sc.spacecraft.inertia_deployed_kg_m2 or sc.spacecraft.inertia_kg_m2),
+        wheel_axes=jnp.asarray(wheels.axes if wheels else np.zeros((0, 3))),
+        wheel_inertia=jnp.full(len(wheels.axes), wheels.rotor_inertia_kg_m2) if wheels
+        else jnp.zeros(0),
+        gyroscopic_compensation=trk.gyroscopic_compensation,
+        use_wheels=trk.allocation == "magnetorquers-wheels", rate_source=trk.rate_source,
+        initial_mode=1 if fsw.initial_mode == "track" else 0, filters=trk.filters,
+        reference_rate=trk.reference_rate)
+
+
+def _orbit_frame_at_epoch(sc: Scenario):
+    """(A_ON, w_ON in orbit axes) at epoch for ``initial.relative_to``: the rate
+    |r x v| / r^2 about the orbit normal."""
+    r, v = epoch_position_velocity(sc)
+    convention = "compass1" if sc.initial.relative_to == "compass1-orbit" else "nadir-x"
+    A_on = np.asarray(orbit_frame(r[None], v[None], convention))[0]
+    rate = np.linalg.norm(np.cross(r, v)) / (r @ r)
+    w_on_o = np.array([0.0, -rate, 0.0]) if convention == "compass1" else np.array([0, 0, rate])
+    return A_on, w_on_o
+
+
+@functools.partial(jax.jit, static_argnames=("from_euler", "relative"))
+def _attitude_and_rate(euler_312_deg, q_given, w_given, A_on, w_on_o, from_euler, relative):
+    """(q_bn, w_bn) at t = 0; given w.r.t. the orbit frame: A_BN = A_BO A_ON and
+    w_bn = w_bo + A_BO w_ON."""
+    q = quaternion_from_matrix(euler.matrix_312(jnp.radians(euler_312_deg))) if from_euler \
+        else q_given
+    if not relative:
+        return q, w_given
+    return (quaternion_multiply(q, quaternion_from_matrix(A_on)),
+            w_given + attitude_matrix(q) @ w_on_o)
+
+
+@jax.jit
+def _state(model: LoopModel, q, w0, key):
+    s, euler_set = euler.angles_312(attitude_matrix(q)), jnp.zeros((), jnp.int64)
+    if model.kinematics != "quaternion":
+        s, euler_set = euler.switch_if_needed(s, euler_set, model.euler_tolerance)
+    return LoopState(
+        att=q if model.kinematics == "quaternion" else s, euler_set=euler_set, w=w0,
+        spin=tuple(a.initial_speed_rad_s for a in model.actuators if a.spins),
+        deployed=jnp.zeros((), bool), sensors=tuple(c.init() for c in model.sensors),
+        actuators=tuple(a.init() for a in model.actuators),
+        fsw=model.controller.init() if model.controller is not None else {},
+        step=jnp.zeros((), jnp.int64), key=key)
+
+
+def initial_state(model: LoopModel, sc: Scenario, key) -> LoopState:
+    """The loop state at t = 0 (two compiled calls, so that campaigns build thousands fast)."""
+    ini = sc.initial
+    relative = ini.relative_to != "inertial"
+    A_on, w_on_o = _orbit_frame_at_epoch(sc) if relative else (np.eye(3), np.zeros(3))
+    q, w0 = _attitude_and_rate(np.asarray(ini.euler_312_deg or [0.0, 0.0, 0.0], float),
+                               np.asarray(ini.q_bn, float), np.asarray(ini.w_bn_body_rad_s, float),
+                               A_on, w_on_o, from_euler=ini.euler_312_deg is not None,
+                               relative=relative)
+    return _state(model, q, w0, key)

@@ -1,0 +1,163 @@
+"""The contract of the loop's components: sensors, actuators and disturbances.
+
+Every component is a small immutable pytree (``@pytree_dataclass``) in its own file, built from
+its own scenario table by ``from_config(table, clock, scenario)`` (unit conversion happens
+there; ``scenario`` is for the few values a component shares with others, such as the facets),
+and it declares what the loop needs from it:
+
+- ``signals``: the variables it logs, ``Signal(name, unit, description)``;
+- ``ephemeris_needs``: the ephemeris columns it reads from ``truth.env``;
+- ``stream``: the name of its random stream (sensors, actuators);
+- ``period_steps`` / ``phase_steps``: when it samples (sensors), in integration steps.
+
+Its step is a pure function, state in, state out:
+
+- ``Sensor``: ``init() -> state`` (the held readings before the first sample) and
+  ``measure(state, key, truth) -> state`` when it is due; the flight software reads the union
+  of the sensors' states.
+- ``Actuator``: ``init() -> state``; ``command(state, request, key, dt) -> state`` when the
+  flight software's command ``command_key`` arrives; ``advance(state, spin, step, h) ->
+  (state, effective)`` once per integration step (what acts during the step); ``torque(effective,
+  truth)``, the external torque it applies. A momentum-exchange device (``spins = True``, the
+  reaction wheels) instead keeps rotor speeds in the dynamics' state and gives their momentum.
+- ``Disturbance``: ``torque(truth) -> N m`` in body axes; it logs ``torque_<name>``.
+
+``Truth`` is what a component sees of the simulated world at one instant. The loop
+(``adcskit.loop``) iterates over tuples of these components; ``adcskit.components`` registers
+them against their scenario tables.
+"""
+
+import zlib
+from dataclasses import dataclass
+from typing import Any, ClassVar, NamedTuple
+
+import jax
+
+
+class Signal(NamedTuple):
+    """A logged variable: its name in results.nc, SI unit and one-line description."""
+
+    name: str
+    unit: str
+    description: str
+
+
+@dataclass(frozen=True)
+class Truth:
+    """The simulated world at one instant, as the components see it.
+
+    ``env`` holds the interpolated ephemeris columns the model asked for (``r_eci``, ``b_eci``,
+    ``sun_eci``, ...; see ``adcskit.ephemeris.table.Ephemeris``)."""
+
+    t: Any  # s since epoch
+    A_bn: Any  # (3, 3) attitude matrix, inertial -> body
+    w_bn_body: Any  # (3,) rad/s
+    env: dict
+    inertia: Any  # (3, 3) kg m^2, the current configuration's
+    deployed: Any  # bool
+    dipole_am2: Any  # (3,) the dipole the coils produce now, body axes
+    wheel_speed: Any  # (W,) rad/s, the rotor speeds
+
+
+@dataclass(frozen=True)
+class LoopClock:
+    """The loop's integer schedule: integration step, flight-software period and phase."""
+
+    step_s: float
+    fsw_period_s: float
+    fsw_phase_steps: int = 0  # the flight software runs this many steps into each period
+
+    def steps(self, period_s: float) -> int:
+        """A period [s] as a whole number of integration steps (at least one)."""
+        return max(1, round(period_s / self.step_s))
+
+    @property
+    def fsw_period_steps(self) -> int:
+        return self.steps(self.fsw_period_s)
+
+
+# The streams of the first components keep the ids they had when they were numbered, so that
+# a scenario's noise stays bit for bit what it was; any other stream's id is its name's CRC-32.
+_FIRST_STREAMS = {"magnetometer": 0, "sun_sensors": 1, "horizon": 2, "gyro": 3,
+                  "wheel_tachometer": 4, "magnetorquers": 5, "wheels": 6}
+
+
+def stream_id(name: str) -> int:
+    """The integer of a named random stream."""
+    return _FIRST_STREAMS.get(name, zlib.crc32(name.encode()) | 0x100)
+
+
+def stream_key(run_key, stream: str, step):
+    """The key of one sample of one stream: a pure function of (run key, stream, step)."""
+    return jax.random.fold_in(jax.random.fold_in(run_key, stream_id(stream)), step)
+
+
+class Component:
+    """What every component declares (class attributes; see the module docstring)."""
+
+    signals: ClassVar[tuple[Signal, ...]] = ()
+    ephemeris_needs: ClassVar[tuple[str, ...]] = ()
+
+    @classmethod
+    def from_config(cls, table, clock: LoopClock, scenario):
+        raise NotImplementedError
+
+    def log(self, state: dict, truth: Truth) -> dict:
+        """The values of ``signals`` at this instant (default: the state's entries)."""
+        return {s.name: state[s.name] for s in self.signals}
+
+
+class Sensor(Component):
+    """A sampled sensor. Subclasses declare ``period_steps`` and ``phase_steps`` as static
+    fields: it samples when (n - phase) mod period = 0 and holds its readings in between."""
+
+    stream: ClassVar[str]
+
+    def init(self) -> dict:
+        raise NotImplementedError
+
+    def measure(self, state: dict, key, truth: Truth) -> dict:
+        raise NotImplementedError
+
+
+class Actuator(Component):
+    """An actuator commanded by the flight software (see the module docstring)."""
+
+    stream: ClassVar[str]
+    command_key: ClassVar[str]
+    spins: ClassVar[bool] = False
+
+    def init(self) -> dict:
+        raise NotImplementedError
+
+    def command(self, state: dict, request, key, dt: float) -> dict:
+        raise NotImplementedError
+
+    def advance(self, state: dict, spin, step, h: float):
+        """(state at the end of the step, what acts during it)."""
+        raise NotImplementedError
+
+    def torque(self, effective, truth: Truth):
+        """External torque on the body [N m], body axes (not for spinning devices)."""
+        raise NotImplementedError
+
+    def dipole_am2(self, state: dict):
+        """The magnetic dipole it produces [A m^2], or None (seen by magnetometers)."""
+        return None
+
+    def log(self, state: dict, truth: Truth, spin=None) -> dict:
+        return {s.name: state[s.name] for s in self.signals}
+
+
+class Disturbance(Component):
+    """An environmental torque; ``name`` names it in the metrics, and it logs one signal,
+    ``torque_<name>``."""
+
+    name: ClassVar[str]
+
+    def torque(self, truth: Truth):
+        raise NotImplementedError
+
+    def log(self, state, truth: Truth) -> dict:
+        return {f"torque_{self.name}": self.torque(truth)}
+

@@ -1,0 +1,85 @@
+"""Which component each scenario table builds: the registry of the loop's components.
+
+A registration names the scenario path whose value switches the component on (a table, or a
+boolean flag whose parent table is then the component's table) and the component class. The
+loop runs sensors, actuators and disturbances in registration order (the order fixes the sum
+of the torques, hence the bits of a run). ``register`` adds a component of the user's:
+
+    register("sensor", "sensors.star_tracker", StarTracker, table=StarTrackerTable)
+"""
+
+from dataclasses import dataclass
+
+from adcskit.actuators.magnetorquer import Magnetorquers
+from adcskit.actuators.reaction_wheel import ReactionWheels
+from adcskit.component import Actuator, Disturbance, LoopClock, Sensor
+from adcskit.disturbances.drag import AerodynamicDrag
+from adcskit.disturbances.gravity_gradient import GravityGradient
+from adcskit.disturbances.magnetic import ResidualDipole
+from adcskit.disturbances.srp import SolarRadiationPressure
+from adcskit.scenario.extensions import add_table
+from adcskit.sensors.gyro import Gyro
+from adcskit.sensors.horizon import HorizonSensor
+from adcskit.sensors.magnetometer import Magnetometer
+from adcskit.sensors.sun_sensor import SunSensorHeads
+from adcskit.sensors.tachometer import WheelTachometer
+
+KINDS = {"sensor": Sensor, "actuator": Actuator, "disturbance": Disturbance}
+
+
+@dataclass(frozen=True)
+class Registration:
+    kind: str  # sensor, actuator, disturbance
+    path: str  # dotted scenario path that switches it on ("sensors.gyro", "environment.drag")
+    cls: type
+
+
+REGISTRY: list[Registration] = [
+    Registration("sensor", "sensors.magnetometer", Magnetometer),
+    Registration("sensor", "sensors.sun", SunSensorHeads),
+    Registration("sensor", "sensors.horizon", HorizonSensor),
+    Registration("sensor", "sensors.gyro", Gyro),
+    Registration("sensor", "actuators.wheels", WheelTachometer),
+    Registration("actuator", "actuators.magnetorquer", Magnetorquers),
+    Registration("actuator", "actuators.wheels", ReactionWheels),
+    Registration("disturbance", "environment.gravity_gradient", GravityGradient),
+    Registration("disturbance", "environment.residual_dipole", ResidualDipole),
+    Registration("disturbance", "environment.drag", AerodynamicDrag),
+    Registration("disturbance", "environment.srp", SolarRadiationPressure),
+]
+
+
+def register(kind: str, path: str, cls: type, table=None) -> None:
+    """Add a component class, switched on by the scenario value at ``path``; ``table`` (a
+    pydantic model) makes ``path`` a new optional table of the schema."""
+    if kind not in KINDS or not issubclass(cls, KINDS[kind]):
+        raise TypeError(f"{cls.__name__}: expected a subclass of adcskit.component."
+                        f"{KINDS.get(kind, Sensor).__name__} for kind {kind!r}")
+    if table is not None:
+        section, _, name = path.partition(".")
+        add_table(section, name, table)
+    entry = Registration(kind, path, cls)
+    if entry not in REGISTRY:
+        REGISTRY.append(entry)
+
+
+def _lookup(scenario, path: str):
+    """(value at path, the table to build from): a flag's table is its parent."""
+    parent = scenario
+    *head, last = path.split(".")
+    for key in head:
+        parent = getattr(parent, key)
+    value = getattr(parent, last, None)
+    return value, (parent if isinstance(value, bool) else value)
+
+
+def build_components(scenario, clock: LoopClock) -> dict[str, tuple]:
+    """{"sensor": (...), "actuator": (...), "disturbance": (...)}: the components the scenario
+    switches on, each built from its table, in registration order."""
+    out = {kind: [] for kind in KINDS}
+    for entry in REGISTRY:
+        value, table = _lookup(scenario, entry.path)
+        if value is None or value is False:
+            continue
+        out[entry.kind].append(entry.cls.from_config(table, clock, scenario))
+    return {kind: tuple(items) for kind, items in out.items()}

@@ -1,0 +1,82 @@
+"""The flight-software contract: what ``adcskit.run(..., controller=...)`` accepts.
+
+A controller is any object with ``init()`` and ``step(state, readings, refs)``, traced into the
+same compiled program as the rest of the loop (write it in JAX: ``jnp`` and ``jax.lax``, no
+Python ``if`` on values). The built-in ones are in ``adcskit.fsw``.
+"""
+
+from typing import Any, Protocol, runtime_checkable
+
+import jax
+
+from adcskit._pytree import pytree_dataclass, static
+
+#: the on-board reference columns a controller gets when it does not say which it needs
+ONBOARD_REFERENCES = ("onboard_r_eci", "onboard_v_eci", "onboard_sun_eci", "onboard_b_eci",
+                      "onboard_eclipse")
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """Flight software run every ``fsw.period_s``.
+
+    - ``init() -> state``: its initial state, any pytree of arrays.
+    - ``step(state, readings, refs) -> (state, commands)``:
+      ``readings`` are the sensors' held outputs: ``b_meas`` [T], ``sun_meas``/``sun_valid``,
+      ``nadir_meas``/``nadir_valid``, ``w_meas`` [rad/s], ``wheel_speed_meas`` [rad/s], and an
+      ideal attitude sensor ``q_true`` (q_bn, scalar last) / ``w_true`` [rad/s];
+      ``refs`` the on-board references at that instant: ``r_eci`` [m], ``v_eci`` [m/s],
+      ``sun_eci``, ``b_eci`` (unit vectors), ``eclipse`` (1 in eclipse);
+      ``commands`` any of ``m_req`` [A m^2, body], ``wheel_torque`` [N m on the rotors, one
+      per wheel], ``deploy`` (bool).
+    - optional ``estimates(state) -> dict``: signals to log, such as ``q_est``, ``w_est``,
+      ``mode``.
+    - optional ``ephemeris_needs``: the references it reads (default: all of them).
+    """
+
+    def init(self) -> Any: ...
+
+    def step(self, state, readings: dict, refs: dict) -> tuple[Any, dict]: ...
+
+
+@pytree_dataclass
+class PythonController:
+    """A controller that is not a pytree, held as a compile-time constant (it is hashed by
+    identity; its attributes are baked into the compiled program)."""
+
+    inner: object = static()
+
+    @property
+    def ephemeris_needs(self):
+        return getattr(self.inner, "ephemeris_needs", ONBOARD_REFERENCES)
+
+    def init(self):
+        return self.inner.init()
+
+    def step(self, state, readings, refs):
+        return self.inner.step(state, readings, refs)
+
+    def estimates(self, state):
+        return self.inner.estimates(state) if hasattr(self.inner, "estimates") else {}
+
+
+def loop_controller(obj):
+    """``obj`` ready for the loop: checked against the protocol, wrapped when it is not a
+    pytree (``TypeError`` in one line otherwise)."""
+    if not isinstance(obj, Controller):
+        raise TypeError(f"controller {type(obj).__name__}: expected an object with init() and "
+                        "step(state, readings, refs) (see adcskit.Controller)")
+    leaves = jax.tree_util.tree_leaves(obj)
+    if len(leaves) == 1 and leaves[0] is obj:  # not a registered pytree
+        try:
+            hash(obj)
+        except TypeError:
+            raise TypeError(f"controller {type(obj).__name__}: not a pytree and not hashable; "
+                            "register it as a pytree or make it hashable") from None
+        return PythonController(obj)
+    return obj
+
+
+def controller_needs(controller) -> tuple:
+    """The ephemeris columns of a controller's references."""
+    return tuple(getattr(controller, "ephemeris_needs", ONBOARD_REFERENCES))

@@ -1,0 +1,40 @@
+"""Geometry shared by the truth models, the on-board models and the metrics: orbit frames and
+the cylindrical shadow. JAX (traceable, batched over leading axes); numpy arrays go in too.
+
+Orbit frames ``A_ON`` map inertial components to orbit-frame components (rows are the orbit
+axes in the inertial frame):
+- ``compass1``: o3 nadir (-r_hat), o2 = v x r / |v x r| (anti-orbit-normal), o1 = o2 x o3
+  (along-track) (Gießelmann 2006, §2.1 and eq. 6.40-6.41);
+- ``nadir-x``: x nadir, z orbit normal, y = z x x (Pareschi et al. 2024, §3.1 and §6.4).
+"""
+
+import jax.numpy as jnp
+
+from adcskit.constants import R_EARTH_EQUATORIAL
+
+ORBIT_FRAMES = ("compass1", "nadir-x")
+
+
+def orbit_frame(r_eci, v_eci, convention: str = "compass1"):
+    """A_ON (..., 3, 3) of the orbit frame ``convention`` (see the module docstring)."""
+    if convention == "compass1":
+        o3 = -r_eci / jnp.linalg.norm(r_eci, axis=-1, keepdims=True)
+        n = jnp.cross(v_eci, r_eci)
+        o2 = n / jnp.linalg.norm(n, axis=-1, keepdims=True)
+        return jnp.stack([jnp.cross(o2, o3), o2, o3], -2)
+    if convention == "nadir-x":
+        x = -r_eci / jnp.linalg.norm(r_eci, axis=-1, keepdims=True)
+        h = jnp.cross(r_eci, v_eci)
+        z = h / jnp.linalg.norm(h, axis=-1, keepdims=True)
+        return jnp.stack([x, jnp.cross(z, x), z], -2)
+    raise ValueError(f"orbit frame {convention!r}: expected one of {ORBIT_FRAMES}")
+
+
+def in_cylindrical_shadow(r_eci, sun_hat, r_earth=R_EARTH_EQUATORIAL):
+    """True in eclipse: u_sh . r_hat > 0 and |r| |u_sh x r_hat| <= R_E, u_sh = -s_hat
+    (Gießelmann 2006, eq. 6.33-6.34)."""
+    r = jnp.linalg.norm(r_eci, axis=-1)
+    r_hat = r_eci / r[..., None]
+    u_sh = -sun_hat
+    night = jnp.sum(u_sh * r_hat, -1) > 0
+    return night & (r * jnp.linalg.norm(jnp.cross(u_sh, r_hat), axis=-1) <= r_earth)

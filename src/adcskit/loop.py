@@ -1,0 +1,294 @@
+"""The attitude loop: truth dynamics with the components of ``adcskit.component``.
+
+One compiled program per scenario shape. Time advances by an integer step counter n
+(t = n h). Within each step, in order:
+
+1. the sensors that are due sample (sensor k every ``period_steps`` from ``phase_steps``,
+   held in between);
+2. when due (every ``fsw_period_steps`` from ``fsw_phase_steps``, the end of the coils'
+   multiplexing window), the flight software maps the readings to commands, and each command
+   reaches the actuator whose ``command_key`` it carries (held until the next command);
+   ``deploy`` switches to the deployed inertia, conserving angular momentum;
+3. the state is logged at the start of each logging interval;
+4. each actuator advances over the step (``advance``: what acts during it), and one RK4 step
+   integrates the attitude, the body rate and the wheel speeds:
+
+       I w' = -w x (I w + h_w) + sum_k tau_k - h_w'
+
+   with tau_k the actuators' external torques, then the disturbances' (the list is explicit:
+   ``torque_sources``), h_w the momentum of the spinning devices.
+
+Multi-rate logic uses integer step counts only. The loop is ``lax.scan`` over logging
+intervals around a ``lax.fori_loop`` over steps; only the decimated log leaves it, so memory
+does not grow with the step count.
+"""
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+
+from adcskit._linalg import mv
+from adcskit._pytree import pytree_dataclass, static
+from adcskit.component import Truth, stream_key
+from adcskit.dynamics import euler
+from adcskit.dynamics.quaternion import (
+    attitude_matrix,
+    normalize,
+    quaternion_derivative,
+    quaternion_from_matrix,
+)
+from adcskit.dynamics.rigid_body import angular_acceleration, rk4_step
+from adcskit.ephemeris.table import interpolate_packed, pack
+
+#: the flight software's commands the loop itself executes (actuators add their own keys)
+LOOP_COMMANDS = ("deploy",)
+
+
+@pytree_dataclass
+class LoopState:
+    """The state the loop carries from step to step."""
+
+    att: jnp.ndarray  # q_bn (4,), scalar last, or the active Euler angles (3,) [rad]
+    euler_set: jnp.ndarray  # active Euler set, 0 = 312, 1 = 313 (0 with quaternions)
+    w: jnp.ndarray  # w_bn_body (3,) [rad/s]
+    spin: tuple  # rotor speeds [rad/s] of each spinning actuator, in actuator order
+    deployed: jnp.ndarray  # bool: the deployed configuration
+    sensors: tuple  # one dict per sensor: its held readings and internal state
+    actuators: tuple  # one dict per actuator: its held command and internal state
+    fsw: object  # the controller's state (any pytree)
+    step: jnp.ndarray  # integer step counter n, t = n h
+    key: jnp.ndarray  # the run's PRNG key; every sample's key is derived from (key, stream, n)
+
+
+@pytree_dataclass
+class LoopModel:
+    """Everything the compiled loop needs besides the ephemeris table and the state."""
+
+    inertia: jnp.ndarray  # (2, 3, 3): stowed, deployed
+    inertia_inv: jnp.ndarray
+    euler_tolerance: float
+    sensors: tuple  # of adcskit.component.Sensor
+    actuators: tuple  # of adcskit.component.Actuator
+    disturbances: tuple  # of adcskit.component.Disturbance
+    controller: object  # an adcskit.Controller, or None (no flight software)
+    step_s: float = static()
+    ephemeris_step_s: float = static()
+    fsw_period_steps: int = static()
+    steps_per_log: int = static()
+    fsw_phase_steps: int = static(0)
+    deploy_step: int = static(-1)
+    deployable: bool = static(False)
+    kinematics: str = static("quaternion")
+    controller_needs: tuple = static(())  # ephemeris columns of the controller's references
+    eph_layout: tuple = static(())  # columns of the packed ephemeris (see ``with_ephemeris``)
+
+    # --- environment, attitude, truth ---------------------------------------------------
+    def environment(self, eph, t):
+        return interpolate_packed(eph, self.eph_layout, self.ephemeris_step_s, t)
+
+    def with_ephemeris(self, arrays: dict):
+        """(model, table): the model reading ``arrays`` packed into one table."""
+        table, layout = pack(arrays)
+        return dataclasses.replace(self, eph_layout=layout), table
+
+    def needed_ephemeris(self) -> list:
+        """The ephemeris columns the components and the controller read, and the orbit
+        (``r_eci``, ``v_eci``, logged for the pointing metrics) and field (``b_eci``)."""
+        keys = {"b_eci", "r_eci", "v_eci"} | set(self.controller_needs)
+        for c in self.sensors + self.actuators + self.disturbances:
+            keys |= set(c.ephemeris_needs)
+        return sorted(keys)
+
+    def attitude(self, att, euler_set):
+        if self.kinematics == "quaternion":
+            return attitude_matrix(att)
+        return euler.euler_matrix(att, euler_set)
+
+    def quaternion(self, s: LoopState):
+        """q_bn of the state, whatever the kinematics."""
+        if self.kinematics == "quaternion":
+            return s.att
+        return quaternion_from_matrix(self.attitude(s.att, s.euler_set))
+
+    def current_inertia(self, s: LoopState):
+        if not self.deployable:
+            return self.inertia[0], self.inertia_inv[0]
+        k = jnp.where(s.deployed, 1, 0)
+        return self.inertia[k], self.inertia_inv[k]
+
+    def truth(self, s: LoopState, eph, t=None, att=None, w=None, spin=None,
+              inertia=None) -> Truth:
+        """The world as the components see it, from the state (or the values given)."""
+        t = s.step * self.step_s if t is None else t
+        att = s.att if att is None else att
+        return Truth(
+            t=t, A_bn=self.attitude(att, s.euler_set), w_bn_body=s.w if w is None else w,
+            env=self.environment(eph, t),
+            inertia=self.current_inertia(s)[0] if inertia is None else inertia,
+            deployed=s.deployed, dipole_am2=self.coil_dipole(s),
+            wheel_speed=self.wheel_speed(s.spin if spin is None else spin))
+
+    def coil_dipole(self, s: LoopState):
+        dipoles = [d for a, st in zip(self.actuators, s.actuators, strict=True)
+                   if (d := a.dipole_am2(st)) is not None]
+        return sum(dipoles[1:], dipoles[0]) if dipoles else jnp.zeros(3)
+
+    def wheel_speed(self, spin: tuple):
+        return jnp.concatenate(spin) if len(spin) > 1 else (spin[0] if spin else jnp.zeros(0))
+
+    # --- sensors, flight software, actuators --------------------------------------------
+    def _due(self, n, period, phase=0):
+        return (n - phase) % period == 0
+
+    def sample_sensors(self, s: LoopState, eph) -> LoopState:
+        truth = self.truth(s, eph)
+        states = []
+        for sensor, state in zip(self.sensors, s.sensors, strict=True):
+            def measure(sensor=sensor, state=state):
+                return sensor.measure(state, stream_key(s.key, sensor.stream, s.step), truth)
+
+            if sensor.period_steps == 1 and sensor.phase_steps == 0:
+                states.append(measure())
+            else:
+                states.append(jax.lax.cond(
+                    self._due(s.step, sensor.period_steps, sensor.phase_steps), measure,
+                    lambda state=state: state))
+        return dataclasses.replace(s, sensors=tuple(states))
+
+    def readings(self, s: LoopState) -> dict:
+        """The sensors' held outputs, with an ideal attitude sensor beside them (``q_true``,
+        ``w_true``), as the flight software sees them."""
+        out = {}
+        for state in s.sensors:
+            out.update(state)
+        return {**out, "q_true": self.quaternion(s), "w_true": s.w}
+
+    def flight_software(self, s: LoopState, eph) -> LoopState:
+        n = s.step
+        env = self.environment(eph, n * self.step_s)
+        refs = {k.removeprefix("onboard_"): v for k, v in env.items() if k.startswith("onboard_")}
+        fsw, cmd = self.controller.step(s.fsw, self.readings(s), refs)
+        self.check_commands(cmd)
+        dt = self.fsw_period_steps * self.step_s
+        states = []
+        for act, state in zip(self.actuators, s.actuators, strict=True):
+            if act.command_key in cmd:
+                state = act.command(state, cmd[act.command_key],
+                                    stream_key(s.key, act.stream, n), dt)
+            states.append(state)
+        s = dataclasses.replace(s, fsw=fsw, actuators=tuple(states))
+        if self.deployable and "deploy" in cmd:
+            s = self.deploy_if(s, cmd["deploy"])
+        return s
+
+    def check_commands(self, cmd: dict) -> None:
+        """A command no actuator can take is a mistake in the controller: say so (at trace
+        time) rather than drop it. Commands for actuators this spacecraft lacks are ignored."""
+        known = set(LOOP_COMMANDS) | {"m_req", "wheel_torque"} | {
+            a.command_key for a in self.actuators}
+        unknown = sorted(set(cmd) - known)
+        if unknown:
+            raise ValueError(f"controller command {unknown[0]!r}: no actuator takes it; expected "
+                             f"any of {sorted(known)}")
+
+    def deploy_if(self, s: LoopState, flag) -> LoopState:
+        """Switch to the deployed inertia, conserving angular momentum: I_d w+ = I_s w-."""
+        go = flag & ~s.deployed
+        w_new = self.inertia_inv[1] @ (self.inertia[0] @ s.w)
+        return dataclasses.replace(s, w=jnp.where(go, w_new, s.w), deployed=s.deployed | go)
+
+    def before_step(self, s: LoopState, eph) -> LoopState:
+        """Sensors and flight software that are due at this step."""
+        s = self.sample_sensors(s, eph)
+        if self.controller is not None:
+            s = jax.lax.cond(self._due(s.step, self.fsw_period_steps, self.fsw_phase_steps),
+                             lambda x: self.flight_software(x, eph), lambda x: x, s)
+        if self.deployable and self.deploy_step >= 0:
+            s = self.deploy_if(s, s.step == self.deploy_step)
+        return s
+
+    # --- truth propagation --------------------------------------------------------------
+    def torque_sources(self):
+        """The external torques the dynamics integrates, in summation order: the actuators'
+        (spinning devices act through h_w instead), then the disturbances'."""
+        return ([a for a in self.actuators if not a.spins], list(self.disturbances))
+
+    def propagate(self, s: LoopState, eph) -> LoopState:
+        """One RK4 step of attitude, rate and rotor speeds with the held commands."""
+        h, t0 = self.step_s, s.step * self.step_s
+        inertia, inertia_inv = self.current_inertia(s)
+        advanced, effective = [], []
+        spin_iter = iter(s.spin)
+        for act, state in zip(self.actuators, s.actuators, strict=True):
+            st, eff = act.advance(state, next(spin_iter) if act.spins else None, s.step, h)
+            advanced.append(st)
+            effective.append(eff)
+        torquers, disturbances = self.torque_sources()
+        torquer_effects = [e for a, e in zip(self.actuators, effective, strict=True) if not a.spins]
+        spinners = [(a, e) for a, e in zip(self.actuators, effective, strict=True) if a.spins]
+        euler_set = s.euler_set
+
+        def f(t, x):
+            att, w, spin = x
+            truth = self.truth(s, eph, t=t, att=att, w=w, spin=spin, inertia=inertia)
+            torques = [a.torque(e, truth) for a, e in zip(torquers, torquer_effects, strict=True)]
+            torques += [d.torque(truth) for d in disturbances]
+            tau_ext = sum(torques)
+            h_w, h_w_dot = jnp.zeros(3), jnp.zeros(3)
+            if spinners:
+                h_w = sum(a.momentum_body(sp) for (a, _), sp in zip(spinners, spin, strict=True))
+                h_w_dot = sum(a.momentum_rate_body(e) for a, e in spinners)
+            dspin = tuple(a.spin_rate(e) for a, e in spinners)
+            dw = angular_acceleration(inertia, inertia_inv, w, tau_ext, h_w, h_w_dot)
+            datt = (quaternion_derivative(att, w) if self.kinematics == "quaternion"
+                    else euler.euler_rates(att, w, euler_set))
+            return datt, dw, dspin
+
+        att, w, spin = rk4_step(f, t0, (s.att, s.w, s.spin), h)
+        if self.kinematics == "quaternion":
+            att = normalize(att)
+        else:
+            att, euler_set = euler.switch_if_needed(att, euler_set, self.euler_tolerance)
+        return dataclasses.replace(s, att=att, euler_set=euler_set, w=w, spin=spin,
+                                   actuators=tuple(advanced), step=s.step + 1)
+
+    # --- logging ------------------------------------------------------------------------
+    def outputs(self, s: LoopState, eph) -> dict:
+        """The logged signals at this instant (see ``adcskit.results.signals``)."""
+        truth = self.truth(s, eph)
+        env = truth.env
+        out = {"q_bn": self.quaternion(s), "w_bn_body": s.w,
+               "b_body": mv(truth.A_bn, env["b_eci"]), "deployed": s.deployed,
+               "r_eci": env["r_eci"], "v_eci": env["v_eci"]}
+        if "illumination" in env:
+            out["illumination"] = env["illumination"]
+        for sensor, state in zip(self.sensors, s.sensors, strict=True):
+            if sensor.signals:
+                out.update(sensor.log(state, truth))
+        spin_iter = iter(s.spin)
+        for act, state in zip(self.actuators, s.actuators, strict=True):
+            out.update(act.log(state, truth, next(spin_iter) if act.spins else None))
+        for d in self.disturbances:
+            out.update(d.log(None, truth))
+        if self.kinematics != "quaternion":
+            out["euler_angles"], out["euler_set"] = s.att, s.euler_set
+        if self.controller is not None and hasattr(self.controller, "estimates"):
+            out.update(self.controller.estimates(s.fsw))
+        return out
+
+    def segment(self, state: LoopState, eph, n_log: int):
+        """n_log logging intervals; the log is taken at the start of each interval, after its
+        sensors and flight software, so that a logged command is the one acting from that
+        instant on. Returns (state, log)."""
+
+        def step(_, s):
+            return self.propagate(self.before_step(s, eph), eph)
+
+        def interval(s, _):
+            s = self.before_step(s, eph)
+            out = self.outputs(s, eph)
+            s = self.propagate(s, eph)
+            return jax.lax.fori_loop(1, self.steps_per_log, step, s), out
+
+        return jax.lax.scan(interval, state, None, length=n_log)

@@ -1,0 +1,231 @@
+"""Running scenarios: prepare a scenario for the loop, run it, run a batch under ``jax.vmap``.
+
+``prepare`` builds the model (``adcskit.build``), the ephemeris table it reads and the log grid;
+``execute`` runs the compiled segments (one compiled function per shape, cached, so that the
+chunks of a campaign compile once); ``run`` and ``run_batch`` return ``xarray.Dataset`` results
+(``adcskit.results``). Long runs go in segments so that a progress bar can follow them.
+"""
+
+import dataclasses
+import functools
+import math
+import time
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from adcskit.build import build_model, initial_state
+from adcskit.ephemeris.table import build_ephemeris, orbital_period_s, pack
+from adcskit.loop import LoopModel, LoopState
+from adcskit.results.dataset import make_dataset
+from adcskit.results.signals import signal_table
+from adcskit.scenario import Scenario, load_scenario, realise
+
+
+def duration_s(scenario: Scenario) -> float:
+    """The run's length [s]: ``simulation.duration_s``, or ``duration_orbits`` periods."""
+    sim = scenario.simulation
+    if sim.duration_s is not None:
+        return sim.duration_s
+    return sim.duration_orbits * orbital_period_s(scenario.orbit)
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """A concrete scenario made ready for the loop: model, ephemeris table, log grid and the
+    table of the signals it logs."""
+
+    scenario: Scenario
+    model: LoopModel
+    eph: object  # the packed ephemeris table (see adcskit.ephemeris.table.pack)
+    n_log: int  # logged samples, t = 0 included
+    segment_logs: int
+    n_segments: int
+    signals: dict  # name -> Signal of every variable the loop logs
+
+    def initial_state(self, seed: int | None = None) -> LoopState:
+        """The loop state at t = 0 with the run's key (default: ``simulation.seed``)."""
+        seed = self.scenario.simulation.seed if seed is None else seed
+        return initial_state(self.model, self.scenario, jax.random.PRNGKey(seed))
+
+
+def prepare(scenario, controller=None, segment_s: float = 600.0) -> Prepared:
+    """``scenario`` (a concrete Scenario, preset name or TOML path; dispersions are drawn by
+    ``realise`` beforehand) ready for ``execute``; ``controller`` replaces its ``[fsw]``."""
+    scenario = load_scenario(scenario)
+    model = build_model(scenario, controller)
+    T = duration_s(scenario)
+    dt_log = scenario.simulation.log_interval_s
+    n_log = int(math.floor(T / dt_log + 1e-9)) + 1
+    seg = max(1, min(n_log, round(segment_s / dt_log)))
+    n_segments = math.ceil(n_log / seg)
+    # the ephemeris covers every padded interval of the last segment
+    arrays = _loop_ephemeris(scenario, n_segments * seg * dt_log, tuple(model.needed_ephemeris()))
+    model, eph = model.with_ephemeris(arrays)
+    return Prepared(scenario, model, eph, n_log, seg, n_segments, signal_table(model))
+
+
+_EPHEMERIS: dict = {}
+
+
+def _loop_ephemeris(scenario, duration: float, keys: tuple) -> dict:
+    """The loop's ephemeris arrays, kept for the last few scenarios with the same orbit,
+    epoch and environment (the chunks of a campaign build it once)."""
+    key = (_ephemeris_key(scenario), duration, keys)
+    if key not in _EPHEMERIS:
+        if len(_EPHEMERIS) >= 4:
+            _EPHEMERIS.pop(next(iter(_EPHEMERIS)))
+        _EPHEMERIS[key] = _ephemeris_arrays(scenario, duration, keys)
+    return _EPHEMERIS[key]
+
+
+def _ephemeris_arrays(scenario, duration: float, keys: tuple) -> dict:
+    eph = build_ephemeris(scenario, duration).loop_arrays()
+    return {k: eph[k] for k in keys}
+
+
+@functools.cache
+def _segment_fn(n_log, in_axes=None):
+    """The jitted segment of ``n_log`` intervals; vmapped with ``in_axes`` (model, ephemeris)
+    for a batch. One function object per signature, so that compilations are reused (see
+    ``_compiled``)."""
+    def segment(model, state, eph):
+        return model.segment(state, eph, n_log)
+
+    if in_axes is None:
+        return jax.jit(segment)
+    model_axis, eph_axis = in_axes
+
+    def batch(model, state, eph):
+        # the runs of a batch step in lockstep: one step counter for all, so that the
+        # multi-rate schedule stays a branch (lax.cond) and is not turned into a select
+        axes = _batch_axes(state)
+        return jax.vmap(segment, in_axes=(model_axis, axes, eph_axis), out_axes=(axes, 0))(
+            model, state, eph)
+
+    return jax.jit(batch)
+
+
+def _batch_axes(state: LoopState) -> LoopState:
+    """vmap axes of a batch state: every field along the run axis but the shared step."""
+    return LoopState(**{f.name: (None if f.name == "step" else 0)
+                        for f in dataclasses.fields(LoopState)})
+
+
+_COMPILED: dict = {}
+
+
+def _compiled(segment, *args):
+    """Ahead-of-time compilation of ``segment`` for these arguments, cached on the function
+    and the arguments' structure, shapes and dtypes (campaign chunks compile once)."""
+    leaves, tree = jax.tree_util.tree_flatten(args)
+    key = (segment, tree, tuple((jnp.shape(x), jnp.result_type(x)) for x in leaves))
+    if key not in _COMPILED:
+        _COMPILED[key] = segment.lower(*args).compile()
+    return _COMPILED[key]
+
+
+def compile_segment(prep: Prepared, state: LoopState, in_axes=None):
+    """(compiled segment, compile_s): the loop's segment compiled for this state's shapes,
+    or taken from the cache (compile_s then ~0)."""
+    t0 = time.perf_counter()
+    compiled = _compiled(_segment_fn(prep.segment_logs, in_axes), prep.model, state, prep.eph)
+    return compiled, time.perf_counter() - t0
+
+
+def stack_states(states: list[LoopState]) -> LoopState:
+    """One batch state (a leading run axis) of runs that step in lockstep (one step counter)."""
+    return dataclasses.replace(_stack(states), step=states[0].step)
+
+
+def execute(prep: Prepared, state: LoopState, in_axes=None, progress=None):
+    """Run all segments from ``state``; returns (final state, logs trimmed to n_log,
+    compile_s, wall_s). ``in_axes`` = (model axis, ephemeris axis) runs a batch state (see
+    ``stack_states``, ``run_batch``); ``progress(done, total)`` follows the segments."""
+    compiled, compile_s = compile_segment(prep, state, in_axes)
+    t1 = time.perf_counter()
+    chunks = []
+    for k in range(prep.n_segments):
+        state, log = compiled(prep.model, state, prep.eph)
+        chunks.append(log)
+        if progress is not None:
+            jax.block_until_ready(state)
+            progress(k + 1, prep.n_segments)
+    jax.block_until_ready(state)
+    wall_s = time.perf_counter() - t1
+    axis = 1 if in_axes is not None else 0  # a batch: (run, time, ...)
+    logs = {k: np.concatenate([np.asarray(c[k]) for c in chunks], axis=axis) for k in chunks[0]}
+    logs = {k: (v[:, : prep.n_log] if axis else v[: prep.n_log]) for k, v in logs.items()}
+    return state, logs, compile_s, wall_s
+
+
+def advance(prep: Prepared, state: LoopState, steps: int) -> LoopState:
+    """The state ``steps`` integration steps on, sensors and flight software included, without
+    logging: a traceable function (``jax.jacfwd`` through it gives the closed loop's
+    sensitivities, as ``adcskit.design.floquet`` does)."""
+    model = prep.model
+    return jax.lax.fori_loop(
+        0, steps, lambda _, s: model.propagate(model.before_step(s, prep.eph), prep.eph), state)
+
+
+def run(scenario, seed: int | None = None, controller=None, progress=None):
+    """Simulate one scenario (its dispersions drawn from ``seed``, default
+    ``simulation.seed``), with its ``[fsw]`` or ``controller`` (an ``adcskit.Controller``);
+    returns an ``xarray.Dataset`` (see ``adcskit.results``)."""
+    prep = prepare(realise(load_scenario(scenario), seed), controller)
+    _, logs, compile_s, wall_s = execute(prep, prep.initial_state(), progress=progress)
+    return make_dataset(prep, logs, compile_s=compile_s, wall_s=wall_s, seeds=None)
+
+
+def _ephemeris_key(sc: Scenario) -> str:
+    """What the ephemeris stage depends on: runs with equal keys share one ephemeris."""
+    return "|".join([str(sc.epoch_utc), sc.orbit.model_dump_json(),
+                     sc.environment.model_dump_json(), sc.fsw.onboard.model_dump_json(),
+                     sc.simulation.model_dump_json(exclude={"seed"})])
+
+
+def _stack(trees):
+    """One pytree with a leading run axis (stacked in numpy: thousands of small leaves)."""
+    return jax.tree_util.tree_map(lambda *x: jnp.asarray(np.stack([np.asarray(a) for a in x])),
+                                  *trees)
+
+
+def run_batch(scenario, seeds, controller=None, progress=None):
+    """Run ``seed`` of the scenario for each seed (its dispersions drawn from it, see
+    ``realise``) under ``jax.vmap``; a Dataset with a ``run`` dimension. Runs whose draws
+    leave the model alone share it; runs with equal orbit, epoch and environment share one
+    ephemeris, otherwise each run has its own."""
+    base = load_scenario(scenario)
+    seeds = [int(s) for s in seeds]
+    if not seeds:
+        raise ValueError("run_batch: seeds is empty; expected at least one seed")
+    runs = [realise(base, s) for s in seeds]
+    prep = prepare(runs[0], controller)
+    shared_model = not base.dispersions
+    models = [prep.model] if shared_model else [
+        dataclasses.replace(build_model(sc, controller), eph_layout=prep.model.eph_layout)
+        for sc in runs]
+    structure = jax.tree_util.tree_structure(models[0])
+    for sc, m in zip(runs, models, strict=False):
+        if jax.tree_util.tree_structure(m) != structure:
+            raise ValueError(f"dispersions: run {sc.simulation.seed} changes the structure of "
+                             "the loop (a switch or an array size), not only its values; "
+                             "expected dispersions of numeric values")
+    keys = {_ephemeris_key(sc) for sc in runs}
+    if len(keys) == 1:
+        eph, eph_axis = prep.eph, None
+    else:
+        duration = prep.n_segments * prep.segment_logs * prep.scenario.simulation.log_interval_s
+        layout_keys = tuple(key for key, _, _ in prep.model.eph_layout)
+        eph = _stack([pack(_ephemeris_arrays(sc, duration, layout_keys))[0] for sc in runs])
+        eph_axis = 0
+    model = models[0] if shared_model else _stack(models)
+    states = [initial_state(models[0 if shared_model else k], sc,
+                            jax.random.PRNGKey(sc.simulation.seed)) for k, sc in enumerate(runs)]
+    state = stack_states(states)
+    prep = dataclasses.replace(prep, scenario=base, model=model, eph=eph)
+    _, logs, compile_s, wall_s = execute(prep, state, (None if shared_model else 0, eph_axis),
+                                         progress)
+    return make_dataset(prep, logs, compile_s=compile_s, wall_s=wall_s, seeds=seeds)
