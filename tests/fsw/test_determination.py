@@ -135,3 +135,83 @@ def test_batched_and_jitted():
     w = jnp.ones((16, 3))
     out = jax.jit(jax.vmap(quest))(jnp.asarray(b), jnp.asarray(r), w)
     assert angle_between(np.asarray(out[0]), q).max() < 1e-8
+
+
+def small_rotation_case(noise_rad, n_cases=100, n=2):
+    """Two observations in random directions, attitudes within 60 deg of the reference so
+    that QUEST keeps the unrotated frame; isotropic noise on b."""
+    local = np.random.default_rng(7)
+    rv = local.normal(size=(n_cases, 3))
+    rv *= np.radians(local.uniform(5, 60, n_cases) / np.linalg.norm(rv, axis=1))[:, None]
+    A = Rotation.from_rotvec(rv).as_matrix().transpose(0, 2, 1)  # b = A r
+    r = local.normal(size=(n_cases, n, 3))
+    r /= np.linalg.norm(r, axis=-1, keepdims=True)
+    b = np.einsum("cij,cnj->cni", A, r) + noise_rad * local.normal(size=(n_cases, n, 3))
+    b /= np.linalg.norm(b, axis=-1, keepdims=True)
+    return b, r, np.ones((n_cases, n))
+
+
+def first_order_sum_of_weights_angle(b, r, w):
+    """Predicted tilt of lambda0 = sum w against the exact lambda: p(lambda) =
+    M(lambda)^-1 Z gives dp/dlambda = -M^-1 p, so p0 - p* ~ -J M^-1 p* with J = sum w - lambda*
+    (eq. 6.21); lambda* from numpy's eigensolver (independent of QUEST's Newton step)."""
+    B = np.einsum("ck,cki,ckj->cij", w, b, r)
+    S = B + B.transpose(0, 2, 1)
+    sigma = np.trace(B, axis1=1, axis2=2)
+    Z = np.stack([B[:, 1, 2] - B[:, 2, 1], B[:, 2, 0] - B[:, 0, 2], B[:, 0, 1] - B[:, 1, 0]], 1)
+    K = np.zeros((len(B), 4, 4))
+    K[:, :3, :3] = S - sigma[:, None, None] * np.eye(3)
+    K[:, :3, 3] = K[:, 3, :3] = Z
+    K[:, 3, 3] = sigma
+    lam = np.linalg.eigvalsh(K)[:, -1]
+    J = w.sum(1) - lam
+    M = (lam + sigma)[:, None, None] * np.eye(3) - S
+    p = np.linalg.solve(M, Z[..., None])[..., 0]
+    dp = -J[:, None] * np.linalg.solve(M, p[..., None])[..., 0]
+
+    def q_of(p):
+        return np.concatenate([p, np.ones((len(p), 1))], 1) / np.sqrt(1 + np.sum(p * p, 1))[:, None]
+
+    return angle_between(q_of(p + dp), q_of(p)), J
+
+
+def test_sum_of_weights_eigenvalue_is_exact_without_noise():
+    b, r, w = small_rotation_case(0.0)
+    args = (jnp.asarray(b), jnp.asarray(r), jnp.asarray(w))
+    q_exact, _ = quest(*args)
+    q_thesis, valid = quest(*args, eigenvalue="sum-of-weights")
+    assert bool(np.all(valid))
+    assert angle_between(np.asarray(q_thesis), np.asarray(q_exact)).max() < 1e-9
+
+
+@pytest.mark.parametrize("noise_rad", [1e-3, 1e-2])
+def test_sum_of_weights_eigenvalue_tilts_by_the_first_order_amount(noise_rad):
+    """With noise lambda0 = sum w is off by the loss J ~ noise^2, and the estimate moves by
+    the first-order amount J |M^-1 p| (within 5 %), far below the estimation error itself
+    for the thesis's sensor noise."""
+    b, r, w = small_rotation_case(noise_rad)
+    args = (jnp.asarray(b), jnp.asarray(r), jnp.asarray(w))
+    q_exact = np.asarray(q_method(*args)[0])
+    q_thesis = np.asarray(quest(*args, eigenvalue="sum-of-weights")[0])
+    diff = angle_between(q_thesis, q_exact)
+    predicted, J = first_order_sum_of_weights_angle(b, r, w)
+    assert np.all(J > 0)
+    np.testing.assert_allclose(diff, predicted, rtol=0.05, atol=1e-13)
+
+
+def test_sum_of_weights_difference_is_second_order_in_the_noise():
+    """Ten times the noise gives a hundred times the difference (J ~ noise^2): the median
+    ratio lies within 100 +- 20 %."""
+    diffs = []
+    for noise in (1e-3, 1e-2):
+        b, r, w = small_rotation_case(noise)
+        args = (jnp.asarray(b), jnp.asarray(r), jnp.asarray(w))
+        diffs.append(angle_between(np.asarray(quest(*args, eigenvalue="sum-of-weights")[0]),
+                                   np.asarray(quest(*args)[0])))
+    assert np.median(diffs[1] / diffs[0]) == pytest.approx(100, rel=0.2)
+
+
+def test_unknown_eigenvalue_option_is_refused():
+    b, r, w = small_rotation_case(0.0, n_cases=1)
+    with pytest.raises(ValueError, match="eigenvalue"):
+        quest(jnp.asarray(b), jnp.asarray(r), jnp.asarray(w), eigenvalue="exact")

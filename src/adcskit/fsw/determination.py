@@ -70,11 +70,14 @@ def q_method(b, r, w):
     return _finish(vecs[..., :, -1], bad)
 
 
+QUEST_EIGENVALUES = ("newton", "sum-of-weights")
+
+
 def _quest_lambda(S, sigma, Z, w, iterations=6):
     """Largest eigenvalue of K by Newton's method on Shuster's characteristic equation
     lambda^4 - (a + b) lambda^2 - c lambda + (a b + c sigma - d) = 0, from lambda0 = sum w
     (eq. 6.22), with a = sigma^2 - kappa, b = sigma^2 + Z.Z, c = det S + Z.S.Z,
-    d = Z.S^2.Z, kappa = trace(adj S)."""
+    d = Z.S^2.Z, kappa = trace(adj S). ``iterations = 0`` returns lambda0 itself."""
     detS = jnp.linalg.det(S)
     kappa = 0.5 * (jnp.trace(S, axis1=-2, axis2=-1) ** 2 - jnp.trace(S @ S, axis1=-2, axis2=-1))
     a = sigma**2 - kappa
@@ -90,12 +93,20 @@ def _quest_lambda(S, sigma, Z, w, iterations=6):
     return lam
 
 
-def quest(b, r, w):
-    """QUEST (Shuster 1981; Gießelmann 2006, eq. 6.8-6.25) with the Newton-refined largest
-    eigenvalue, Rodrigues parameters p = ((lambda + sigma) I - S)^-1 Z (eq. 6.24) and
-    q = (p, 1) / sqrt(1 + p.p) (eq. 6.25). The Rodrigues parameters are singular for a 180 deg
-    rotation: the method of sequential rotations solves the problem also with the references
-    turned 180 deg about x, y and z and keeps the best-conditioned answer, rotated back."""
+def quest(b, r, w, eigenvalue="newton"):
+    """QUEST (Shuster 1981; Gießelmann 2006, eq. 6.8-6.25): Rodrigues parameters
+    p = ((lambda + sigma) I - S)^-1 Z (eq. 6.24) and q = (p, 1) / sqrt(1 + p.p) (eq. 6.25).
+
+    ``eigenvalue``: ``"newton"`` refines the largest eigenvalue of K by Newton's method (exact
+    to round-off); ``"sum-of-weights"`` is the thesis's simplification lambda_opt = sum w - J
+    ~ sum w (eq. 6.21-6.22), exact only when the loss J is zero (noise-free, consistent
+    vectors) and otherwise off by J, which tilts q by an amount of order J (second order in
+    the measurement noise). The Rodrigues parameters are singular for a 180 deg rotation: the
+    method of sequential rotations solves the problem also with the references turned 180 deg
+    about x, y and z and keeps the best-conditioned answer, rotated back."""
+    if eigenvalue not in QUEST_EIGENVALUES:
+        raise ValueError(f"eigenvalue = {eigenvalue!r}: expected one of {QUEST_EIGENVALUES}")
+    iterations = 6 if eigenvalue == "newton" else 0
     B0 = _profile(b, r, w)
     bad = _degenerate(B0, w)
     flips = jnp.array([[1.0, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]])  # I, Rx, Ry, Rz (pi)
@@ -105,7 +116,7 @@ def quest(b, r, w):
     def solve(flip):
         B = B0 * flip[..., None, :]  # r' = R r with R = diag(flip): B' = B R^T
         _, S, sigma, Z = davenport_matrix(B)
-        lam = _quest_lambda(S, sigma, Z, w)
+        lam = _quest_lambda(S, sigma, Z, w, iterations)
         M = (lam + sigma)[..., None, None] * jnp.eye(3) - S
         det = jnp.linalg.det(M)
         adjZ = jnp.einsum("...ij,...j->...i", _adjugate(M), Z)
