@@ -255,3 +255,104 @@ def sensor_accuracy_cmd(preset: str = typer.Option("microsat-sensor-accuracy", "
     except ScenarioError as exc:
         _fail(str(exc))
     _emit(sensor_accuracy(run(sc)), json_)
+
+
+def _positive(**values):
+    for name, value in values.items():
+        if not value > 0 or not math.isfinite(value):
+            _fail(f"--{name.replace('_', '-')} {value}: expected a positive finite number")
+
+
+@design_app.command("field-maps")
+def field_maps_cmd(altitude_km: float = typer.Option(700.0, "--altitude-km"),
+                   date: str = typer.Option("2006-04-01", "--date", help="YYYY-MM-DD"),
+                   degree: int = typer.Option(13, "--degree", help="IGRF degree and order"),
+                   step_deg: float = typer.Option(1.0, "--step-deg", help="grid spacing"),
+                   plot_dir: Path = typer.Option(None, "--plot-dir",
+                                                 help="write the four contour plots (PNG)"),
+                   json_: bool = JsonOpt):
+    """IGRF world maps of F, Z (down), Y (east), X (north) in Gauss (Figs. 3.4-3.7)."""
+    from adcskit.design.field_maps import field_maps, julian_date, plot_field_maps
+    from adcskit.ephemeris.igrf import MAX_DEGREE, FieldModelError
+
+    _positive(altitude_km=altitude_km, step_deg=step_deg)
+    if not 1 <= degree <= MAX_DEGREE:
+        _fail(f"--degree {degree}: expected an integer 1..{MAX_DEGREE}")
+    if step_deg > 30:
+        _fail(f"--step-deg {step_deg}: expected at most 30 deg")
+    try:
+        julian_date(date)
+    except ValueError:
+        _fail(f"--date {date!r}: expected YYYY-MM-DD")
+    try:
+        r = field_maps(altitude_km, date, degree, step_deg)
+    except FieldModelError as exc:
+        _fail(f"--date {date!r}: {exc}")
+    out = {"extremes": r["extremes"]}
+    if plot_dir:
+        out["plots"] = plot_field_maps(r, plot_dir)
+    _emit(out, json_)
+
+
+@design_app.command("torsion-pendulum")
+def torsion_pendulum_cmd(
+        dipole_am2: float = typer.Option(0.08062, "--dipole-am2",
+                                         help="coil dipole (Table 4.3 at 0 C: 80.62 mA m^2)"),
+        field_ut: float = typer.Option(100.0, "--field-ut", help="Helmholtz field [uT]"),
+        inertia_kg_m2: float = typer.Option(None, "--inertia-kg-m2",
+                                            help="default: the Table 4.3 coil as a thin loop"),
+        stiffness_nm_per_rad: float = typer.Option(0.0, "--stiffness-nm-per-rad"),
+        rel_inertia: float = typer.Option(0.01, "--rel-inertia"),
+        rel_field: float = typer.Option(0.02, "--rel-field"),
+        rel_period: float = typer.Option(0.001, "--rel-period"),
+        json_: bool = JsonOpt):
+    """Periods with and without current (eq. 4.28-4.29), m back from them (4.30) and the
+    accuracy budget of J, T and B (§4.1.3); the relative errors are assumptions."""
+    from adcskit.design.torsion_pendulum import (
+        accuracy_budget,
+        dipole_from_period,
+        loop_inertia_kg_m2,
+    )
+
+    J = loop_inertia_kg_m2() if inertia_kg_m2 is None else inertia_kg_m2
+    _positive(dipole_am2=dipole_am2, field_ut=field_ut, inertia_kg_m2=J)
+    for name, v in (("stiffness-nm-per-rad", stiffness_nm_per_rad), ("rel-inertia", rel_inertia),
+                    ("rel-field", rel_field), ("rel-period", rel_period)):
+        if not 0 <= v < math.inf:
+            _fail(f"--{name} {v}: expected a non-negative finite number")
+    B = field_ut * 1e-6
+    r = accuracy_budget(J, dipole_am2, B, stiffness_nm_per_rad, rel_inertia, rel_field,
+                        rel_period)
+    _emit({"inertia_kg_m2": J, **r,
+           "dipole_recovered_am2": dipole_from_period(J, r["period_s"], B,
+                                                      stiffness_nm_per_rad)}, json_)
+
+
+@design_app.command("coil-driver")
+def coil_driver_cmd(gbw_hz: float = typer.Option(1e6, "--gbw-hz",
+                                                 help="amplifier gain-bandwidth (assumed)"),
+                    u_max_v: float = typer.Option(4.5, "--u-max-v", help="output rail [V]"),
+                    u_in_v: float = typer.Option(1.0, "--u-in-v", help="DAC step [V]"),
+                    f_pwm_hz: float = typer.Option(80e3, "--f-pwm-hz"),
+                    json_: bool = JsonOpt, plot: Path = PlotOpt):
+    """Current source (eq. 4.33) against the PWM H-bridge over R_c 90-160 Ohm, L 26-30 mH
+    (§4.1.7, Fig. 4.9) and the driver figures of Table 4.6."""
+    from adcskit.design.coil_driver import driver_comparison
+
+    _positive(gbw_hz=gbw_hz, u_max_v=u_max_v, u_in_v=u_in_v, f_pwm_hz=f_pwm_hz)
+    if u_in_v > 2.5:
+        _fail(f"--u-in-v {u_in_v}: expected at most the DAC's 2.5 V")
+    r = driver_comparison(u_in_v=u_in_v, gbw_hz=gbw_hz, u_max_v=u_max_v, f_pwm_hz=f_pwm_hz)
+    if plot:
+        from adcskit.design.coil_driver import plot_step_responses
+
+        plot_step_responses(plot, u_in_v=u_in_v, gbw_hz=gbw_hz, u_max_v=u_max_v)
+    _emit(r, json_)
+
+
+@design_app.command("magnetometer")
+def magnetometer_cmd(json_: bool = JsonOpt):
+    """Bridge, amplifiers and ADC (eq. 4.36-4.49): the figures of Tables 4.7-4.9."""
+    from adcskit.design.magnetometer import magnetometer_performance
+
+    _emit(magnetometer_performance(), json_)
