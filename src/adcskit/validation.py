@@ -218,6 +218,71 @@ ROWS: list[Row] = [
 ]
 
 
+# --- Design tools of Gießelmann ch. 3-4 (issue 15, item 6) --------------------------------
+# Rows in ARITHMETIC_ROWS are arithmetic on the document's printed inputs, not simulations;
+# the others evaluate a model (the IGRF field, the coil-driver circuit model).
+
+
+def _design_tool(key: str) -> float:
+    if key == "field-max":
+        from adcskit.design.field_maps import field_maps
+
+        return field_maps(700.0, "2006-04-01", 13, 1.0)["extremes"]["total"]["max_g"]
+    if key.startswith("coil-"):
+        from adcskit.design.coil_driver import driver_comparison, driver_table
+
+        if key == "coil-settling":
+            return driver_comparison()["max_source_settling_ms"]
+        if key == "coil-settled":
+            return max(abs(c["source_final_ma"] - 10.0) for c in driver_comparison()["cases"])
+        return driver_table()[{"coil-m-max": "max_dipole_mam2",
+                               "coil-m-res": "dipole_resolution_uam2"}[key]]
+    from adcskit.design.magnetometer import magnetometer_performance
+
+    return magnetometer_performance()[key]
+
+
+ARITHMETIC_ROWS = frozenset({"coil-driver-max-dipole", "coil-driver-dipole-resolution",
+                             "magnetometer-lsb", "magnetometer-sensitivity",
+                             "magnetometer-resolution", "magnetometer-alpha-1"})
+ARITH = " (arithmetic on printed inputs)"
+
+ROWS += [
+    Row("field-max-700km", f"{G} §3.3, Fig. 3.4", "max total field, IGRF degree 13, 700 km, "
+        "2006-04-01 (adcskit's IGRF-14; the thesis used IGRF-10)", "G", "0.47",
+        "±0.005 (printed to 0.01)", lambda: _design_tool("field-max"),
+        lambda v: abs(v - 0.47) <= 0.005),
+    Row("coil-driver-max-dipole", f"{G} Table 4.6", "max dipole N A U_DAC / R" + ARITH,
+        "mA m^2", "52.05", "±0.005", lambda: _design_tool("coil-m-max"),
+        lambda v: abs(v - 52.05) <= 0.005),
+    Row("coil-driver-dipole-resolution", f"{G} Table 4.6", "dipole resolution, 16-bit DAC"
+        + ARITH, "uA m^2", "0.794", "±0.0005", lambda: _design_tool("coil-m-res"),
+        lambda v: abs(v - 0.794) <= 0.0005),
+    Row("coil-driver-settled", f"{G} §4.1.7, Fig. 4.9", "largest |settled current - 10 mA| "
+        "over R_c 90-160 Ohm, L 26-30 mH (circuit model)", "mA", "10 mA in all cases",
+        "< 0.05 (half the printed digit)", lambda: _design_tool("coil-settled"),
+        lambda v: v < 0.05),
+    Row("coil-driver-settling", f"{G} §4.1.7, Fig. 4.9", "longest 2 % settling of the "
+        "current source over the same sweep (circuit model)", "ms", "app. 2", "±20 %",
+        lambda: _design_tool("coil-settling"), _within(2.0, 0.20), expected=(0.2, 0.5),
+        reason="the thesis gives Fig. 4.9 as a SPICE result without its amplifier or "
+        "compensation; adcskit's integrator-amplifier model with 0-4.5 V rails and an assumed "
+        "1 MHz GBW settles in 0.23-0.35 ms (0.75 ms at 100 kHz; 1.2 ms for the linear loop's "
+        "envelope, ln 50 / (zeta omega_n), without rails)"),
+    Row("magnetometer-lsb", f"{G} §4.2.3, eq. 4.48", "ADC LSB, 2.5 V over 2^16 - 1" + ARITH,
+        "uV", "38.15", "±0.005", lambda: _design_tool("adc_lsb_uv"),
+        lambda v: abs(v - 38.15) <= 0.005),
+    Row("magnetometer-sensitivity", f"{G} Table 4.9", "effective sensitivity A_buffer "
+        "A_I-to-U / S_bias" + ARITH, "mV/G", "828", "±0.5",
+        lambda: _design_tool("effective_sensitivity_mv_per_g"), lambda v: abs(v - 828) <= 0.5),
+    Row("magnetometer-resolution", f"{G} Table 4.9", "resolution U_LSB / sensitivity" + ARITH,
+        "nT", "≈5", "±20 %", lambda: _design_tool("resolution_nt"), _within(5.0, 0.20)),
+    Row("magnetometer-alpha-1", f"{G} Table 4.8, eq. 4.49", "major offset factor alpha_1"
+        + ARITH, "mV/mV", "-331.2", "±0.05", lambda: _design_tool("alpha_1"),
+        lambda v: abs(v + 331.2) <= 0.05),
+]
+
+
 def evaluate(ids=None, progress=None) -> list[dict]:
     rows = [r for r in ROWS if ids is None or r.id in ids]
     out = []

@@ -35,16 +35,17 @@ COIL_TURNS_AREA_M2 = 400 * 5205e-6  # N A of Table 4.3
 
 def current_source_response(coil_resistance_ohm, inductance_h, u_in_v=1.0, r_set_ohm=100.0,
                             gbw_hz=1e6, u_max_v=4.5, r_switch_ohm=0.5, duration_s=5e-3,
-                            dt_s=None):
+                            dt_s=None, u_min_v=0.0):
     """Step response of the current source (model in the module docstring) for arrays of
     coil resistances and inductances (broadcast together): (t (n,), i (n, cases)) [s, A].
-    Fixed-step RK4 with the amplifier output clamped to its rails after each step."""
+    Fixed-step RK4 with the amplifier output clamped to its rails [u_min_v, u_max_v] after
+    each step (single supply: u_min_v = 0)."""
     rc, L = (np.atleast_1d(np.asarray(x, float)) for x in
              np.broadcast_arrays(coil_resistance_ohm, inductance_h))
     w_t = 2 * math.pi * gbw_hz
     r_loop = r_set_ohm + rc + r_switch_ohm
-    if dt_s is None:  # 40 steps per period of the fastest loop's natural frequency
-        dt_s = 2 * math.pi / np.sqrt(w_t * r_set_ohm / L.min()) / 40
+    if dt_s is None:  # 100 steps per period of the fastest loop's natural frequency
+        dt_s = 2 * math.pi / np.sqrt(w_t * r_set_ohm / L.min()) / 100
     n = int(math.ceil(duration_s / dt_s))
 
     def rate(i, v):
@@ -59,7 +60,7 @@ def current_source_response(coil_resistance_ohm, inductance_h, u_in_v=1.0, r_set
         k3 = rate(i + 0.5 * dt_s * k2[0], v + 0.5 * dt_s * k2[1])
         k4 = rate(i + dt_s * k3[0], v + dt_s * k3[1])
         i = i + dt_s / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
-        v = np.clip(v + dt_s / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]), 0.0, u_max_v)
+        v = np.clip(v + dt_s / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]), u_min_v, u_max_v)
         out[k + 1] = i
     return dt_s * np.arange(n + 1), out
 
