@@ -94,3 +94,53 @@ def test_sensor_accuracy_orders_of_table_6(tmp_path):
     assert 0.5 < out["earth_sensor"]["mean_deg"] < 3.0
     weights = [out[k]["suggested_weight"] for k in ("magnetometer", "sun_sensor", "earth_sensor")]
     assert weights[0] > weights[1] > weights[2] and sum(weights) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("args, path, value, tol", [
+    (["magnetometer"], ("effective_sensitivity_mv_per_g",), 828, 0.5),
+    (["coil-driver"], ("table_4_6", "max_dipole_mam2"), 52.05, 0.005),
+    (["field-maps", "--step-deg", "1"], ("extremes", "total", "max_g"), 0.47, 0.005),
+])
+def test_chapter_4_tools_json(args, path, value, tol):
+    proc = cli(*args, "--json")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    for key in path:
+        out = out[key]
+    assert abs(out - value) <= tol
+
+
+def test_torsion_pendulum_recovers_the_dipole():
+    proc = cli("torsion-pendulum", "--dipole-am2", "0.05", "--stiffness-nm-per-rad", "4e-6",
+               "--json")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert out["dipole_recovered_am2"] == pytest.approx(0.05, rel=1e-12)
+    assert out["relative_error"] > 0.02  # at least the field's 2 %
+
+
+def test_field_maps_and_coil_driver_write_pngs(tmp_path):
+    proc = cli("field-maps", "--step-deg", "10", "--plot-dir", str(tmp_path / "maps"), "--json")
+    assert proc.returncode == 0, proc.stderr
+    names = sorted(p.name for p in (tmp_path / "maps").iterdir())
+    assert names == ["field-down.png", "field-east.png", "field-north.png", "field-total.png"]
+    png = tmp_path / "coil.png"
+    assert cli("coil-driver", "--plot", str(png), "--json").returncode == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("args, field", [
+    (["field-maps", "--date", "2006-04"], "--date"),
+    (["field-maps", "--date", "2050-01-01"], "--date"),
+    (["field-maps", "--degree", "14"], "--degree"),
+    (["field-maps", "--altitude-km", "-5"], "--altitude-km"),
+    (["coil-driver", "--gbw-hz", "0"], "--gbw-hz"),
+    (["coil-driver", "--u-in-v", "3"], "--u-in-v"),
+    (["torsion-pendulum", "--field-ut", "nan"], "--field-ut"),
+    (["torsion-pendulum", "--rel-field", "-0.1"], "--rel-field"),
+])
+def test_chapter_4_tools_refuse_bad_input(args, field):
+    proc = cli(*args)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and field in lines[0] and "Traceback" not in proc.stderr

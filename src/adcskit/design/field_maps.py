@@ -76,7 +76,7 @@ def plot_field_maps(result, directory):
         fig, ax = plt.subplots(figsize=(10, 5.2), constrained_layout=True)
         filled = ax.contourf(lon, lat, grid, levels=levels, cmap="viridis")
         lines = ax.contour(lon, lat, grid, levels=levels, colors="k", linewidths=0.5)
-        ax.clabel(lines, fmt="%.2f", fontsize=7)
+        ax.clabel(lines, fmt=lambda v: f"{v + 0.0:.2f}".replace("-0.00", "0.00"), fontsize=7)
         fig.colorbar(filled, ax=ax, label=f"{name} [G]", shrink=0.9)
         ax.set_xlabel("east longitude [deg]")
         ax.set_ylabel("geocentric latitude [deg]")
