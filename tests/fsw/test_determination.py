@@ -215,3 +215,25 @@ def test_unknown_eigenvalue_option_is_refused():
     b, r, w = small_rotation_case(0.0, n_cases=1)
     with pytest.raises(ValueError, match="eigenvalue"):
         quest(jnp.asarray(b), jnp.asarray(r), jnp.asarray(w), eigenvalue="exact")
+
+
+def test_scenario_method_quest_sum_of_weights_reaches_the_solver():
+    """fsw.determination.method = "quest-sum-of-weights" runs QUEST with lambda0 = sum w:
+    the same attitude as calling quest(..., eigenvalue="sum-of-weights"), and with noisy
+    vectors not the same as "quest"."""
+    from adcskit.fsw.modes import VectorDetermination
+
+    b, r, _ = small_rotation_case(0.02, n_cases=1)
+    refs = {"b_eci": jnp.asarray(r[0, 0]), "sun_eci": jnp.asarray(r[0, 1])}
+    readings = {"b_meas": jnp.asarray(3e-5 * b[0, 0]), "sun_meas": jnp.asarray(b[0, 1]),
+                "sun_valid": jnp.array(True)}
+    w = jnp.array([0.8, 0.2, 0.0])
+
+    def estimate(method, rd):
+        return np.asarray(VectorDetermination(w, w, method).estimate(rd, refs)[0])
+
+    exact, thesis = estimate("quest", readings), estimate("quest-sum-of-weights", readings)
+    direct = np.asarray(attitude_matrix(quest(jnp.asarray(b[0]), jnp.asarray(r[0]), w[:2],
+                                              eigenvalue="sum-of-weights")[0]))
+    np.testing.assert_allclose(thesis, direct, atol=1e-12)
+    assert np.abs(thesis - exact).max() > 1e-9

@@ -24,6 +24,8 @@ A controller is any pytree with ``init()`` and ``step(state, readings, refs) -> 
   (§7.3.10). ``mode``: 1 controlling, 2 outage.
 """
 
+from functools import partial
+
 import jax.numpy as jnp
 
 from adcskit._pytree import pytree_dataclass, static
@@ -43,7 +45,8 @@ from adcskit.fsw.control import (
 from adcskit.fsw.filters import Butterworth, orthonormalise, rate_from_attitude_matrices
 from adcskit.fsw.onboard import lvlh_nadir_x, orbit_frame
 
-SOLVERS = {"svd": det.svd_method, "quest": det.quest, "q-method": det.q_method}
+SOLVERS = {"svd": det.svd_method, "quest": det.quest, "q-method": det.q_method,
+           "quest-sum-of-weights": partial(det.quest, eigenvalue="sum-of-weights")}
 
 
 def _unit(v):

@@ -196,7 +196,9 @@ class OnboardModels(Strict):
 class Determination(Strict):
     """Weights of [magnetometer, Sun, horizon] (Pareschi Table 7: alpha_1, alpha_2)."""
 
-    method: Literal["svd", "quest", "q-method", "triad"] = "svd"
+    method: Literal["svd", "quest", "quest-sum-of-weights", "q-method", "triad"] = Field(
+        "svd", description="quest-sum-of-weights: QUEST with the thesis's lambda ~ sum w "
+        "(Gießelmann 2006, eq. 6.22) in place of the Newton-refined eigenvalue")
     weights: Vector3 = [0.80, 0.15, 0.05]
     weights_no_horizon: Vector3 = [0.80, 0.20, 0.0]
 
