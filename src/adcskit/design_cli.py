@@ -302,6 +302,9 @@ def torsion_pendulum_cmd(
         inertia_kg_m2: float = typer.Option(None, "--inertia-kg-m2",
                                             help="default: the Table 4.3 coil as a thin loop"),
         stiffness_nm_per_rad: float = typer.Option(0.0, "--stiffness-nm-per-rad"),
+        wire_length_m: float = typer.Option(None, "--wire-length-m",
+                                            help="suspension by the 0.15 mm copper lead of "
+                                            "this free length (sets the stiffness)"),
         rel_inertia: float = typer.Option(0.01, "--rel-inertia"),
         rel_field: float = typer.Option(0.02, "--rel-field"),
         rel_period: float = typer.Option(0.001, "--rel-period"),
@@ -312,10 +315,14 @@ def torsion_pendulum_cmd(
         accuracy_budget,
         dipole_from_period,
         loop_inertia_kg_m2,
+        wire_stiffness_nm_per_rad,
     )
 
     J = loop_inertia_kg_m2() if inertia_kg_m2 is None else inertia_kg_m2
     _positive(dipole_am2=dipole_am2, field_ut=field_ut, inertia_kg_m2=J)
+    if wire_length_m is not None:
+        _positive(wire_length_m=wire_length_m)
+        stiffness_nm_per_rad = wire_stiffness_nm_per_rad(wire_length_m)
     for name, v in (("stiffness-nm-per-rad", stiffness_nm_per_rad), ("rel-inertia", rel_inertia),
                     ("rel-field", rel_field), ("rel-period", rel_period)):
         if not 0 <= v < math.inf:
@@ -323,7 +330,7 @@ def torsion_pendulum_cmd(
     B = field_ut * 1e-6
     r = accuracy_budget(J, dipole_am2, B, stiffness_nm_per_rad, rel_inertia, rel_field,
                         rel_period)
-    _emit({"inertia_kg_m2": J, **r,
+    _emit({"inertia_kg_m2": J, "stiffness_nm_per_rad": stiffness_nm_per_rad, **r,
            "dipole_recovered_am2": dipole_from_period(J, r["period_s"], B,
                                                       stiffness_nm_per_rad)}, json_)
 

@@ -138,6 +138,7 @@ def test_field_maps_and_coil_driver_write_pngs(tmp_path):
     (["coil-driver", "--u-in-v", "3"], "--u-in-v"),
     (["torsion-pendulum", "--field-ut", "nan"], "--field-ut"),
     (["torsion-pendulum", "--rel-field", "-0.1"], "--rel-field"),
+    (["torsion-pendulum", "--wire-length-m", "0"], "--wire-length-m"),
 ])
 def test_chapter_4_tools_refuse_bad_input(args, field):
     proc = cli(*args)

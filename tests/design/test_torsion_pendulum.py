@@ -55,3 +55,14 @@ def test_budget_matches_a_monte_carlo_of_the_two_stage_test():
 
 def test_square_loop_inertia_is_m_a2_over_6():
     assert loop_inertia_kg_m2(0.02, 0.07, 0.07) == pytest.approx(0.02 * 0.07**2 / 6, rel=1e-12)
+
+
+def test_wire_stiffness_is_the_shaft_torsion_formula():
+    """k = G I_p / l with the polar moment I_p = pi d^4 / 32: doubling the length halves it,
+    doubling the diameter multiplies it by 16."""
+    from adcskit.design.torsion_pendulum import wire_stiffness_nm_per_rad
+
+    k = wire_stiffness_nm_per_rad(0.3, 0.15e-3, 46e9)
+    assert k == pytest.approx(46e9 * math.pi * (0.15e-3) ** 4 / 32 / 0.3, rel=1e-12)
+    assert wire_stiffness_nm_per_rad(0.6) == pytest.approx(wire_stiffness_nm_per_rad(0.3) / 2)
+    assert wire_stiffness_nm_per_rad(0.3, 0.3e-3) == pytest.approx(16 * k)

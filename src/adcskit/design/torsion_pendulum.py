@@ -22,7 +22,10 @@ the magnetic stiffness m B becomes small against k_phi (T -> T0).
 
 The coil's inertia about an in-plane symmetry axis, from Table 4.3 as a thin rectangular
 loop of mass M and mean sides b (across the axis) and h (along it):
-J = M / (2 (b + h)) (h b^2 / 2 + b^3 / 6).
+J = M / (2 (b + h)) (h b^2 / 2 + b^3 / 6). The suspension's stiffness, for a round wire of
+diameter d and free length l, is the torsion of a circular shaft, k_phi = G pi d^4 / (32 l)
+(the thesis hangs the coil on its own 0.15 mm copper lead, Table 4.3; G of copper is
+44-48 GPa in handbooks, 46 GPa taken).
 """
 
 import math
@@ -49,6 +52,11 @@ def loop_inertia_kg_m2(mass_kg=19.20e-3, across_m=69e-3, along_m=78e-3):
     ``along`` sides (Table 4.3: M_c = 19.20 g, b_m = 69 mm, h_m = 78 mm)."""
     per_length = mass_kg / (2 * (across_m + along_m))
     return per_length * (along_m * across_m**2 / 2 + across_m**3 / 6)
+
+
+def wire_stiffness_nm_per_rad(length_m, diameter_m=0.15e-3, shear_modulus_pa=46e9):
+    """k_phi = G pi d^4 / (32 l): torsion of a round wire (module docstring)."""
+    return shear_modulus_pa * math.pi * diameter_m**4 / (32 * length_m)
 
 
 def nonlinear_period_s(inertia_kg_m2, dipole_am2, field_t, stiffness_nm_per_rad,
@@ -87,4 +95,5 @@ def accuracy_budget(inertia_kg_m2, dipole_am2, field_t, stiffness_nm_per_rad,
 
 
 __all__ = ["accuracy_budget", "dipole_from_period", "loop_inertia_kg_m2",
-           "nonlinear_period_s", "period_s", "stiffness_from_period"]
+           "nonlinear_period_s", "period_s", "stiffness_from_period",
+           "wire_stiffness_nm_per_rad"]
