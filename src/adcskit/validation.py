@@ -267,7 +267,7 @@ ROWS += [
         lambda: _design_tool("coil-settling"), _within(2.0, 0.20), expected=(0.2, 0.5),
         reason="the thesis gives Fig. 4.9 as a SPICE result without its amplifier or "
         "compensation; adcskit's integrator-amplifier model with 0-4.5 V rails and an assumed "
-        "1 MHz GBW settles in 0.23-0.35 ms (0.75 ms at 100 kHz; 1.2 ms for the linear loop's "
+        "1 MHz GBW settles in 0.24-0.36 ms (0.46-0.75 ms at 100 kHz; 1.2 ms for the linear loop's "
         "envelope, ln 50 / (zeta omega_n), without rails)"),
     Row("magnetometer-lsb", f"{G} §4.2.3, eq. 4.48", "ADC LSB, 2.5 V over 2^16 - 1" + ARITH,
         "uV", "38.15", "±0.005", lambda: _design_tool("adc_lsb_uv"),

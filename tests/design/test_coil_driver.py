@@ -80,3 +80,12 @@ def test_pwm_current_follows_the_coil_temperature_the_source_does_not():
     assert cases[160.0]["pwm_mean_ma"] == pytest.approx(10 * 116.21 / 160, rel=1e-9)
     assert cases[90.0]["source_final_ma"] == pytest.approx(cases[160.0]["source_final_ma"],
                                                            rel=1e-6)
+
+
+def test_compliance_limits_the_hot_coil_below_table_4_6():
+    """At the rail the source holds at most U_max / (R + R_c + R_switch): a 2.5 V command
+    (25 mA, Table 4.6) into the 160 Ohm coil settles at 4.5 / 260.5 A instead."""
+    case = [c for c in driver_comparison()["cases"] if c["coil_resistance_ohm"] == 160.0][0]
+    assert case["source_compliance_limit_ma"] == pytest.approx(1e3 * 4.5 / 260.5, rel=1e-12)
+    t, i = current_source_response(160.0, 28e-3, u_in_v=2.5)
+    assert float(i[-1, 0]) == pytest.approx(4.5 / 260.5, rel=1e-6)

@@ -38,8 +38,8 @@ def current_source_response(coil_resistance_ohm, inductance_h, u_in_v=1.0, r_set
                             dt_s=None, u_min_v=0.0):
     """Step response of the current source (model in the module docstring) for arrays of
     coil resistances and inductances (broadcast together): (t (n,), i (n, cases)) [s, A].
-    Fixed-step RK4 with the amplifier output clamped to its rails [u_min_v, u_max_v] after
-    each step (single supply: u_min_v = 0)."""
+    Fixed-step RK4; the amplifier output is held within its rails [u_min_v, u_max_v] (single
+    supply: u_min_v = 0) in every stage and after every step."""
     rc, L = (np.atleast_1d(np.asarray(x, float)) for x in
              np.broadcast_arrays(coil_resistance_ohm, inductance_h))
     w_t = 2 * math.pi * gbw_hz
@@ -48,8 +48,10 @@ def current_source_response(coil_resistance_ohm, inductance_h, u_in_v=1.0, r_set
         dt_s = 2 * math.pi / np.sqrt(w_t * r_set_ohm / L.min()) / 100
     n = int(math.ceil(duration_s / dt_s))
 
-    def rate(i, v):
-        return (v - r_loop * i) / L, w_t * (u_in_v - r_set_ohm * i)
+    def rate(i, v):  # the output held at a rail while the error pushes it outward
+        dv = w_t * (u_in_v - r_set_ohm * i)
+        dv = np.where(((v >= u_max_v) & (dv > 0)) | ((v <= u_min_v) & (dv < 0)), 0.0, dv)
+        return (np.clip(v, u_min_v, u_max_v) - r_loop * i) / L, dv
 
     i, v = np.zeros_like(rc), np.zeros_like(rc)
     out = np.empty((n + 1, rc.size))
@@ -111,7 +113,8 @@ def driver_comparison(coil_resistances_ohm=(90.0, 116.21, 160.0),
                       gbw_hz=1e6, u_max_v=4.5, f_pwm_hz=80e3, nominal_resistance_ohm=116.21):
     """§4.1.7's sweep: the current source's settling (2 % band) and settled current for every
     (R_c, L), beside a PWM bridge whose duty cycle gives the same current at the nominal
-    (0 deg C) resistance."""
+    (0 deg C) resistance. The source's compliance limit U_max / (R + R_c + R_switch) is the
+    largest current it can hold in that coil."""
     rc, L = (a.ravel() for a in np.meshgrid(coil_resistances_ohm, inductances_h,
                                             indexing="ij"))
     t, i = current_source_response(rc, L, u_in_v, r_set_ohm, gbw_hz, u_max_v)
@@ -123,7 +126,8 @@ def driver_comparison(coil_resistances_ohm=(90.0, 116.21, 160.0),
               "source_settling_ms": 1e3 * float(s), "source_final_ma": 1e3 * float(i[-1, k]),
               "pwm_mean_ma": 1e3 * float(pwm["mean_a"][k]),
               "pwm_ripple_pp_ma": 1e3 * float(pwm["ripple_pp_a"][k]),
-              "coil_time_constant_us": 1e6 * float(ll / r)}
+              "coil_time_constant_us": 1e6 * float(ll / r),
+              "source_compliance_limit_ma": 1e3 * u_max_v / (r_set_ohm + float(r) + 0.5)}
              for k, (r, ll, s) in enumerate(zip(rc, L, settle, strict=True))]
     return {"target_ma": 1e3 * target, "pwm_duty": duty,
             "max_source_settling_ms": 1e3 * float(np.max(settle)),
