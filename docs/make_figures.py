@@ -28,5 +28,15 @@ def main():
     plot_actuators(run_preset("microsat-mission"), OUT / "microsat-mission-actuators.png")
 
 
+def design_tool_figures():
+    """The design tools' plots (Gießelmann Figs. 3.4-3.7 and 4.9)."""
+    from adcskit.design.coil_driver import plot_step_responses
+    from adcskit.design.field_maps import field_maps, plot_field_maps
+
+    plot_field_maps(field_maps(), OUT)
+    plot_step_responses(OUT / "coil-driver-step.png")
+
+
 if __name__ == "__main__":
     main()
+    design_tool_figures()

@@ -142,7 +142,7 @@ def driver_comparison(coil_resistances_ohm=(90.0, 116.21, 160.0),
 
 def plot_step_responses(path, coil_resistances_ohm=(90.0, 116.21, 160.0),
                         inductances_h=(26e-3, 30e-3), u_in_v=1.0, r_set_ohm=100.0,
-                        gbw_hz=1e6, u_max_v=4.5):
+                        gbw_hz=1e6, u_max_v=4.5, duration_s=2.5e-3):
     """The current source's step responses over the sweep (the analogue of Fig. 4.9)."""
     import matplotlib
 
@@ -151,7 +151,8 @@ def plot_step_responses(path, coil_resistances_ohm=(90.0, 116.21, 160.0),
 
     rc, L = (a.ravel() for a in np.meshgrid(coil_resistances_ohm, inductances_h,
                                             indexing="ij"))
-    t, i = current_source_response(rc, L, u_in_v, r_set_ohm, gbw_hz, u_max_v)
+    t, i = current_source_response(rc, L, u_in_v, r_set_ohm, gbw_hz, u_max_v,
+                                   duration_s=duration_s)
     fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
     for k in range(rc.size):
         ax.plot(1e3 * t, 1e3 * i[:, k], lw=1, label=f"R_c = {rc[k]:g} Ohm, L = {1e3 * L[k]:g} mH")
