@@ -58,6 +58,15 @@ def test_table_output_reads_well():
     (["pole-placement", "--preset", "microsat", "--poles", ""], "--poles"),
     (["pole-placement", "--preset", "microsat", "--poles", "-0.1,-0.2"], "--poles"),
     (["bdot-gain", "--preset", "nosuch"], "--preset"),
+    (["field-maps", "--date", "2006-04"], "--date"),
+    (["field-maps", "--date", "2050-01-01"], "--date"),
+    (["field-maps", "--degree", "14"], "--degree"),
+    (["field-maps", "--altitude-km", "-5"], "--altitude-km"),
+    (["coil-driver", "--gbw-hz", "0"], "--gbw-hz"),
+    (["coil-driver", "--u-in-v", "3"], "--u-in-v"),
+    (["torsion-pendulum", "--field-ut", "nan"], "--field-ut"),
+    (["torsion-pendulum", "--rel-field", "-0.1"], "--rel-field"),
+    (["torsion-pendulum", "--wire-length-m", "0"], "--wire-length-m"),
 ])
 def test_bad_input_exits_2_with_one_line(args, field):
     proc = cli(*args)
@@ -127,21 +136,3 @@ def test_field_maps_and_coil_driver_write_pngs(tmp_path):
     png = tmp_path / "coil.png"
     assert cli("coil-driver", "--plot", str(png), "--json").returncode == 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-
-
-@pytest.mark.parametrize("args, field", [
-    (["field-maps", "--date", "2006-04"], "--date"),
-    (["field-maps", "--date", "2050-01-01"], "--date"),
-    (["field-maps", "--degree", "14"], "--degree"),
-    (["field-maps", "--altitude-km", "-5"], "--altitude-km"),
-    (["coil-driver", "--gbw-hz", "0"], "--gbw-hz"),
-    (["coil-driver", "--u-in-v", "3"], "--u-in-v"),
-    (["torsion-pendulum", "--field-ut", "nan"], "--field-ut"),
-    (["torsion-pendulum", "--rel-field", "-0.1"], "--rel-field"),
-    (["torsion-pendulum", "--wire-length-m", "0"], "--wire-length-m"),
-])
-def test_chapter_4_tools_refuse_bad_input(args, field):
-    proc = cli(*args)
-    assert proc.returncode == 2
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and field in lines[0] and "Traceback" not in proc.stderr
