@@ -8,7 +8,8 @@ import numpy as np
 import typer
 
 design_app = typer.Typer(help="Design and analysis tools (stability, LQR + Floquet, gains, "
-                         "sizing, budgets).", no_args_is_help=True)
+                         "sizing, budgets, field maps, coil driver, magnetometer, "
+                         "torsion pendulum).", no_args_is_help=True)
 
 PresetOpt = typer.Option(None, "--preset", help="compass1, microsat, microsat-stowed or a "
                          "scenario preset")
@@ -309,8 +310,7 @@ def torsion_pendulum_cmd(
         rel_field: float = typer.Option(0.02, "--rel-field"),
         rel_period: float = typer.Option(0.001, "--rel-period"),
         json_: bool = JsonOpt):
-    """Periods with and without current (eq. 4.28-4.29), m back from them (4.30) and the
-    accuracy budget of J, T and B (§4.1.3); the relative errors are assumptions."""
+    """Torsion-pendulum test: periods (eq. 4.28-4.29), m back (4.30), budget of J, T, B."""
     from adcskit.design.torsion_pendulum import (
         accuracy_budget,
         dipole_from_period,
@@ -342,8 +342,7 @@ def coil_driver_cmd(gbw_hz: float = typer.Option(1e6, "--gbw-hz",
                     u_in_v: float = typer.Option(1.0, "--u-in-v", help="DAC step [V]"),
                     f_pwm_hz: float = typer.Option(80e3, "--f-pwm-hz"),
                     json_: bool = JsonOpt, plot: Path = PlotOpt):
-    """Current source (eq. 4.33) against the PWM H-bridge over R_c 90-160 Ohm, L 26-30 mH
-    (§4.1.7, Fig. 4.9) and the driver figures of Table 4.6."""
+    """Current source (eq. 4.33) against PWM bridge, R_c 90-160 Ohm (Fig. 4.9), Table 4.6."""
     from adcskit.design.coil_driver import driver_comparison
 
     _positive(gbw_hz=gbw_hz, u_max_v=u_max_v, u_in_v=u_in_v, f_pwm_hz=f_pwm_hz)

@@ -9,8 +9,9 @@ the set-up resistor and drives the coil in series with R; in steady state I_out 
 (eq. 4.33), whatever the coil's resistance. Dynamic model used here (the thesis gives the
 circuit only as a SPICE result, Fig. 4.9): the amplifier is an integrator of gain-bandwidth
 product GBW, dv/dt = 2 pi GBW (U_in - R i), its output held within [0, U_max] (the rails;
-U_max = 4.5 V, the coil voltage of Table 4.3), and L di/dt = v - (R + R_c + R_switch) i with
-the 0.5 Ohm SPDT switch of §4.1.7. Without the rails this is the second-order loop
+U_max = 4.5 V, the coil voltage Table 4.3 implies: 38.72 mA x 116.21 Ohm), and
+L di/dt = v - (R + R_c + R_switch) i with the 0.5 Ohm SPDT switch of §4.1.7. Without the
+rails this is the second-order loop
 L i'' + (R + R_c + R_switch) i' + 2 pi GBW R i = 2 pi GBW U_in: omega_n^2 = 2 pi GBW R / L,
 zeta omega_n = (R + R_c + R_switch) / (2 L), lightly damped, its envelope (and so its
 settling, ln(50) / (zeta omega_n) for 2 %) independent of the GBW. With the rails the first
