@@ -5,15 +5,12 @@ from pathlib import Path
 
 import typer
 
+from adcskit._cli import fail as _fail
+
 app = typer.Typer(
     help="adcskit: simulate and design small-satellite attitude determination and control.",
     no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False,
 )
-
-
-def _fail(message: str) -> None:
-    typer.echo(f"error: {message}", err=True)
-    raise typer.Exit(2)
 
 
 def _load(source: str):
@@ -31,6 +28,9 @@ def run(
     out: Path = typer.Option(Path("runs/latest"), "--out", "-o", help="output folder"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar or summary"),
     seed: int = typer.Option(None, "--seed", help="the run's seed (default: simulation.seed)"),
+    controller: str = typer.Option(
+        None, "--controller", help="package.module:factory of your own controller (an "
+        "adcskit.Controller), replacing the scenario's [fsw]"),
 ):
     """Run a scenario: writes results.nc (NetCDF), summary.json (metrics), PNG plots and a
     self-contained report.html into OUT. Dispersions, if any, are drawn from --seed."""
@@ -39,6 +39,7 @@ def run(
 
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
+    from adcskit.controller import load_controller
     from adcskit.report.run_report import write_run
     from adcskit.results.metrics import summary
     from adcskit.scenario import realise
@@ -46,7 +47,8 @@ def run(
 
     try:
         sc = realise(_load(scenario), seed)
-    except ValueError as exc:  # an impossible dispersion
+        user_controller = None if controller is None else load_controller(controller)
+    except ValueError as exc:  # an impossible dispersion, a controller that cannot be made
         _fail(str(exc))
     t0 = time.perf_counter()
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
@@ -54,7 +56,8 @@ def run(
                   disable=quiet, transient=True) as bar:
         task = bar.add_task(sc.name, total=None)
         try:
-            ds = simulate(sc, progress=lambda k, n: bar.update(task, completed=k, total=n))
+            ds = simulate(sc, controller=user_controller,
+                          progress=lambda k, n: bar.update(task, completed=k, total=n))
         except ValueError as exc:  # dates outside the IERS or IGRF tables, TLE decay
             _fail(str(exc))
     summ = summary(ds, sc)
@@ -95,6 +98,9 @@ def campaign(
     workers: int = typer.Option(None, "--workers", "-j",
                                 help="local executor: processes (default: the CPU count)"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar or table"),
+    controller: str = typer.Option(
+        None, "--controller", help="package.module:factory of your own controller (an "
+        "adcskit.Controller), replacing the scenario's [fsw]"),
 ):
     """Monte Carlo campaign: run i has the seed simulation.seed + i (its dispersions and
     noise). Writes OUT/campaign.nc (per-run metrics, decimated histories; rewritten
@@ -133,7 +139,8 @@ def campaign(
 
         try:
             summ = run_campaign(sc, runs, out, chunk=chunk, executor=executor, resume=resume,
-                                progress=progress, workers=workers or os.cpu_count() or 1)
+                                progress=progress, workers=workers or os.cpu_count() or 1,
+                                controller=controller)
         except CampaignError as exc:
             _fail(str(exc))
     if not quiet:

@@ -17,7 +17,7 @@ from adcskit.disturbances.drag import AerodynamicDrag
 from adcskit.disturbances.gravity_gradient import GravityGradient
 from adcskit.disturbances.magnetic import ResidualDipole
 from adcskit.disturbances.srp import SolarRadiationPressure
-from adcskit.scenario.extensions import add_table
+from adcskit.scenario.extensions import add_table, remove_table
 from adcskit.sensors.gyro import Gyro
 from adcskit.sensors.horizon import HorizonSensor
 from adcskit.sensors.magnetometer import Magnetometer
@@ -61,6 +61,13 @@ def register(kind: str, path: str, cls: type, table=None) -> None:
     entry = Registration(kind, path, cls)
     if entry not in REGISTRY:
         REGISTRY.append(entry)
+
+
+def unregister(path: str) -> None:
+    """Remove the components registered at ``path`` and the table ``register`` added there."""
+    REGISTRY[:] = [entry for entry in REGISTRY if entry.path != path]
+    section, _, name = path.partition(".")
+    remove_table(section, name)
 
 
 def _lookup(scenario, path: str):

@@ -80,3 +80,26 @@ def loop_controller(obj):
 def controller_needs(controller) -> tuple:
     """The ephemeris columns of a controller's references."""
     return tuple(getattr(controller, "ephemeris_needs", ONBOARD_REFERENCES))
+
+
+def load_controller(spec: str):
+    """The controller made by ``package.module:factory`` (the factory called with no
+    arguments), named by the user on the command line; ``ValueError`` in one line otherwise.
+    A scenario file never names code: this is the only way code enters a run from the CLI."""
+    import importlib
+
+    module_name, sep, attr = spec.partition(":")
+    if not sep or not module_name or not attr:
+        raise ValueError(f"--controller {spec!r}: expected package.module:factory")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise ValueError(f"--controller {spec!r}: cannot import {module_name!r} ({exc})") from None
+    factory = getattr(module, attr, None)
+    if not callable(factory):
+        raise ValueError(f"--controller {spec!r}: {module_name} has no callable {attr!r}")
+    controller = factory()
+    try:
+        return loop_controller(controller)
+    except TypeError as exc:
+        raise ValueError(f"--controller {spec!r}: {exc}") from None

@@ -4,8 +4,9 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
 import typer
+
+from adcskit._cli import fail as _fail
 
 design_app = typer.Typer(help="Design and analysis tools (stability, LQR + Floquet, gains, "
                          "sizing, budgets, field maps, coil driver, magnetometer, "
@@ -16,11 +17,6 @@ PresetOpt = typer.Option(None, "--preset", help="compass1, microsat, microsat-st
 FileOpt = typer.Option(None, "--file", help="scenario TOML file")
 JsonOpt = typer.Option(False, "--json", help="print one JSON object and nothing else")
 PlotOpt = typer.Option(None, "--plot", help="write a plot (PNG)")
-
-
-def _fail(message):
-    typer.echo(f"error: {message}", err=True)
-    raise typer.Exit(2)
 
 
 def _case(preset, file):
@@ -34,6 +30,8 @@ def _case(preset, file):
 
 
 def _jsonable(x):
+    import numpy as np
+
     if isinstance(x, dict):
         return {k: _jsonable(v) for k, v in x.items()}
     if isinstance(x, list | tuple):
@@ -64,6 +62,8 @@ def _emit(result, as_json):
 
 
 def _check_inertia(I):
+    import numpy as np
+
     ev = np.linalg.eigvalsh(np.diag(I))
     if ev[0] <= 0 or ev[0] + ev[1] < ev[2]:
         _fail(f"--preset/--file inertia {list(I)}: expected a positive-definite inertia obeying "
@@ -124,6 +124,8 @@ def pole_placement_cmd(preset: str = PresetOpt, file: Path = FileOpt,
 
 
 def _lqr(c, q, k1, k2, gain):
+    import numpy as np
+
     from adcskit.design.lqr import compass1_lqr
 
     if q <= 0:
@@ -166,6 +168,8 @@ def floquet_sweep_cmd(preset: str = PresetOpt, file: Path = FileOpt,
                       points: int = typer.Option(60, "--points"),
                       json_: bool = JsonOpt, plot: Path = PlotOpt):
     """Max |multiplier| against q (Gießelmann Fig. 7.5) and the minimising q."""
+    import numpy as np
+
     c = _case(preset, file)
     _check_inertia(c.inertia_body)
     if not 0 < q_min < q_max:

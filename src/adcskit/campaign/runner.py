@@ -53,17 +53,20 @@ def flat_metrics(summary: dict) -> dict[str, float]:
     return out
 
 
-def simulate_chunk(scenario_toml: str, seeds: list[int]) -> xr.Dataset:
-    """Per-run metrics and decimated histories of ``seeds`` (one vmap batch)."""
+def simulate_chunk(scenario_toml: str, seeds: list[int], controller: str | None = None
+                   ) -> xr.Dataset:
+    """Per-run metrics and decimated histories of ``seeds`` (one vmap batch); ``controller``
+    is a ``package.module:factory`` spec (imported where the chunk runs)."""
     import tomllib
 
+    from adcskit.controller import load_controller
     from adcskit.results.metrics import BORESIGHTS, nadir_error_deg, summary, target_frame
     from adcskit.scenario import scenario_from_dict
     from adcskit.simulate import run_batch
 
     base = scenario_from_dict(tomllib.loads(scenario_toml))
     t0 = time.perf_counter()
-    ds = run_batch(base, seeds)
+    ds = run_batch(base, seeds, None if controller is None else load_controller(controller))
     n_time = ds.sizes["time"]
     stride = max(1, math.ceil(n_time / HISTORY_POINTS))
     frame = target_frame(base)
@@ -153,11 +156,12 @@ def executor_map(executor: str, workers: int = 1) -> Callable:
 
 def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str = "local",
                  resume: bool = False, progress: Callable | None = None,
-                 workers: int = 1) -> dict:
+                 workers: int = 1, controller: str | None = None) -> dict:
     """Run the campaign into ``out``; returns the summary (also written as summary.json).
 
     ``workers``: processes of the local executor. ``progress(done_runs, total_runs)`` is
-    called after each chunk."""
+    called after each chunk. ``controller``: ``package.module:factory`` of a user's
+    controller (``adcskit.Controller``) replacing the scenario's ``[fsw]``."""
     from adcskit.campaign.report import write_campaign_report
     from adcskit.scenario import load_scenario, to_toml
 
@@ -167,7 +171,15 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
     base = load_scenario(scenario)
     scenario_toml = to_toml(base)
     seed0 = base.simulation.seed
-    manifest = {"scenario_toml": scenario_toml, "runs": runs, "chunk": chunk, "seed0": seed0}
+    if controller is not None:
+        from adcskit.controller import load_controller
+
+        try:
+            load_controller(controller)  # fail here, not in every worker
+        except ValueError as exc:
+            raise CampaignError(str(exc)) from None
+    manifest = {"scenario_toml": scenario_toml, "runs": runs, "chunk": chunk, "seed0": seed0,
+                "controller": controller}
     chunks_dir = out / "chunks"
     manifest_path = out / "campaign.json"
     if manifest_path.exists():
@@ -175,8 +187,8 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
             raise CampaignError(f"{out} holds a campaign already; expected --resume to "
                                 "continue it, or another --out")
         previous = json.loads(manifest_path.read_text())
-        for key in ("scenario_toml", "chunk", "seed0"):
-            if previous[key] != manifest[key]:
+        for key in ("scenario_toml", "chunk", "seed0", "controller"):
+            if previous.get(key) != manifest[key]:
                 raise CampaignError(f"--resume: {key} differs from the campaign in {out}; "
                                     "expected the same scenario and --chunk")
     elif resume:
@@ -186,8 +198,8 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
 
     n_chunks = math.ceil(runs / chunk)
     path_of = [chunks_dir / f"chunk-{k:05d}.nc" for k in range(n_chunks)]
-    todo = [(k, scenario_toml, list(range(seed0 + k * chunk, seed0 + min(runs, (k + 1) * chunk))))
-            for k in range(n_chunks) if not path_of[k].exists()]
+    todo = [(k, scenario_toml, list(range(seed0 + k * chunk, seed0 + min(runs, (k + 1) * chunk))),
+             controller) for k in range(n_chunks) if not path_of[k].exists()]
     done_runs = runs - sum(len(t[2]) for t in todo)
     if progress is not None:
         progress(done_runs, runs)

@@ -29,3 +29,12 @@ def add_table(section: str, name: str, model: type[BaseModel]) -> None:
                                           description=(model.__doc__ or "").strip() or None)
     parent.model_rebuild(force=True)
     Scenario.model_rebuild(force=True)
+
+
+def remove_table(section: str, name: str) -> None:
+    """Undo ``add_table`` (tests register components for one test only)."""
+    parent = SECTIONS[section]
+    if parent.model_fields.pop(name, None) is not None:
+        parent.__annotations__.pop(name, None)
+        parent.model_rebuild(force=True)
+        Scenario.model_rebuild(force=True)

@@ -1,0 +1,126 @@
+"""The component contract: a toy sensor and a toy disturbance, defined in this file alone,
+registered with one line each, run in a scenario and found in results.nc."""
+
+from typing import ClassVar
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+import xarray as xr
+
+from adcskit import components, run
+from adcskit._pytree import pytree_dataclass, static
+from adcskit.component import Disturbance, Sensor, Signal
+from adcskit.results.dataset import write_netcdf
+from adcskit.results.metrics import summary
+from adcskit.scenario import ScenarioError, scenario_from_dict, to_toml
+from adcskit.scenario.common import Strict, Vector3
+
+
+class ToySensorTable(Strict):
+    """A rate sensor about body x with a gain (test only)."""
+
+    gain: float = 2.0
+    noise_rad_s: float = 0.0
+    rate_hz: float = 5.0
+
+
+@pytree_dataclass
+class ToyRateSensor(Sensor):
+    gain: float
+    noise_rad_s: float
+    period_steps: int = static(1)
+    phase_steps: int = static(0)
+
+    stream: ClassVar[str] = "toy_rate"
+    signals: ClassVar = (Signal("toy_rate", "rad/s", "gain times the body rate about x"),)
+
+    @classmethod
+    def from_config(cls, table, clock, scenario):
+        return cls(table.gain, table.noise_rad_s, period_steps=clock.steps(1 / table.rate_hz))
+
+    def init(self):
+        return {"toy_rate": jnp.zeros(())}
+
+    def measure(self, state, key, truth):
+        noise = self.noise_rad_s * jax.random.normal(key, ())
+        return {"toy_rate": self.gain * truth.w_bn_body[0] + noise}
+
+
+class ToyTorqueTable(Strict):
+    """A constant body-fixed torque (test only)."""
+
+    torque_nm: Vector3
+
+
+@pytree_dataclass
+class ConstantTorque(Disturbance):
+    torque_body_nm: jnp.ndarray
+
+    name: ClassVar[str] = "toy"
+    signals: ClassVar = (Signal("torque_toy", "N m", "a constant body-fixed torque"),)
+
+    @classmethod
+    def from_config(cls, table, clock, scenario):
+        return cls(jnp.asarray(table.torque_nm))
+
+    def torque(self, truth):
+        return self.torque_body_nm
+
+
+@pytest.fixture
+def toys():
+    components.register("sensor", "sensors.toy", ToyRateSensor, table=ToySensorTable)
+    components.register("disturbance", "environment.toy", ConstantTorque, table=ToyTorqueTable)
+    yield
+    components.unregister("sensors.toy")
+    components.unregister("environment.toy")
+
+
+def scenario(**tables):
+    return scenario_from_dict({
+        "epoch_utc": "2005-11-14T04:09:31Z",
+        "spacecraft": {"inertia_kg_m2": [2.0, 3.0, 4.0]},
+        "orbit": {"model": "kepler", "semi_major_axis_km": 7070.8, "eccentricity": 0.0,
+                  "inclination_deg": 98.18, "raan_deg": 0.0, "arg_perigee_deg": 0.0,
+                  "true_anomaly_deg": 0.0},
+        "environment": {"gravity_gradient": False, **tables.get("environment", {})},
+        "sensors": tables.get("sensors", {}),
+        "simulation": {"step_s": 0.1, "duration_s": 20.0, "log_interval_s": 0.1},
+        "fsw": {"controller": "none", "period_s": 0.5},
+    })
+
+
+def test_toy_components_run_and_log(toys, tmp_path):
+    sc = scenario(sensors={"toy": {"gain": 2.0, "rate_hz": 5.0}},
+                  environment={"toy": {"torque_nm": [1e-3, 0.0, 0.0]}})
+    ds = run(sc)
+    path = tmp_path / "results.nc"
+    write_netcdf(ds, path)
+    back = xr.open_dataset(path, engine="h5netcdf")
+    assert back["toy_rate"].attrs["units"] == "rad/s"
+    assert back["torque_toy"].attrs["source"] == "toy"
+    # a torque along a principal axis from rest: w_x = T t / I_x exactly (no gyroscopic term)
+    t = back["time"].values
+    np.testing.assert_allclose(back["w_bn_body"].values[:, 0], 1e-3 * t / 2.0, rtol=1e-12,
+                               atol=1e-18)
+    np.testing.assert_array_equal(back["w_bn_body"].values[:, 1:], 0.0)
+    # the sensor samples every 2 steps (5 Hz at 0.1 s) and holds its reading in between
+    w_x, toy = back["w_bn_body"].values[:, 0], back["toy_rate"].values
+    np.testing.assert_allclose(toy[::2], 2.0 * w_x[::2], rtol=1e-12)
+    np.testing.assert_array_equal(toy[1::2], toy[::2][: len(toy[1::2])])
+    assert summary(ds, sc)["disturbance_max_nm"]["toy"] == pytest.approx(1e-3, rel=1e-12)
+
+
+def test_toy_tables_are_validated_and_round_trip(toys):
+    sc = scenario(sensors={"toy": {"gain": 3.0}})
+    assert "[sensors.toy]" in to_toml(sc)
+    assert scenario_from_dict(sc.model_dump(mode="json", exclude_none=True)) == sc
+    with pytest.raises(ScenarioError, match=r"sensors\.toy\.gainn: unknown key"):
+        scenario(sensors={"toy": {"gainn": 3.0}})
+
+
+def test_unregistered_table_is_an_unknown_key():
+    with pytest.raises(ScenarioError, match=r"sensors\.toy: unknown key"):
+        scenario(sensors={"toy": {"gain": 3.0}})

@@ -1,0 +1,119 @@
+"""The package's imports point one way: scenario -> ephemeris -> components -> loop ->
+results -> simulate -> design/campaign/report -> cli, with the neutral modules below them all.
+
+Every import counts, at module level or inside a function (an import deferred to dodge a circle
+is still a circle), and importing a submodule counts as importing its package's __init__."""
+
+import ast
+import importlib
+import subprocess
+import sys
+from pathlib import Path
+
+import adcskit
+
+SRC = Path(adcskit.__file__).parent
+LAYERS = [
+    {"adcskit._linalg", "adcskit._pytree", "adcskit.constants", "adcskit.geometry"},
+    {"adcskit.scenario"},
+    {"adcskit.ephemeris"},
+    {"adcskit.component", "adcskit.controller", "adcskit.dynamics", "adcskit.sensors",
+     "adcskit.actuators", "adcskit.disturbances", "adcskit.fsw"},
+    {"adcskit.components", "adcskit.loop", "adcskit.build"},
+    {"adcskit.results"},
+    {"adcskit.simulate"},
+    {"adcskit.design", "adcskit.campaign", "adcskit.report", "adcskit.validation"},
+    {"adcskit.cli", "adcskit.design_cli", "adcskit.__main__"},
+]
+
+
+def module_name(path: Path) -> str:
+    parts = ("adcskit",) + path.relative_to(SRC).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+MODULES = {module_name(p): p for p in SRC.rglob("*.py")}
+
+
+def layer(mod: str) -> int:
+    for k, group in enumerate(LAYERS):
+        if any(mod == g or mod.startswith(g + ".") for g in group):
+            return k
+    raise AssertionError(f"{mod} belongs to no layer of this test: add it")
+
+
+def resolve(name: str, attr: str | None = None) -> str | None:
+    """The adcskit module an import statement reaches (a public name of the root resolves to
+    the module that defines it)."""
+    if name == "adcskit" and attr is not None:
+        sub = f"adcskit.{attr}"
+        return sub if sub in MODULES else adcskit._PUBLIC.get(attr)
+    if attr is not None and f"{name}.{attr}" in MODULES:
+        return f"{name}.{attr}"
+    return name if name in MODULES else None
+
+
+def edges() -> dict[str, set[str]]:
+    graph = {m: set() for m in MODULES}
+    for mod, path in MODULES.items():
+        package = mod if path.name == "__init__.py" else mod.rpartition(".")[0]
+        for node in ast.walk(ast.parse(path.read_text())):
+            targets = []
+            if isinstance(node, ast.Import):
+                targets = [resolve(a.name) for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:
+                    base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1]
+                                    + ([base] if base else []))
+                targets = [resolve(base, a.name) for a in node.names]
+            for t in targets:
+                if t is None or t == mod:
+                    continue
+                graph[mod].add(t)
+                parent = t.rpartition(".")[0]  # importing a submodule runs its package first
+                while parent and parent != "adcskit":
+                    if parent != mod and not mod.startswith(parent + "."):
+                        graph[mod].add(parent)
+                    parent = parent.rpartition(".")[0]
+    return graph
+
+
+def test_no_import_circles():
+    graph = edges()
+    state: dict[str, int] = {}
+
+    def visit(m, stack):
+        state[m] = 1
+        for n in sorted(graph[m]):
+            if state.get(n) == 1:
+                cycle = stack[stack.index(n):] + [n]
+                raise AssertionError("import circle: " + " -> ".join(cycle))
+            if n not in state:
+                visit(n, stack + [n])
+        state[m] = 2
+
+    for m in sorted(graph):
+        if m not in state:
+            visit(m, [m])
+
+
+def test_imports_point_one_way():
+    wrong = [f"{m} imports {n}" for m, targets in edges().items() for n in targets
+             if n != "adcskit" and m != "adcskit" and layer(n) > layer(m)]
+    assert not wrong, "\n".join(sorted(wrong))
+
+
+def test_import_adcskit_does_not_import_jax():
+    code = "import sys, adcskit; print('jax' in sys.modules, sorted(dir(adcskit)))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.startswith("False")
+    for name in adcskit.__all__:
+        assert name in out
+
+
+def test_every_public_name_resolves():
+    for name in adcskit.__all__:
+        assert getattr(adcskit, name) is not None
+    assert importlib.import_module("adcskit.simulate").run is adcskit.run
