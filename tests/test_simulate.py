@@ -76,3 +76,25 @@ def test_cli_run_writes_netcdf_summary_and_plot(tmp_path):
     png = (tmp_path / "rates.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000
     assert not list(tmp_path.glob("*.part"))
+
+
+def test_cli_run_loads_and_realises_the_scenario_once(tmp_path, monkeypatch):
+    """`adcskit run` validates the scenario once when loading it and once when drawing the
+    run's dispersions; nothing downstream rebuilds it."""
+    from typer.testing import CliRunner
+
+    from adcskit.cli import app
+    from adcskit.scenario import schema
+
+    calls = []
+    original = schema.Scenario.model_validate.__func__
+
+    def counting(cls, *args, **kwargs):
+        calls.append(1)
+        return original(cls, *args, **kwargs)
+
+    monkeypatch.setattr(schema.Scenario, "model_validate", classmethod(counting))
+    res = CliRunner().invoke(app, ["run", "compass1-detumble", "--out", str(tmp_path),
+                                   "--quiet", "--seed", "3"])
+    assert res.exit_code == 0, res.output
+    assert len(calls) == 2

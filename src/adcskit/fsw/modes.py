@@ -1,11 +1,8 @@
 """Flight-software assemblies with mode logic, ready to run in the loop.
 
-A controller is any pytree with ``init()`` and ``step(state, readings, refs) -> (state, cmd)``:
-``readings`` are the held sensor outputs (``b_meas``, ``sun_meas``/``sun_valid``,
-``nadir_meas``/``nadir_valid``, ``w_meas``, ``q_true``/``w_true`` for an ideal attitude sensor),
-``refs`` the on-board reference models at that instant (``r_eci``, ``v_eci``, ``sun_eci``,
-``b_eci``, ``eclipse``), ``cmd`` any of ``m_req`` (A m^2), ``wheel_torque`` (N m on the rotors),
-``deploy`` (bool).
+Each follows ``adcskit.Controller`` (``adcskit/controller.py``: ``init()``,
+``step(state, readings, refs) -> (state, commands)``, ``estimates(state)``) and declares the
+on-board references it reads in ``ephemeris_needs``.
 
 - ``VectorDetermination``: magnetometer, Sun and horizon observations with their on-board
   references, weighted (Pareschi et al. 2024, Table 7: alpha_1 with three sensors, alpha_2

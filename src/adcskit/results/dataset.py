@@ -26,6 +26,8 @@ def make_dataset(prep, logs: dict, compile_s: float, wall_s: float, seeds=None) 
         else:
             dims = lead + (COMPONENTS[arr.shape[-1]][0],)
         data_vars[name] = (dims, arr, attrs)
+    ctrl = prep.model.controller
+    inner = getattr(ctrl, "inner", ctrl)  # a user's controller held as a constant
     coords = {"time": ("time", time, {"units": "s", "long_name": "time since epoch"}),
               "axis": COMPONENTS[3][1], "q_index": COMPONENTS[4][1]}
     if seeds is not None:
@@ -36,6 +38,8 @@ def make_dataset(prep, logs: dict, compile_s: float, wall_s: float, seeds=None) 
             "scenario": prep.scenario.name,
             "scenario_toml": to_toml(prep.scenario),
             "epoch_utc": prep.scenario.epoch_utc,
+            "controller": "none" if ctrl is None else
+            f"{type(inner).__module__}.{type(inner).__qualname__}",
             "compile_time_s": compile_s,
             "wall_time_s": wall_s,
             "integration_steps": round((prep.n_log - 1) * dt / prep.scenario.simulation.step_s),
