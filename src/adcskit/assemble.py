@@ -155,7 +155,7 @@ def build_model(sc: Scenario) -> LoopModel:
         tdm_window_steps=round(mtq.measurement_window_s / h), sensor_period_steps=tuple(periods),
         deploy_step=-1 if deploy is None else round(deploy / h),
         deployable=sc.spacecraft.inertia_deployed_kg_m2 is not None,
-        kinematics=sc.dynamics.kinematics,
+        kinematics=sc.dynamics.kinematics, wheel_gyroscopic=sc.dynamics.wheel_gyroscopic,
         disturbances=tuple(d for d in DISTURBANCES if flags[d]), srp_model=env.srp_model,
     )
 

@@ -111,6 +111,7 @@ class LoopModel:
     deploy_step: int = static(-1)
     deployable: bool = static(False)
     kinematics: str = static("quaternion")
+    wheel_gyroscopic: bool = static(True)  # False: Pareschi eq. 32, no -w x h_w
     disturbances: tuple = static(("gravity_gradient",))
     srp_model: str = static("optical")
     eph_layout: tuple = static(())  # columns of the packed ephemeris (see ``with_ephemeris``)
@@ -260,7 +261,8 @@ class LoopModel:
                 h_w = self.wheels.momentum_body(speed)
                 h_w_dot = jnp.sum(wheel_tau[:, None] * self.wheels.axes_body, 0)
                 dspeed = wheel_tau / self.wheels.rotor_inertia_kg_m2
-            dw = angular_acceleration(inertia, inertia_inv, w, tau_ext, h_w, h_w_dot)
+            dw = angular_acceleration(inertia, inertia_inv, w, tau_ext,
+                                      h_w if self.wheel_gyroscopic else 0.0, h_w_dot)
             datt = (quaternion_derivative(att, w) if self.kinematics == "quaternion"
                     else euler.euler_rates(att, w, euler_set))
             return datt, dw, dspeed

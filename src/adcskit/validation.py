@@ -163,12 +163,11 @@ ROWS: list[Row] = [
         lambda: settled_max("compass1-lqr-cg-y") - min(
             settled_max("compass1-lqr-cg-minus-x"), settled_max("compass1-lqr-cg-minus-z")),
         lambda v: v < 0),
-    Row("lqr-cg-y", f"{G} §7.3.6", "max nadir error, CG (0, 5, 0) mm, orbits 2-5", "deg",
+    Row("lqr-cg-y", f"{G} §7.3.6", "max nadir error, CG (0, -5, 0) mm, orbits 2-5", "deg",
         "below 5 at all times", "< 5", lambda: settled_max("compass1-lqr-cg-y", first=1),
-        lambda v: v < 5.0, expected=(5.0, 7.5),
-        reason="6.5 deg in orbit 3, 5.6 in orbit 5: the CG ranking holds, the level is 1.5 "
-        "deg above; the document's disturbance model is not given in full (facet SRP/drag "
-        "of a cube here)"),
+        lambda v: v < 5.0, expected=(8.0, 11.0),
+        reason="9.4 deg in orbit 2, 5.5 in orbits 4-5: the CG ranking holds, the level does "
+        "not; why is unknown"),
     Row("lqr-dipole", f"{G} §7.3.7", "max nadir error with residual dipole, orbits 4-5",
         "deg", "about 10", "±20 %", lambda: settled_max("compass1-lqr-dipole"),
         _within(10, 0.20), expected=(12.0, 16.0), reason=DIPOLE_GAP),

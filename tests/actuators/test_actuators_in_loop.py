@@ -163,3 +163,30 @@ def test_stowed_microsat_has_no_panel_drag():
     q = 0.5 * 1e-12 * 2.2 * 7500.0**2
     assert float(F_stowed[2]) == pytest.approx(-q * 0.49, rel=1e-12)  # the +z body face
     assert float(F_deployed[2]) == pytest.approx(-q * 0.49 * 5, rel=1e-12)  # + four panels
+
+
+@pytest.mark.parametrize("gyroscopic", [True, False])
+def test_spinning_wheel_conserves_the_momentum_of_its_plant(gyroscopic):
+    """A wheel spinning at constant speed in a tumbling body, no torque anywhere. With the
+    full plant (Markley & Crassidis eq. 3.147) the inertial momentum of body plus wheel is
+    conserved and the wheel's gyroscopic torque moves the body; with Pareschi eq. 32 the body
+    tumbles as if the wheel were absent: its own inertial momentum I w and kinetic energy are
+    conserved."""
+    I = np.diag([3.0, 5.0, 4.0])
+    sc = base(**{"spacecraft.inertia_kg_m2": [3.0, 5.0, 4.0],
+                 "initial.w_bn_body_rad_s": [0.02, -0.01, 0.03],
+                 "dynamics.wheel_gyroscopic": gyroscopic,
+                 "actuators.wheels": {"axes": [[1, 0, 0]], "rotor_inertia_kg_m2": 1e-2,
+                                      "max_speed_rpm": 6000.0, "max_torque_nm": 0.1,
+                                      "initial_speed_rpm": [3000.0]}})
+    final, _ = run_with(sc, ConstantCommand(jnp.zeros(3), jnp.zeros(1)))
+    w0 = np.array([0.02, -0.01, 0.03])
+    h_w = np.array([1e-2 * 3000 * 2 * np.pi / 60, 0.0, 0.0])  # 3.14 N m s on b1
+    A = np.asarray(attitude_matrix(final["att"]))
+    w = np.asarray(final["w"])
+    if gyroscopic:
+        np.testing.assert_allclose(A.T @ (I @ w + h_w), I @ w0 + h_w, rtol=1e-9)
+        assert np.linalg.norm(A.T @ (I @ w) - I @ w0) > 1e-2  # the wheel turned the body
+    else:
+        np.testing.assert_allclose(A.T @ (I @ w), I @ w0, rtol=1e-9)
+        assert w @ I @ w == pytest.approx(w0 @ I @ w0, rel=1e-9)

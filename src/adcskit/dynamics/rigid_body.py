@@ -6,7 +6,9 @@ Gießelmann 2006, eq. 2.26 for h_w = 0):
     I w' = -w x (I w + h_w) + tau - h_w'
 
 with w = w_bn_body and tau the external torque, together with the quaternion kinematics of
-``adcskit.dynamics.quaternion``.
+``adcskit.dynamics.quaternion``. Pareschi et al. (2024, eq. 32: I w' = -h_w' without external
+torque) leave out the wheels' gyroscopic torque -w x h_w; the loop offers that plant as
+``dynamics.wheel_gyroscopic = false``, which passes h_w = 0 with h_w' kept.
 """
 
 import jax

@@ -122,6 +122,9 @@ class Dynamics(Strict):
     euler_switch_tolerance: Annotated[float, Field(gt=0, lt=0.7)] = Field(
         0.1, description="switch 312 -> 313 when |cos theta| < tol, 313 -> 312 when |sin theta| "
         "< tol (Pareschi §5); below 0.7 so that the new set is never near its own singularity")
+    wheel_gyroscopic: bool = Field(
+        True, description="keep the wheels' gyroscopic torque -w x h_w in Euler's equation; "
+        "false gives the plant of Pareschi eq. 32 (I w' = -w x I w + tau - h_w')")
 
 
 class Initial(Strict):
