@@ -163,7 +163,7 @@ def validate(
     from rich.progress import Progress
     from rich.table import Table
 
-    from adcskit.validation import ROWS, evaluate
+    from adcskit.validation import KINDS, ROWS, evaluate
 
     known = {r.id for r in ROWS}
     if only and not set(only) <= known:
@@ -177,15 +177,21 @@ def validate(
     if as_json:
         typer.echo(json.dumps(rows, indent=2))
     else:
-        table = Table(title="adcskit validate: the documents' results reproduced")
-        for col in ("source", "quantity", "published", "adcskit", "tolerance", "status"):
-            table.add_column(col)
         colour = {"pass": "green", "differs": "yellow", "fail": "red"}
-        for r in rows:
-            table.add_row(r["source"], r["quantity"] + (f" [{r['unit']}]" if r["unit"] != "-"
-                          else ""), r["published"], f"{r['adcskit']:.4g}", r["tolerance"],
-                          f"[{colour[r['status']]}]{r['status']}[/]")
-        Console().print(table)
+        for kind, title in KINDS.items():
+            mine = [r for r in rows if r["kind"] == kind]
+            if not mine:
+                continue
+            passed = sum(r["status"] == "pass" for r in mine)
+            table = Table(title=f"{title}: {passed} of {len(mine)} pass")
+            for col in ("source", "quantity", "published", "adcskit", "tolerance", "status"):
+                table.add_column(col)
+            for r in mine:
+                value = f"{r['adcskit']:.5g}" + (f" ({r['detail']})" if r["detail"] else "")
+                table.add_row(r["source"], r["quantity"] + (f" [{r['unit']}]" if r["unit"] != "-"
+                              else ""), r["published"], value, r["tolerance"],
+                              f"[{colour[r['status']]}]{r['status']}[/]")
+            Console().print(table)
         for r in rows:
             if r["status"] != "pass":
                 typer.echo(f"{r['id']} ({r['status']}): {r['reason']}")

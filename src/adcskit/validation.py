@@ -1,11 +1,22 @@
 """The reproduction suite: each row a published number, how adcskit measures it, and the verdict.
 
-A row passes when adcskit's value lies within the stated tolerance of the published one.
-Where the document's number is not reached the row says ``differs`` and names the reason
-(``docs/validation.md`` has the analysis); its ``expected`` range is what adcskit measures
-today, so that a change in the physics still turns it into ``fail``. No row is tuned to pass:
-the presets follow the documents, and their deviations are listed in their headers.
-``adcskit validate`` prints the table; ``tests/validation/test_rows.py`` asserts it.
+One tolerance rule, fixed by how the document obtained its number (``docs/validation.md``):
+
+1. a value the document computes from printed inputs (a design value, a gain, a multiplier)
+   agrees to the digits it prints: within half a unit of its last printed digit (``printed``);
+2. a result of the document's simulations (a figure it calls "about", "app." or "≈", a
+   figure read off its plots, a simulated statistic) agrees within ±20 % (``about``);
+3. an inequality or ordering the document states holds as stated (``below``, ``above``,
+   ``between``).
+
+A row passes when adcskit's value meets its tolerance. Where it does not, the row says
+``differs`` and names the reason (or says plainly that the reason is unknown); its ``expected``
+range is what adcskit measures today, so that a change in the physics still turns it into
+``fail``. No row is tuned to pass: the presets follow the documents, and their deviations are
+listed in their headers. Each row is a ``simulation`` (a preset run in the loop) or ``design``
+(arithmetic or a design tool on the document's printed inputs: nothing is simulated); the
+table lists them apart. ``adcskit validate`` prints it; ``tests/validation/test_rows.py``
+asserts it.
 """
 
 from collections.abc import Callable
@@ -31,36 +42,86 @@ def summary_of(name: str) -> dict:
     return summary(run_preset(name), realise(load_scenario(name)))
 
 
+def _by_orbit(name: str, values: np.ndarray) -> list[np.ndarray]:
+    """``values`` of the run of ``name`` split by orbit (index 0 = the first)."""
+    from adcskit.scenario import load_scenario
+    from adcskit.sim import orbital_period_s
+
+    orbit = (run_preset(name)["time"].values // orbital_period_s(load_scenario(name))).astype(int)
+    return [values[orbit == k] for k in range(orbit.max() + 1)]
+
+
 def nadir_by_orbit(name: str) -> list[np.ndarray]:
     """Nadir error of the payload boresight [deg], split by orbit (index 0 = the first)."""
     from adcskit.results.metrics import BORESIGHTS, nadir_error_deg, target_frame
     from adcskit.scenario import load_scenario
-    from adcskit.sim import orbital_period_s
 
     sc = load_scenario(name)
-    ds = run_preset(name)
-    err = nadir_error_deg(ds, sc.metrics.boresight_body or BORESIGHTS[target_frame(sc)])
-    orbit = (ds["time"].values // orbital_period_s(sc)).astype(int)
-    return [err[orbit == k] for k in range(orbit.max() + 1)]
+    err = nadir_error_deg(run_preset(name), sc.metrics.boresight_body
+                          or BORESIGHTS[target_frame(sc)])
+    return _by_orbit(name, err)
 
 
-def settled_max(name: str, first: int = 3) -> float:
-    """Max nadir error from orbit ``first`` (0-based) to the end: the settled controller."""
-    return float(np.concatenate(nadir_by_orbit(name)[first:]).max())
+def attitude_by_orbit(name: str) -> list[np.ndarray]:
+    """Three-axis attitude error [deg] (rotation angle of body from the target frame)."""
+    from adcskit.results.metrics import attitude_error, target_frame
+    from adcskit.scenario import load_scenario
+
+    rotvec = attitude_error(run_preset(name), target_frame(load_scenario(name)))
+    return _by_orbit(name, np.degrees(np.linalg.norm(rotvec, axis=1)))
+
+
+def settled_max(name: str, first: int = 3, last: int | None = None) -> float:
+    """Max nadir error of orbits ``first`` to ``last`` (0-based, default: to the end)."""
+    return float(np.concatenate(nadir_by_orbit(name)[first:last]).max())
 
 
 def settled_mean(name: str, first: int = 3) -> float:
     return float(np.concatenate(nadir_by_orbit(name)[first:]).mean())
 
 
-def _microsat_alpha_z_max() -> float:
-    """max |alpha_z| [deg] in the second orbit (tracking settled), Pareschi Fig. 10."""
-    from adcskit.results.metrics import attitude_error
+def orbits_to_recover(name: str, limit_deg: float) -> float:
+    """Orbits until the nadir error stays below ``limit_deg`` for the rest of the run."""
+    from adcskit.scenario import load_scenario
+    from adcskit.sim import orbital_period_s
 
+    ds = run_preset(name)
+    err = np.concatenate(nadir_by_orbit(name))
+    above_limit = np.flatnonzero(err >= limit_deg)
+    t = ds["time"].values[above_limit[-1] + 1] if above_limit.size else 0.0
+    return float(t / orbital_period_s(load_scenario(name)))
+
+
+def _per_orbit_text(name: str, by_orbit=nadir_by_orbit) -> str:
+    return "max per orbit " + ", ".join(f"{x.max():.2f}" for x in by_orbit(name)) + " deg"
+
+
+@cache
+def _microsat() -> dict:
+    """The measurable statements of Pareschi §11 (Figs. 10, 15-17) and Table 6, from the one
+    run of microsat-mission: its second orbit is the settled tracking (Table 6's three
+    tracking orbits are replaced by it: the statistics of eq. 28 are per sample)."""
+    from adcskit.design.sensor_accuracy import sensor_accuracy
+    from adcskit.results.metrics import attitude_error
+    from adcskit.scenario import load_scenario
+
+    sc = load_scenario("microsat-mission")
     ds = run_preset("microsat-mission")
-    t = ds["time"].values
+    t, mode = ds["time"].values, ds["mode"].values
+    detumbling, tracking = mode == mode[0], t >= t[-1] / 2
     alpha = np.degrees(attitude_error(ds, "nadir-x-orbit"))
-    return float(np.abs(alpha[t >= t[-1] / 2, 2]).max())
+    active = np.abs(ds["wheel_torque"].values[~detumbling]) > 0
+    limit = sc.actuators.magnetorquer.max_dipole_am2
+    return {
+        "alpha_z": float(np.abs(alpha[tracking, 2]).max()),
+        "alpha_axes": np.abs(alpha[tracking]).max(0),
+        "wheel_rpm": np.abs(ds["wheel_speed"].values).max(0) * 60 / (2 * np.pi),
+        "max_rpm": sc.actuators.wheels.max_speed_rpm,
+        "x_over_y": float(active[:, 0].sum() / active[:, 1].sum()),
+        "coil_limit": float(np.mean(np.abs(ds["m_act"].values[detumbling]).max(1)
+                                    >= 0.99 * limit)),
+        "sensors": sensor_accuracy(ds.isel(time=np.flatnonzero(tracking))),
+    }
 
 
 def _mode_switch_s(name: str) -> float:
@@ -86,21 +147,98 @@ def _sizing(key: str) -> float:
     return magnetorquer_table()["temperatures"]["0"]["dipole_mam2"]
 
 
-def _design(key: str) -> float:
+@cache
+def _lqr(gains: str) -> dict:
+    """compass1_lqr of the Compass-1 preset: the ARE gain, or the multipliers of ``gains``."""
     from adcskit.design.lqr import compass1_lqr
     from adcskit.design.presets import PRESETS
-    from adcskit.fsw.control import K_LQR_COMPASS1, K_LQR_REDUCED_YAW
+    from adcskit.fsw.control import K_LQR_REDUCED_YAW
 
     c = PRESETS["compass1"]
     args = (c.orbit_inertia, c.semi_major_axis_m, c.incl_mag_rad, c.b0_t)
-    if key == "K":
-        K = compass1_lqr(*args)["K"]
-        ref = np.asarray(K_LQR_COMPASS1)
-        big = np.abs(ref) > 0
-        return float(np.max(np.abs(K[big] / ref[big] - 1)) * 100)
-    if key == "mu-7.8":
-        return float(compass1_lqr(*args)["max_multiplier_abs"])
-    return float(compass1_lqr(*args, K=np.asarray(K_LQR_REDUCED_YAW))["max_multiplier_abs"])
+    return compass1_lqr(*args, K=np.asarray(K_LQR_REDUCED_YAW) if gains == "7.9" else None)
+
+
+def _gain_in_printed_units() -> float:
+    """Largest |K - K_7.8| in units of each entry's last printed digit (five significant)."""
+    from adcskit.fsw.control import K_LQR_COMPASS1
+
+    ref = np.asarray(K_LQR_COMPASS1)
+    big = ref != 0
+    unit = 10.0 ** (np.floor(np.log10(np.abs(ref[big]))) - 4)
+    return float(np.max(np.abs(_lqr("7.8")["K"][big] - ref[big]) / unit))
+
+
+def _gain_relative_pct() -> float:
+    from adcskit.fsw.control import K_LQR_COMPASS1
+
+    ref = np.asarray(K_LQR_COMPASS1)
+    big = ref != 0
+    return float(np.max(np.abs(_lqr("7.8")["K"][big] / ref[big] - 1)) * 100)
+
+
+# Gießelmann 2006, §7.3.1 and §7.3.4: the eigenvalues of the monodromy matrix as printed
+FLOQUET_PUBLISHED = {
+    "7.8": [0.0549 + 0.0407j, 0.0549 - 0.0407j, 0.0148, 0.0009, 0.0, 0.0001],
+    "7.9": [-0.2552 + 0.136j, -0.2552 - 0.136j, 0.0, 0.0001, 0.0002 + 0.0001j,
+            0.0002 - 0.0001j],
+}
+
+
+def _by_size(mu) -> np.ndarray:
+    mu = np.asarray(mu, complex)
+    return mu[np.lexsort((mu.imag, -np.round(np.abs(mu), 6)))]
+
+
+def _floquet_distance(gains: str) -> float:
+    """Largest distance between adcskit's and the printed multipliers, matched by size."""
+    return float(np.max(np.abs(_by_size(_lqr(gains)["floquet_multipliers"])
+                               - _by_size(FLOQUET_PUBLISHED[gains]))))
+
+
+def _floquet_text(gains: str) -> str:
+    mu = _by_size(_lqr(gains)["floquet_multipliers"])
+    return (", ".join(f"{z.real:.4f}{z.imag:+.4f}i" if abs(z.imag) > 5e-5 else f"{z.real:.4f}"
+                      for z in mu) + f"; max |mu| {np.abs(mu).max():.4f}")
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """What a value must meet, and how the table writes it."""
+
+    text: str
+    accept: Callable[[float], bool]
+
+
+def printed(value: str) -> Tolerance:
+    """Rule 1: half a unit of the last digit printed in ``value`` ("3409.4": ±0.05)."""
+    mantissa, _, exponent = value.lower().partition("e")
+    decimals = len(mantissa.partition(".")[2])
+    half = 0.5 * 10.0 ** (int(exponent or 0) - decimals)
+    ref = float(value)
+    return Tolerance(f"±{half:g} (printed digits)", lambda v: abs(v - ref) <= half)
+
+
+def about(ref: float) -> Tolerance:
+    """Rule 2: ±20 % of a simulated result."""
+    return Tolerance("±20 %", lambda v: abs(v - ref) <= 0.2 * abs(ref))
+
+
+def below(limit: float) -> Tolerance:
+    """Rule 3: the document's upper bound."""
+    return Tolerance(f"< {limit:g}", lambda v: v < limit)
+
+
+def above(limit: float) -> Tolerance:
+    return Tolerance(f"> {limit:g}", lambda v: v > limit)
+
+
+def between(low: float, high: float) -> Tolerance:
+    return Tolerance(f"{low:g} to {high:g}", lambda v: low <= v <= high)
+
+
+KINDS = {"simulation": "Simulated reproductions (a preset run in the loop)",
+         "design": "Design values (computed from the printed inputs; nothing simulated)"}
 
 
 @dataclass(frozen=True)
@@ -110,111 +248,168 @@ class Row:
     quantity: str
     unit: str
     published: str
-    tolerance: str
+    tolerance: Tolerance
     measure: Callable[[], float]
-    accept: Callable[[float], bool]
+    kind: str = "simulation"  # a key of KINDS
     expected: tuple[float, float] | None = None  # adcskit's value today, where it differs
     reason: str = ""
+    detail: Callable[[], str] | None = None  # the rest of the quantity the document describes
 
     def evaluate(self) -> dict:
         value = float(self.measure())
-        if self.accept(value):
+        if self.tolerance.accept(value):
             status = "pass"
         elif self.expected is not None and self.expected[0] <= value <= self.expected[1]:
             status = "differs"
         else:
             status = "fail"
-        return {"id": self.id, "source": self.source, "quantity": self.quantity,
-                "unit": self.unit, "published": self.published, "adcskit": value,
-                "tolerance": self.tolerance, "status": status, "passed": status == "pass",
+        return {"id": self.id, "source": self.source, "kind": self.kind,
+                "quantity": self.quantity, "unit": self.unit, "published": self.published,
+                "adcskit": value, "detail": self.detail() if self.detail else "",
+                "tolerance": self.tolerance.text, "status": status, "passed": status == "pass",
                 "reason": self.reason if status != "pass" else ""}
-
-
-def _within(ref: float, rel: float) -> Callable[[float], bool]:
-    return lambda v: abs(v - ref) <= rel * abs(ref)
 
 
 G = "Gießelmann 2006"
 P = "Pareschi et al. 2024"
-DIPOLE_GAP = ("the uncompensated residual dipole costs 3-4 deg more here than in the document; "
-              "without it (compass1-lqr-reduced-yaw) the same loop gives 8.9 deg")
+HALF_ORBIT_S = 0.5 * 2 * np.pi * np.sqrt(6851e3**3 / 3.986004418e14)
+DIPOLE_GAP = ("unknown: the dipole is given in body axes (§7.3.7) and the orbit by its TLE; "
+              "without the dipole (compass1-lqr-reduced-yaw) the same loop gives 8.9 deg "
+              "against 8, with it 14.3 against about 10")
 
 ROWS: list[Row] = [
-    Row("detumble-ideal", f"{G} §7.2.3", "detumble time, |w| < 0.005 rad/s", "s", "3500",
-        "±10 % (read off Fig. 7.1)",
-        lambda: summary_of("compass1-detumble-ideal")["detumble_time_s"], _within(3500, 0.10)),
+    # --- simulations of Gießelmann 2006 ----------------------------------------------------
+    Row("detumble-ideal", f"{G} §7.2.3", "detumble time, |w| < 0.005 rad/s", "s",
+        "≈ 3500", about(3500),
+        lambda: summary_of("compass1-detumble-ideal")["detumble_time_s"]),
     Row("detumble-realistic", f"{G} §7.2.5", "detumble time, full disturbances + hardware", "s",
-        "3500", "±10 %", lambda: summary_of("compass1-detumble")["detumble_time_s"],
-        _within(3500, 0.10)),
-    Row("detumble-worst", f"{G} §7.2.6", "detumble time, worst case (Table 7.5)", "s", "4500",
-        "±10 %", lambda: summary_of("compass1-detumble-worst")["detumble_time_s"],
-        _within(4500, 0.10)),
-    Row("lqr-ideal", f"{G} §7.3.2", "max nadir error in orbit 3", "deg",
-        "sub-degree after 2 orbits", "< 1",
-        lambda: float(nadir_by_orbit("compass1-lqr-ideal")[2].max()), lambda v: v < 1.0),
-    Row("lqr-disturbed", f"{G} §7.3.3", "max nadir error, orbits 4-5", "deg", "about 10",
-        "±20 %", lambda: settled_max("compass1-lqr-disturbed"), _within(10, 0.20)),
-    Row("lqr-reduced-yaw", f"{G} §7.3.4", "max nadir error, orbits 4-5", "deg", "about 8",
-        "±20 %", lambda: settled_max("compass1-lqr-reduced-yaw"), _within(8, 0.20)),
+        "3500 (Fig. 7.3)", about(3500), lambda: summary_of("compass1-detumble")["detumble_time_s"]),
+    Row("detumble-worst", f"{G} §7.2.6", "detumble time, worst case (Table 7.5)", "s",
+        "4500 (Fig. 7.4)", about(4500),
+        lambda: summary_of("compass1-detumble-worst")["detumble_time_s"]),
+    Row("lqr-ideal", f"{G} §7.3.2", "max three-axis attitude error in orbit 3", "deg",
+        "sub-degree after 2 orbits", below(1.0),
+        lambda: float(attitude_by_orbit("compass1-lqr-ideal")[2].max()),
+        expected=(1.5, 2.5), reason="unknown: the nadir error is sub-degree in orbit 3 (0.89 "
+        "deg), the three-axis error (the document's 'steady state error') is 1.9 deg there and "
+        "still falling (14.4 deg in orbit 2)",
+        detail=lambda: "nadir error " + _per_orbit_text("compass1-lqr-ideal") + "; three-axis "
+        + _per_orbit_text("compass1-lqr-ideal", attitude_by_orbit)),
+    Row("lqr-disturbed", f"{G} §7.3.3", "max nadir error, orbits 4-5", "deg", "app. 10",
+        about(10), lambda: settled_max("compass1-lqr-disturbed")),
+    Row("lqr-reduced-yaw", f"{G} §7.3.4", "max nadir error, orbits 4-5", "deg", "8",
+        about(8), lambda: settled_max("compass1-lqr-reduced-yaw")),
     Row("lqr-raan214", f"{G} §7.3.5", "max nadir error, orbits 4-5", "deg", "about 6",
-        "±20 %", lambda: settled_max("compass1-lqr-raan214"), _within(6, 0.20)),
+        about(6), lambda: settled_max("compass1-lqr-raan214")),
     Row("lqr-cg-y-best", f"{G} §7.3.6", "CG on b2 is the best of the three placements "
-        "(its orbits 4-5 max minus the better of -b1, -b3)", "deg", "best case", "< 0",
+        "(its orbits 4-5 max minus the better of -b1, -b3)", "deg", "best case", below(0.0),
         lambda: settled_max("compass1-lqr-cg-y") - min(
-            settled_max("compass1-lqr-cg-minus-x"), settled_max("compass1-lqr-cg-minus-z")),
-        lambda v: v < 0),
+            settled_max("compass1-lqr-cg-minus-x"), settled_max("compass1-lqr-cg-minus-z"))),
     Row("lqr-cg-y", f"{G} §7.3.6", "max nadir error, CG (0, -5, 0) mm, orbits 2-5", "deg",
-        "below 5 at all times", "< 5", lambda: settled_max("compass1-lqr-cg-y", first=1),
-        lambda v: v < 5.0, expected=(8.0, 11.0),
-        reason="9.4 deg in orbit 2, 5.5 in orbits 4-5: the CG ranking holds, the level does "
-        "not; why is unknown"),
+        "below 5 at all times", below(5.0), lambda: settled_max("compass1-lqr-cg-y", first=1),
+        expected=(8.0, 11.0), reason="unknown: the CG ranking holds and orbits 4-5 stay at "
+        "5.5 deg, but orbit 2 reaches 9.4 deg",
+        detail=lambda: _per_orbit_text("compass1-lqr-cg-y")),
     Row("lqr-dipole", f"{G} §7.3.7", "max nadir error with residual dipole, orbits 4-5",
-        "deg", "about 10", "±20 %", lambda: settled_max("compass1-lqr-dipole"),
-        _within(10, 0.20), expected=(12.0, 16.0), reason=DIPOLE_GAP),
+        "deg", "app. 10", about(10), lambda: settled_max("compass1-lqr-dipole"),
+        expected=(12.0, 16.0), reason=DIPOLE_GAP),
     Row("lqr-inverted", f"{G} §7.3.8", "inverted start: orbits 4-5 max / the non-inverted "
-        "case's", "-", "consistent with Fig. 7.13 after one orbit", "within ±25 %",
-        lambda: settled_max("compass1-lqr-inverted") / settled_max("compass1-lqr-dipole"),
-        _within(1.0, 0.25)),
+        "case's", "-", "consistent with Fig. 7.13 after one orbit", about(1.0),
+        lambda: settled_max("compass1-lqr-inverted") / settled_max("compass1-lqr-dipole")),
     Row("lqr-discrete", f"{G} §7.3.9", "max nadir error, 1 Hz + hardware, orbits 4-5", "deg",
-        "5 to 10", "<= 10", lambda: settled_max("compass1-lqr-discrete"),
-        lambda v: 5.0 <= v <= 10.0, expected=(11.0, 15.0),
+        "5 to 10", between(5.0, 10.0), lambda: settled_max("compass1-lqr-discrete"),
+        expected=(11.0, 15.0),
         reason="the discretisation and hardware change nothing (as published), the level is "
-        "that of compass1-lqr-dipole: " + DIPOLE_GAP),
+        "that of compass1-lqr-dipole, whose reason is " + DIPOLE_GAP),
     Row("lqr-outage-peak", f"{G} §7.3.10", "max nadir error with outages, orbits 2-5", "deg",
-        "about 20 peak", "±25 %", lambda: settled_max("compass1-lqr-outage", first=1),
-        _within(20, 0.25)),
+        "about 20 peak", about(20), lambda: settled_max("compass1-lqr-outage", first=1),
+        expected=(22.0, 27.0), reason="every peak follows an outage, as published; the "
+        "outage scenario's initial condition (Table 7.9) is not printed"),
     Row("lqr-outage-mean", f"{G} §7.3.10", "mean nadir error with outages, orbits 2-5", "deg",
-        "about 12 mean", "±25 %", lambda: settled_mean("compass1-lqr-outage", first=1),
-        _within(12, 0.25), expected=(6.0, 10.0),
-        reason="peaks match; between outages the loop settles lower than the document's"),
+        "about 12 mean", about(12), lambda: settled_mean("compass1-lqr-outage", first=1),
+        expected=(6.0, 10.0),
+        reason="between outages the loop settles lower than the document's (3-8 deg)"),
     Row("passive", f"{G} §7.4", "max inertial |w| over 20 passive orbits", "rad/s",
-        "< 0.005 after 20 orbits", "< 0.005",
+        "< 0.005 after 20 orbits", below(0.005),
         lambda: float(np.linalg.norm(run_preset("compass1-passive")["w_bn_body"].values,
-                                     axis=1).max()), lambda v: v < 0.005),
+                                     axis=1).max())),
+    # --- simulations of Pareschi et al. 2024 -----------------------------------------------
     Row("microsat-detumble", f"{P} §11.1", "detumble end (mode switch) / half an orbit", "-",
-        "less than half an orbit", "< 1",
-        lambda: _mode_switch_s("microsat-mission") / (0.5 * 2 * np.pi * np.sqrt(
-            6851e3**3 / 3.986004418e14)), lambda v: v < 1.0),
+        "less than half an orbit", below(1.0),
+        lambda: _mode_switch_s("microsat-mission") / HALF_ORBIT_S),
     Row("microsat-alpha-z", f"{P} §11.2", "max |alpha_z| in the second orbit", "deg",
-        "peaks of about 0.4", "±50 %", _microsat_alpha_z_max, _within(0.4, 0.5),
-        expected=(0.6, 1.2), reason="the document gives no rotor inertia: with the 40 mN m s "
-        "wheel of the preset the peaks are 0.7 deg, with a 1 N m s wheel about 9 deg (the "
-        "slew's momentum stays in the wheel); its noise models are not given in full"),
-    Row("lqr-gain", f"{G} eq. 7.8", "largest relative difference of K_LQR", "%", "K of eq. 7.8",
-        "< 0.5", lambda: _design("K"), lambda v: v < 0.5),
-    Row("floquet-7.8", f"{G} §7.3.1", "max |Floquet multiplier|, q = 20000", "-", "0.0684",
-        "±2 %", lambda: _design("mu-7.8"), _within(0.0684, 0.02)),
-    Row("floquet-7.9", f"{G} §7.3.4", "max |Floquet multiplier|, reduced yaw", "-", "0.2892",
-        "±3 %", lambda: _design("mu-7.9"), _within(0.2892, 0.03)),
+        "peaks of 0.4", about(0.4), lambda: _microsat()["alpha_z"],
+        expected=(0.55, 0.9), reason="unknown: the document's noise models are not given in "
+        "full and its random initial condition is not printed",
+        detail=lambda: "max |alpha| per axis " + ", ".join(
+            f"{a:.3f}" for a in _microsat()["alpha_axes"]) + " deg"),
+    # --- design values computed from the documents' printed inputs (nothing simulated) ----
+    Row("lqr-gain", f"{G} eq. 7.8", "largest |K - K_7.8|, in units of the entry's last "
+        "printed digit", "-", "K of eq. 7.8", below(0.5), _gain_in_printed_units,
+        kind="design", expected=(80.0, 160.0), reason="every entry within 0.14 %, but not to "
+        "the five digits printed: the document's inputs (B0 of IGRF-10's 2005 field, i_m, the "
+        "orbit) are not all printed to five digits",
+        detail=lambda: f"largest relative difference {_gain_relative_pct():.3f} %"),
+    Row("floquet-7.8", f"{G} §7.3.1", "Floquet multipliers, q = 20000 (largest distance to "
+        "the printed set)", "-", "0.0549±0.0407i, 0.0148, 0.0009, 0.0001, 0; max 0.0684",
+        printed("0.0001"), lambda: _floquet_distance("7.8"), kind="design",
+        expected=(0.001, 0.005), reason="unknown: the gain of eq. 7.8 is reproduced to "
+        "0.14 %, so the document's periodic G(t) must differ from the dipole of eq. 5.24",
+        detail=lambda: _floquet_text("7.8")),
+    Row("floquet-7.9", f"{G} §7.3.4", "Floquet multipliers, reduced yaw (largest distance to "
+        "the printed set)", "-", "-0.2552±0.136i, 0.0002±0.0001i, 0.0001, 0; max 0.2892",
+        printed("0.0001"), lambda: _floquet_distance("7.9"), kind="design",
+        expected=(0.05, 0.12), reason="unknown, as floquet-7.8: the complex pair differs "
+        "more than the largest magnitude (0.2971 against 0.2892)",
+        detail=lambda: _floquet_text("7.9")),
     Row("bdot-gain-bound", f"{G} eq. 7.3", "B-dot gain bound C", "A m^2 s/T", "3409.4",
-        "±0.1", lambda: _sizing("c-bound"), lambda v: abs(v - 3409.4) <= 0.1),
+        printed("3409.4"), lambda: _sizing("c-bound"), kind="design"),
     Row("microsat-k-w", f"{P} eq. 36", "normalised B-dot gain k_w, stowed", "kg m^2/s",
-        "0.0363", "±5e-5", lambda: _sizing("k-w"), lambda v: abs(v - 0.0363) <= 5e-5),
+        "0.0363", printed("0.0363"), lambda: _sizing("k-w"), kind="design"),
     Row("disturbance-budget", f"{G} Table 3.5", "worst-case total disturbance torque", "N m",
-        "5.95e-7", "±1 %", lambda: _sizing("budget"), _within(5.95e-7, 0.01)),
+        "5.95e-7", printed("5.95e-7"), lambda: _sizing("budget"), kind="design",
+        expected=(5.95e-7, 5.96e-7), reason="its printed terms with the text's "
+        "4.587e-7 N m dipole torque sum to 5.953e-7; adcskit's drag term 1.3438e-7 (printed "
+        "1.34e-7) carries the rest, and 5.9552e-7 rounds to 5.96e-7"),
     Row("magnetorquer-0c", f"{G} Table 4.3", "magnetorquer dipole at 0 C", "mA m^2", "80.62",
-        "±0.01", lambda: _sizing("dipole"), lambda v: abs(v - 80.62) <= 0.01),
+        printed("80.62"), lambda: _sizing("dipole"), kind="design"),
 ]
+
+# --- rows added for issue 15: the documents' other measurable statements -------------------
+ROWS += [
+    Row("microsat-wheel-speed", f"{P} §11.3, Fig. 16", "max wheel speed / 6000 rpm "
+        "(Table 9)", "-", "saturation much bigger than the speeds reached",
+        below(0.1), lambda: float(_microsat()["wheel_rpm"].max() / _microsat()["max_rpm"]),
+        detail=lambda: "max " + ", ".join(f"{w:.1f}" for w in _microsat()["wheel_rpm"])
+        + " rpm (x, y)"),
+    Row("microsat-x-wheel-longer", f"{P} §11.3, Fig. 15", "tracking time with the x wheel "
+        "active / with the y wheel", "-", "x wheel active longer than y", above(1.0),
+        lambda: _microsat()["x_over_y"]),
+    Row("microsat-coils-detumble", f"{P} §11.3, Fig. 17", "fraction of the detumbling with a "
+        "coil at its 15 A m^2 limit", "-", "saturate almost constantly", above(0.9),
+        lambda: _microsat()["coil_limit"], expected=(0.4, 0.8),
+        reason="the coils saturate through the first half of the detumbling, while the rates "
+        "are high; the document's random initial condition is not printed"),
+]
+RAYLEIGH = ("with the noise isotropic about the true direction, phi is Rayleigh distributed, "
+            "sigma_phi / E[phi] = sqrt(4 / pi - 1) = 0.523: adcskit 0.52, the document 0.76-0.88 "
+            "(0.2720 / 0.3124, 0.8544 / 1.1301, 0.0078 / 0.0089); its noise models are not "
+            "given in full")
+TABLE_6 = (  # sensor, label, (E[phi], sigma_phi) published, expected where it differs
+    ("magnetometer", "magnetometer", (0.0089, 0.0078), ((0.011, 0.015), None)),
+    ("sun_sensor", "Sun sensor", (0.3124, 0.2720), (None, (0.17, 0.21))),
+    ("earth_sensor", "Earth sensor", (1.1301, 0.8544), (None, (0.6, 0.68))),
+)
+for sensor, label, published, expected in TABLE_6:
+    for k, (stat, key) in enumerate((("E[phi]", "mean_deg"), ("sigma_phi", "sigma_deg"))):
+        ROWS.append(Row(
+            f"table6-{sensor}-{key.removesuffix('_deg')}", f"{P} Table 6",
+            f"{stat} of the {label}, settled tracking", "deg", f"{published[k]}",
+            about(published[k]), lambda s=sensor, key=key: _microsat()["sensors"][s][key],
+            expected=expected[k], reason=(
+                "unknown: the noise density 1.18 nT/sqrt(Hz) of Table 3 sampled at 30 Hz gives "
+                "it; the document does not say how its band-limited noise was set") if k == 0 else
+            RAYLEIGH))
 
 
 def evaluate(ids=None, progress=None) -> list[dict]:

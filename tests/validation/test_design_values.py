@@ -3,7 +3,7 @@
 Differences, measured and explained:
 - LQR K (eq. 7.8): within 0.2 % when the plant matrix carries the physically consistent signs
   of eq. 2.36/2.40 (the printed eq. 2.70 has +3 sigma_2 w0^2 in pitch, an unstable pitch; with
-  it K_2,5 and K_1,4 are 3-4 % off) and i_m = 98.18 - 10.26 = 87.92 deg.
+  it K is up to 20.6 % off, K_1,6 and K_3,4) and i_m = 98.18 - 10.26 = 87.92 deg.
 - Floquet multipliers (q = 20000): 0.0559 +- 0.0386i, 0.0149, 0.0009 (published 0.0549 +-
   0.0407i, 0.0148, 0.0009); max 0.0679 against 0.0684. Reduced-yaw gains (eq. 7.9): 0.2971
   against 0.2892 (-0.2922 +- 0.054i against -0.2552 +- 0.136i): the document's model of G(t)
@@ -65,6 +65,15 @@ def test_lqr_gain_and_multipliers_of_eq_7_8():
     mu = r["floquet_multipliers"]
     assert abs(mu[0] - (0.0549 + 0.0407j)) < 0.004 or abs(mu[0] - (0.0549 - 0.0407j)) < 0.004
     np.testing.assert_allclose(np.abs(mu[2:4]), [0.0148, 0.0009], atol=2e-4)
+
+
+def test_printed_plant_matrix_does_not_give_eq_7_8():
+    """The signs of eq. 2.70 as printed (an unstable pitch) give another gain: its entries
+    differ from eq. 7.8 by up to a fifth, a hundred times the 0.2 % of the physical signs."""
+    ref = np.asarray(K_LQR_COMPASS1)
+    big = ref != 0
+    off = np.abs(compass1(printed=True)["K"][big] / ref[big] - 1)
+    assert off.max() > 0.1
 
 
 def test_reduced_yaw_gains_of_eq_7_9():
