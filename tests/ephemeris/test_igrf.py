@@ -58,6 +58,27 @@ def test_dipole_parameters_of_epoch_2005():
     assert abs(np.degrees(phi[0]) - 108.22) < 0.05
 
 
+def test_igrf10_of_appendix_d_gives_the_thesis_dipole():
+    """With the thesis's own coefficients (IGRF-10, Appendix D) §3.3.3's B0 = 30036.74 nT,
+    theta_m = 169.74 deg and phi_m = 108.22 deg come out to every printed digit."""
+    b0, theta, phi = igrf.dipole_parameters(sum(erfa.cal2jd(2005, 1, 1)), "IGRF-10")
+    assert round(b0[0] * 1e9, 2) == 30036.74
+    assert round(float(np.degrees(theta[0])), 2) == 169.74
+    assert round(float(np.degrees(phi[0])), 2) == 108.22
+
+
+def test_igrf10_and_igrf14_agree_to_their_revision_in_2005():
+    """IGRF-10's provisional 2005 field and predicted secular variation against IGRF-14's
+    definitive DGRF-2005 and its 2005-2010 change, at 700 km on 2005-11-14: the revision is
+    tens of nT of a 20000-50000 nT field (under 0.2 %, under 0.1 deg in direction)."""
+    u = np.random.default_rng(0).normal(size=(500, 3))
+    r = (6378.137e3 + 700e3) * u / np.linalg.norm(u, axis=1, keepdims=True)
+    jd = np.full(500, sum(erfa.cal2jd(2005, 11, 14)))
+    b10, b14 = (igrf.igrf_ecef(r, jd, 13, m) for m in ("IGRF-10", "IGRF-14"))
+    rel = np.linalg.norm(b10 - b14, axis=1) / np.linalg.norm(b14, axis=1)
+    assert 1e-5 < rel.max() < 2e-3
+
+
 def test_dipole_strength_and_orbit_dipole_magnitude_agree():
     """|B| of eq. 5.24 is eq. 3.6 with sin(lambda_m) = sin(u) sin(i_m)."""
     u = np.linspace(0, 2 * np.pi, 73)
@@ -70,3 +91,5 @@ def test_dipole_strength_and_orbit_dipole_magnitude_agree():
 def test_dates_outside_igrf_are_refused():
     with pytest.raises(igrf.FieldModelError, match="outside IGRF-14"):
         igrf.coefficients_at(sum(erfa.cal2jd(2031, 1, 1)))
+    with pytest.raises(igrf.FieldModelError, match=r"outside IGRF-10 \(2005.0-2010.0\)"):
+        igrf.coefficients_at(sum(erfa.cal2jd(2010, 6, 1)), "IGRF-10")

@@ -46,6 +46,9 @@ CASES = {
     "short TLE": (edited("orbit.tle_line2", BASE["orbit"]["tle_line2"][:60]), "orbit.tle_line2",
                   "69 characters"),
     "fsw period": (edited("fsw.period_s", 0.25), "fsw.period_s", "multiple of simulation.step_s"),
+    "IGRF-10 out of its years": ({**KEPLER, "orbit": {**KEPLER["orbit"], "eccentricity": 0.0018},
+                                  "environment": {"igrf_model": "IGRF-10"}},
+                                 "environment.igrf_model", "epoch in 2005-2009"),
 }
 
 
@@ -74,7 +77,7 @@ def _write(tmp_path, data):
 
 
 @pytest.mark.parametrize("case", ["misspelled key", "not positive definite", "eccentricity >= 1",
-                                  "malformed TLE"])
+                                  "malformed TLE", "IGRF-10 out of its years"])
 def test_cli_exits_2_with_one_line(tmp_path, case):
     data, field, expected = CASES[case]
     proc = _cli("run", str(_write(tmp_path, data)), "--out", str(tmp_path / "out"))

@@ -1,4 +1,4 @@
-"""Geomagnetic field: IGRF-14 spherical-harmonic model and the dipole models of Gießelmann (2006).
+"""Geomagnetic field: IGRF-14 or IGRF-10 spherical harmonics, Gießelmann's (2006) dipole models.
 
 IGRF: the potential
 V = a sum_n (a/r)^(n+1) sum_m (g_n^m cos m phi + h_n^m sin m phi) P_n^m(cos theta)
@@ -11,9 +11,10 @@ with Schmidt semi-normalised P_n^m, and B = -grad V (Gießelmann 2006, eq. 3.11-
 in geocentric spherical coordinates (r, colatitude theta, east longitude phi), a = 6371.2 km.
 Coefficients come from the official IAGA file ``IGRF14.shc`` shipped with the package; they
 are linear in time between the 5-year epochs (secular variation, eq. 3.12), valid 1900-2030.
+``model="IGRF-10"`` takes the thesis's own coefficients (its Appendix D), valid 2005-2010.
 """
 
-from functools import lru_cache
+from functools import cache
 from importlib import resources
 
 import erfa
@@ -28,9 +29,19 @@ class FieldModelError(ValueError):
     """A request outside what the field model covers."""
 
 
-@lru_cache(maxsize=1)
-def coefficients():
-    """(epoch_jd (T,), g (T, 14, 14), h (T, 14, 14)) in nT from IGRF14.shc."""
+MODELS = ("IGRF-14", "IGRF-10")
+
+
+@cache
+def coefficients(model: str = "IGRF-14"):
+    """(epoch_jd (T,), g (T, 14, 14), h (T, 14, 14)) in nT of a field model.
+
+    IGRF-14: the official IAGA file ``IGRF14.shc`` (1900-2030, 5-year epochs). IGRF-10: the
+    coefficients of Gießelmann (2006), Appendix D, in ``IGRF10.txt``: the 2005.0 main field
+    and its secular variation, as the two epochs 2005.0 and 2010.0 = 2005.0 + 5 years of it
+    (the model's validity, eq. 3.12)."""
+    if model == "IGRF-10":
+        return _igrf10()
     text = resources.files("adcskit.ephemeris").joinpath("data/IGRF14.shc").read_text()
     rows = [ln.split() for ln in text.splitlines() if ln.strip() and not ln.startswith("#")]
     years = np.array([float(y) for y in rows[1]])
@@ -43,18 +54,35 @@ def coefficients():
             g[:, n, m] = vals
         else:
             h[:, n, -m] = vals
-    epoch_jd = np.array([sum(erfa.cal2jd(int(y), 1, 1)) for y in years])
-    return epoch_jd, g, h
+    return _epochs_jd(years), g, h
 
 
-def coefficients_at(jd):
+def _epochs_jd(years):
+    return np.array([sum(erfa.cal2jd(int(y), 1, 1)) for y in years])
+
+
+def _igrf10():
+    text = resources.files("adcskit.ephemeris").joinpath("data/IGRF10.txt").read_text()
+    g = np.zeros((2, MAX_DEGREE + 1, MAX_DEGREE + 1))
+    h = np.zeros_like(g)
+    for line in text.splitlines():
+        if line.strip() and not line.startswith("#"):
+            n, m, g0, h0, g_dot, h_dot = line.split()
+            n, m = int(n), int(m)
+            g[:, n, m] = float(g0), float(g0) + 5 * float(g_dot)
+            h[:, n, m] = float(h0), float(h0) + 5 * float(h_dot)
+    return _epochs_jd([2005, 2010]), g, h
+
+
+def coefficients_at(jd, model: str = "IGRF-14"):
     """g, h (N, 14, 14) [nT] at Julian dates, linear in time between epochs (eq. 3.12)."""
-    epoch_jd, g, h = coefficients()
+    epoch_jd, g, h = coefficients(model)
     jd = np.atleast_1d(np.asarray(jd, dtype=float))
     if np.any(jd < epoch_jd[0]) or np.any(jd > epoch_jd[-1]):
+        first, last = (erfa.jd2cal(e, 0.0)[0] for e in (epoch_jd[0], epoch_jd[-1]))
         raise FieldModelError(
-            f"date JD {jd.min():.1f}..{jd.max():.1f} is outside IGRF-14 (1900.0-2030.0); "
-            "expected a date in 1900-2030"
+            f"date JD {jd.min():.1f}..{jd.max():.1f} is outside {model} ({first}.0-{last}.0); "
+            f"expected a date in {first}-{last}"
         )
     k = np.clip(np.searchsorted(epoch_jd, jd, side="right") - 1, 0, len(epoch_jd) - 2)
     f = ((jd - epoch_jd[k]) / (epoch_jd[k + 1] - epoch_jd[k]))[:, None, None]
@@ -82,7 +110,7 @@ def schmidt_legendre(theta, nmax):
     return P, dP
 
 
-def igrf_spherical(r_m, theta, phi, jd, max_degree=MAX_DEGREE):
+def igrf_spherical(r_m, theta, phi, jd, max_degree=MAX_DEGREE, model="IGRF-14"):
     """IGRF (B_r, B_theta, B_phi) [T] at geocentric radius [m], colatitude and longitude [rad]."""
     if not 1 <= int(max_degree) <= MAX_DEGREE:
         raise FieldModelError(f"max_degree = {max_degree}: expected an integer 1..{MAX_DEGREE}")
@@ -91,7 +119,7 @@ def igrf_spherical(r_m, theta, phi, jd, max_degree=MAX_DEGREE):
         *(np.asarray(x, float) for x in (r_m, theta, phi, jd)))
     shape = r_m.shape
     r_m, theta, phi, jd = (x.ravel() for x in (r_m, theta, phi, jd))
-    g, h = coefficients_at(jd)
+    g, h = coefficients_at(jd, model)
     P, dP = schmidt_legendre(theta, nmax)
     ratio = R_EARTH_IGRF / r_m
     br, bt, bp = (np.zeros_like(r_m) for _ in range(3))
@@ -121,30 +149,30 @@ def spherical_to_ecef(theta, phi, b_r, b_theta, b_phi):
     )
 
 
-def igrf_ecef(r_ecef, jd, max_degree=MAX_DEGREE):
+def igrf_ecef(r_ecef, jd, max_degree=MAX_DEGREE, model="IGRF-14"):
     """IGRF field vector [T] in ECEF at ECEF positions [m] (N, 3)."""
     r_ecef = np.asarray(r_ecef, float)
     r = np.linalg.norm(r_ecef, axis=-1)
     theta = np.arccos(np.clip(r_ecef[..., 2] / r, -1.0, 1.0))
     phi = np.arctan2(r_ecef[..., 1], r_ecef[..., 0])
-    return spherical_to_ecef(theta, phi, *igrf_spherical(r, theta, phi, jd, max_degree))
+    return spherical_to_ecef(theta, phi, *igrf_spherical(r, theta, phi, jd, max_degree, model))
 
 
-def centred_dipole_ecef(r_ecef, jd):
+def centred_dipole_ecef(r_ecef, jd, model="IGRF-14"):
     """Tilted centred dipole from g_1^0, g_1^1, h_1^1 (the degree-1 IGRF, Gießelmann 2006,
     §3.3.3): B = (a/r)^3 [3 (m . r_hat) r_hat - m] with m = (g_1^1, h_1^1, g_1^0)."""
-    g, h = coefficients_at(jd)
+    g, h = coefficients_at(jd, model)
     m = 1e-9 * np.stack([g[:, 1, 1], h[:, 1, 1], g[:, 1, 0]], -1)
     r = np.linalg.norm(r_ecef, axis=-1, keepdims=True)
     rh = r_ecef / r
     return (R_EARTH_IGRF / r) ** 3 * (3 * np.sum(m * rh, -1, keepdims=True) * rh - m)
 
 
-def dipole_parameters(jd):
+def dipole_parameters(jd, model="IGRF-14"):
     """B0 [T], dipole co-elevation theta_m and east longitude phi_m [rad] of the degree-1 field
     (Gießelmann 2006, eq. 3.16-3.18): B0 = sqrt(g10^2 + g11^2 + h11^2),
     theta_m = acos(g10 / B0), phi_m = atan2(h11, g11)."""
-    g, h = coefficients_at(jd)
+    g, h = coefficients_at(jd, model)
     g10, g11, h11 = g[:, 1, 0], g[:, 1, 1], h[:, 1, 1]
     b0 = np.sqrt(g10**2 + g11**2 + h11**2)
     return 1e-9 * b0, np.arccos(g10 / b0), np.arctan2(h11, g11)

@@ -86,11 +86,12 @@ def build_ephemeris(scenario, duration_s: float) -> Ephemeris:
     r_ecef = np.einsum("nij,nj->ni", R_ei, r)
     jd = ts.jd_utc[0] + ts.jd_utc[1]
     if env.magnetic_field == "igrf":
-        b_eci = np.einsum("nji,nj->ni", R_ei, igrf.igrf_ecef(r_ecef, jd, env.igrf_degree))
+        b_ecef = igrf.igrf_ecef(r_ecef, jd, env.igrf_degree, env.igrf_model)
+        b_eci = np.einsum("nji,nj->ni", R_ei, b_ecef)
     elif env.magnetic_field == "dipole":
-        b_eci = np.einsum("nji,nj->ni", R_ei, igrf.centred_dipole_ecef(r_ecef, jd))
+        b_eci = np.einsum("nji,nj->ni", R_ei, igrf.centred_dipole_ecef(r_ecef, jd, env.igrf_model))
     else:
-        b_eci = _orbit_dipole_eci(r, v, R_ei[0], jd[0])
+        b_eci = _orbit_dipole_eci(r, v, R_ei[0], jd[0], env.igrf_model)
     sun_pos = sun.sun_position_gcrs(ts)
     sun_hat = sun_pos / np.linalg.norm(sun_pos, axis=-1, keepdims=True)
     if env.shadow == "cylindrical":
@@ -142,7 +143,8 @@ def build_onboard(scenario, ts, r, v, b_eci, sun_hat) -> dict:
         sun_ob = sun_hat
     if cfg.field == "map":
         fmap = ob.build_field_map(float(np.mean(np.linalg.norm(r_ob, axis=-1))), jd_utc[0],
-                                  scenario_inclination_deg(scenario), cfg.map_step_deg)
+                                  scenario_inclination_deg(scenario), cfg.map_step_deg,
+                                  model=scenario.environment.igrf_model)
         R = np.asarray(ob.ecef_from_eci(ob.gmst(ts.jd_ut1[0] + ts.jd_ut1[1])))
         b_ecef = np.asarray(fmap.lookup(jnp.asarray(np.einsum("nij,nj->ni", R, r_ob))))
         b_ob = np.einsum("nji,nj->ni", R, b_ecef)
@@ -168,9 +170,9 @@ def kepler_elements(orb) -> orbit.KeplerElements:
     )
 
 
-def _orbit_dipole_eci(r, v, R_ei0, jd0):
+def _orbit_dipole_eci(r, v, R_ei0, jd0, model="IGRF-14"):
     """Gießelmann eq. 5.24 along the orbit, with the dipole axis frozen in ECI at epoch."""
-    b0, theta_m, phi_m = (x[0] for x in igrf.dipole_parameters(jd0))
+    b0, theta_m, phi_m = (x[0] for x in igrf.dipole_parameters(jd0, model))
     # geomagnetic north pole direction (ECEF): antipode of the dipole's (theta_m, phi_m)
     pole_ecef = -np.array([np.sin(theta_m) * np.cos(phi_m), np.sin(theta_m) * np.sin(phi_m),
                            np.cos(theta_m)])

@@ -128,7 +128,7 @@ class FieldMap:
 
 
 def build_field_map(radius_m, jd, inclination_deg=90.0, step_deg=0.5, max_degree=13,
-                    quantise=True) -> FieldMap:
+                    quantise=True, model="IGRF-14") -> FieldMap:
     """Map IGRF unit vectors (ECEF) at one radius and date (Gießelmann 2006, §6.3.4)."""
     from adcskit.ephemeris.igrf import igrf_ecef
 
@@ -138,7 +138,7 @@ def build_field_map(radius_m, jd, inclination_deg=90.0, step_deg=0.5, max_degree
     lons = np.arange(0.0, 360.0 + step_deg / 2, step_deg)
     la, lo = np.meshgrid(np.radians(lats), np.radians(lons), indexing="ij")
     r = radius_m * np.stack([np.cos(la) * np.cos(lo), np.cos(la) * np.sin(lo), np.sin(la)], -1)
-    b = igrf_ecef(r.reshape(-1, 3), np.full(r.size // 3, jd), max_degree).reshape(r.shape)
+    b = igrf_ecef(r.reshape(-1, 3), np.full(r.size // 3, jd), max_degree, model).reshape(r.shape)
     u = b / np.linalg.norm(b, axis=-1, keepdims=True)
     data = np.round(u * 10_000).astype(np.int16) if quantise else u * 10_000
     return FieldMap(jnp.asarray(data), float(lats[0]), step_deg)

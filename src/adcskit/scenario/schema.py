@@ -99,6 +99,9 @@ class Environment(Strict):
         "igrf", description="igrf (spherical harmonics), dipole (tilted centred dipole, degree 1 "
         "IGRF), orbit-dipole (Gießelmann eq. 5.24)")
     igrf_degree: Annotated[int, Field(ge=1, le=13)] = 13
+    igrf_model: Literal["IGRF-14", "IGRF-10"] = Field(
+        "IGRF-14", description="coefficients of igrf, dipole and the on-board field map: "
+        "IGRF-14 (1900-2030) or IGRF-10 as printed in Gießelmann 2006, Appendix D (2005-2010)")
     gravity_gradient: bool = True
     drag: bool = False
     srp: bool = False
@@ -355,6 +358,10 @@ class Scenario(Strict):
                 f"actuators.magnetorquer.measurement_window_s = {window}: expected a multiple of "
                 f"simulation.step_s = {step} shorter than fsw.period_s = {self.fsw.period_s}")
         env = self.environment
+        if env.igrf_model == "IGRF-10" and not "2005" <= self.epoch_utc[:4] < "2010":
+            raise ValueError(
+                f"environment.igrf_model = \"IGRF-10\" covers 2005.0-2010.0, epoch_utc = "
+                f"{self.epoch_utc}; expected an epoch in 2005-2009 or igrf_model = \"IGRF-14\"")
         if (env.drag or env.srp) and self.spacecraft.geometry.preset == "none":
             raise ValueError(
                 "environment.drag/srp need spacecraft.geometry.preset = cube, microsat or custom")
