@@ -47,6 +47,26 @@ def test_sgp4_teme_equals_the_sgp4_package():
         np.testing.assert_array_equal(v[k], np.array(vv) * 1e3)
 
 
+def test_sgp_against_sgp4_at_epoch_and_after_two_weeks():
+    """SGP (Spacetrack Report No. 3) against the sgp4 package's SGP4 from the same Compass-1
+    TLE: the two share the secular and J2 short-period theory, so at epoch and over an orbit
+    they agree to tens of metres; over two weeks they part, "dominantly in the along-track
+    component" (Gießelmann 2006, §6.3.1), here by a few km for this low-drag element set."""
+    sat = orbit.parse_tle(L1, L2)
+    days = np.array([0.0, 0.02, 0.07, 14.0])
+    jd = (np.full(4, sat.jdsatepoch), sat.jdsatepochF + days)
+    r1, v1 = orbit.sgp_teme(sat, jd)
+    r4, v4 = orbit.sgp4_teme(sat, jd)
+    dr = r1 - r4
+    assert np.linalg.norm(dr[:3], axis=1).max() < 100.0
+    assert np.linalg.norm(v1[:3] - v4[:3], axis=1).max() < 10.0
+    along = v4[3] / np.linalg.norm(v4[3])
+    radial = r4[3] / np.linalg.norm(r4[3])
+    cross = np.cross(radial, along)
+    parts = np.abs([dr[3] @ along, dr[3] @ radial, dr[3] @ cross])
+    assert 1e3 < parts[0] < 50e3 and parts[0] > 3 * parts[1:].max()
+
+
 def test_teme_to_gcrs_matches_astropy():
     astropy = pytest.importorskip("astropy")  # noqa: F841
     import astropy.units as u

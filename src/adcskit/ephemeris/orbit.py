@@ -1,4 +1,4 @@
-"""Truth orbits: two-body Kepler (closed form and the true-anomaly ODE), J2 secular drift, SGP4.
+"""Orbits: two-body Kepler (closed form and the true-anomaly ODE), J2 secular drift, SGP4, SGP.
 
 All return position and velocity in ECI (GCRS) [m, m/s] at elapsed times ``t_s`` from epoch.
 """
@@ -162,6 +162,77 @@ def sgp4_teme(sat, jd_utc):
         codes = sorted(set(int(c) for c in err[err != 0]))
         raise RuntimeError(f"SGP4 propagation failed with error codes {codes} (sgp4 package)")
     return r * 1e3, v * 1e3
+
+
+# WGS-72 constants of Spacetrack Report No. 3 (Hoots & Roehrich 1980): k_e [er^1.5/min],
+# k_2 = J2 / 2, J3, the Earth radius [km]
+SGP_KE, SGP_K2, SGP_J3, SGP_KM_PER_ER = 0.0743669161, 5.413080e-4, -0.253881e-5, 6378.135
+
+
+def sgp_teme(sat, jd_utc, max_iterations=10):
+    """SGP (Hilton & Kuhlman 1966) r, v in TEME [m, m/s] at two-part UTC Julian dates, from the
+    elements of a parsed TLE: Spacetrack Report No. 3 (Hoots & Roehrich 1980), §5.
+
+    Secular drag and gravity (t in minutes from epoch, n0 the TLE mean motion):
+        a = a0 (n0 / (n0 + 2 (n'/2) t + 3 (n''/6) t^2))^(2/3),  e = 1 - q0 / a,
+        Omega = Omega0 + Omega' t,  omega = omega0 + omega' t,
+        L = L0 + (n0 + omega' + Omega') t + (n'/2) t^2 + (n''/6) t^3,
+    with a0 from a1 = (k_e / n0)^(2/3), d1 = 3/2 k2 / a1^2 (3 cos^2 i0 - 1) / (1 - e0^2)^(3/2),
+    a0 = a1 (1 - d1/3 - d1^2 - 134/81 d1^3), Omega' = -3 k2 n0 cos i0 / p0^2,
+    omega' = 3/2 k2 n0 (5 cos^2 i0 - 1) / p0^2. Long-period terms of J3 on
+    (a_xN, a_yN) = (e cos omega, e sin omega - J3/(2 J2) sin i0 / p) and on L, Kepler's equation
+    for E + omega by Newton steps, and the short-period J2 terms on r, u, Omega and i."""
+    t = ((np.asarray(jd_utc[0], float) - sat.jdsatepoch)
+         + (np.asarray(jd_utc[1], float) - sat.jdsatepochF)) * 1440.0
+    n0, e0, i0 = sat.no_kozai, sat.ecco, sat.inclo
+    ndot2, nddot6 = sat.ndot, sat.nddot  # the TLE's n'/2 [rad/min^2] and n''/6 [rad/min^3]
+    k2, c4 = SGP_K2, SGP_J3 / (4 * SGP_K2)
+    cos_i, sin_i = np.cos(i0), np.sin(i0)
+    a1 = (SGP_KE / n0) ** (2 / 3)
+    d1 = 1.5 * k2 / a1**2 * (3 * cos_i**2 - 1) / (1 - e0**2) ** 1.5
+    a0 = a1 * (1 - d1 / 3 - d1**2 - 134 / 81 * d1**3)
+    p0, q0 = a0 * (1 - e0**2), a0 * (1 - e0)
+    node_dot = -3 * k2 * n0 * cos_i / p0**2
+    argp_dot = 1.5 * k2 * n0 * (5 * cos_i**2 - 1) / p0**2
+    a = a0 * (n0 / (n0 + (2 * ndot2 + 3 * nddot6 * t) * t)) ** (2 / 3)
+    e = np.where(a > q0, 1 - q0 / np.maximum(a, q0), 1e-6)
+    p = a * (1 - e**2)
+    node = sat.nodeo + node_dot * t
+    argp = sat.argpo + argp_dot * t
+    mean_long = (sat.mo + sat.argpo + sat.nodeo
+                 + (n0 + argp_dot + node_dot + (ndot2 + nddot6 * t) * t) * t)
+    ax = e * np.cos(argp)
+    ay = e * np.sin(argp) - c4 * sin_i / p
+    mean_long = mean_long - 0.5 * c4 * sin_i * (3 + 5 * cos_i) / (1 + cos_i) / p * ax
+    u = np.mod(mean_long - node, 2 * np.pi)
+    ew = u.copy()  # E + omega
+    for _ in range(max_iterations):
+        step = (u - ay * np.cos(ew) + ax * np.sin(ew) - ew) / (
+            1 - ax * np.cos(ew) - ay * np.sin(ew))
+        ew = ew + np.clip(step, -1.0, 1.0)
+        if np.all(np.abs(step) < 1e-12):
+            break
+    e_cos_e = ax * np.cos(ew) + ay * np.sin(ew)
+    e_sin_e = ax * np.sin(ew) - ay * np.cos(ew)
+    el2 = ax**2 + ay**2
+    pl = a * (1 - el2)
+    r = a * (1 - e_cos_e)
+    r_dot = SGP_KE * np.sqrt(a) / r * e_sin_e
+    r_u_dot = SGP_KE * np.sqrt(pl) / r
+    tem = e_sin_e / (1 + np.sqrt(1 - el2))
+    su = np.arctan2(a / r * (np.sin(ew) - ay - ax * tem), a / r * (np.cos(ew) - ax + ay * tem))
+    rk = r + 0.5 * k2 * sin_i**2 / pl * np.cos(2 * su)
+    uk = su - 0.25 * k2 * (7 * cos_i**2 - 1) / pl**2 * np.sin(2 * su)
+    node_k = node + 1.5 * k2 * cos_i / pl**2 * np.sin(2 * su)
+    incl_k = i0 + 1.5 * k2 * sin_i * cos_i / pl**2 * np.cos(2 * su)
+    m_vec = np.stack([-np.sin(node_k) * np.cos(incl_k), np.cos(node_k) * np.cos(incl_k),
+                      np.sin(incl_k)], -1)
+    n_vec = np.stack([np.cos(node_k), np.sin(node_k), np.zeros_like(node_k)], -1)
+    u_vec = m_vec * np.sin(uk)[..., None] + n_vec * np.cos(uk)[..., None]
+    v_vec = m_vec * np.cos(uk)[..., None] - n_vec * np.sin(uk)[..., None]
+    km = SGP_KM_PER_ER * 1e3
+    return (rk[..., None] * u_vec * km,
+            (r_dot[..., None] * u_vec + r_u_dot[..., None] * v_vec) * km / 60.0)
 
 
 def teme_to_gcrs(r_teme, v_teme, ts: timescales.TimeScales, gcrs_to_itrs=None):

@@ -121,8 +121,9 @@ def build_onboard(scenario, ts, r, v, b_eci, sun_hat) -> dict:
     """The on-board reference models along the on-board orbit (Gießelmann 2006, §6.3).
 
     Each piece is either the truth (GCRS) or the on-board model: the orbit from a stored TLE
-    by SGP4 (left in TEME, the on-board inertial frame), the low-precision Sun (of date), the
-    int16 field map looked up at the on-board Earth-fixed position (on-board GMST, eq. 6.43-6.44),
+    by SGP4 or SGP (left in TEME, the on-board inertial frame), the low-precision Sun (of
+    date), the int16 field map looked up at the on-board Earth-fixed position (on-board GMST,
+    eq. 6.43-6.44),
     the cylindrical shadow. Mixing truth and on-board pieces mixes GCRS and of-date axes
     (0.07 deg apart in 2005 by precession): that is part of what the on-board models cost.
     """
@@ -131,9 +132,9 @@ def build_onboard(scenario, ts, r, v, b_eci, sun_hat) -> dict:
     from adcskit.fsw import onboard as ob
 
     cfg = scenario.fsw.onboard
-    if cfg.orbit == "tle":
-        sat = orbit.parse_tle(cfg.tle_line1, cfg.tle_line2)
-        r_ob, v_ob = orbit.sgp4_teme(sat, ts.jd_utc)
+    if cfg.orbit != "truth":
+        propagate = orbit.sgp4_teme if cfg.orbit == "tle" else orbit.sgp_teme
+        r_ob, v_ob = propagate(orbit.parse_tle(cfg.tle_line1, cfg.tle_line2), ts.jd_utc)
     else:
         r_ob, v_ob = r, v
     jd_utc = ts.jd_utc[0] + ts.jd_utc[1]

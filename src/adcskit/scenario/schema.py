@@ -180,7 +180,9 @@ class BDot(Strict):
 class OnboardModels(Strict):
     """What the flight computer uses as references (Gießelmann §6.3): truth or on-board."""
 
-    orbit: Literal["truth", "tle"] = "truth"
+    orbit: Literal["truth", "tle", "tle-sgp"] = Field(
+        "truth", description="the on-board orbit: truth, or the stored TLE propagated by SGP4 "
+        "(tle) or by SGP, Spacetrack Report No. 3 (tle-sgp), as Gießelmann §6.3.1 does")
     tle_line1: str | None = None
     tle_line2: str | None = None
     sun: Literal["truth", "low-precision"] = "truth"
@@ -190,9 +192,9 @@ class OnboardModels(Strict):
 
     @model_validator(mode="after")
     def _tle(self):
-        if self.orbit == "tle":
+        if self.orbit != "truth":
             if self.tle_line1 is None or self.tle_line2 is None:
-                raise ValueError("orbit 'tle' needs tle_line1 and tle_line2")
+                raise ValueError(f"orbit '{self.orbit}' needs tle_line1 and tle_line2")
             from adcskit.ephemeris.orbit import parse_tle
 
             parse_tle(self.tle_line1, self.tle_line2)
