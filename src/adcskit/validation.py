@@ -85,11 +85,12 @@ def orbits_to_recover(name: str, limit_deg: float) -> float:
     from adcskit.scenario import load_scenario
     from adcskit.sim import orbital_period_s
 
-    ds = run_preset(name)
-    err = np.concatenate(nadir_by_orbit(name))
-    above_limit = np.flatnonzero(err >= limit_deg)
-    t = ds["time"].values[above_limit[-1] + 1] if above_limit.size else 0.0
-    return float(t / orbital_period_s(load_scenario(name)))
+    t = run_preset(name)["time"].values
+    above_limit = np.flatnonzero(np.concatenate(nadir_by_orbit(name)) >= limit_deg)
+    if above_limit.size and above_limit[-1] == t.size - 1:
+        return float("inf")  # not recovered within the run
+    recovered = t[above_limit[-1] + 1] if above_limit.size else 0.0
+    return float(recovered / orbital_period_s(load_scenario(name)))
 
 
 def _per_orbit_text(name: str, by_orbit=nadir_by_orbit) -> str:
@@ -183,6 +184,16 @@ FLOQUET_PUBLISHED = {
     "7.9": [-0.2552 + 0.136j, -0.2552 - 0.136j, 0.0, 0.0001, 0.0002 + 0.0001j,
             0.0002 - 0.0001j],
 }
+
+
+def _floquet_row(gains, section, case, largest, expected, reason) -> "Row":
+    """The multipliers of the gains of eq. ``gains`` against the printed set, to its digits."""
+    published = ", ".join(f"{z.real:g}±{abs(z.imag):g}i" if z.imag > 0 else f"{z.real:g}"
+                          for z in FLOQUET_PUBLISHED[gains] if z.imag >= 0) + f"; max {largest}"
+    return Row(f"floquet-{gains}", f"{G} {section}", f"Floquet multipliers, {case} (largest "
+               "distance to the printed set)", "-", published, printed("0.0001"),
+               lambda: _floquet_distance(gains), kind="design", expected=expected,
+               reason=reason, detail=lambda: _floquet_text(gains))
 
 
 def _by_size(mu) -> np.ndarray:
@@ -317,7 +328,7 @@ ROWS: list[Row] = [
         "case's", "-", "consistent with Fig. 7.13 after one orbit", about(1.0),
         lambda: settled_max("compass1-lqr-inverted") / settled_max("compass1-lqr-dipole")),
     Row("lqr-discrete", f"{G} §7.3.9", "max nadir error, 1 Hz + hardware, orbits 4-5", "deg",
-        "5 to 10", between(5.0, 10.0), lambda: settled_max("compass1-lqr-discrete"),
+        "5 to 10", between(5.0, 10.0), lambda: settled_max("compass1-lqr-discrete", last=5),
         expected=(11.0, 15.0),
         reason="the discretisation and hardware change nothing (as published), the level is "
         "that of compass1-lqr-dipole, whose reason is " + DIPOLE_GAP),
@@ -346,22 +357,16 @@ ROWS: list[Row] = [
     # --- design values computed from the documents' printed inputs (nothing simulated) ----
     Row("lqr-gain", f"{G} eq. 7.8", "largest |K - K_7.8|, in units of the entry's last "
         "printed digit", "-", "K of eq. 7.8", below(0.5), _gain_in_printed_units,
-        kind="design", expected=(80.0, 160.0), reason="every entry within 0.14 %, but not to "
-        "the five digits printed: the document's inputs (B0 of IGRF-10's 2005 field, i_m, the "
-        "orbit) are not all printed to five digits",
+        kind="design", expected=(80.0, 160.0), reason="unknown: every entry is within 0.14 % but "
+        "not within the five digits printed; the printed inputs are used (B0 = 30036.74 nT, "
+        "a = 7070.8 km, i_m = 98.18 - 10.26 deg), each given to four or five digits",
         detail=lambda: f"largest relative difference {_gain_relative_pct():.3f} %"),
-    Row("floquet-7.8", f"{G} §7.3.1", "Floquet multipliers, q = 20000 (largest distance to "
-        "the printed set)", "-", "0.0549±0.0407i, 0.0148, 0.0009, 0.0001, 0; max 0.0684",
-        printed("0.0001"), lambda: _floquet_distance("7.8"), kind="design",
-        expected=(0.001, 0.005), reason="unknown: the gain of eq. 7.8 is reproduced to "
-        "0.14 %, so the document's periodic G(t) must differ from the dipole of eq. 5.24",
-        detail=lambda: _floquet_text("7.8")),
-    Row("floquet-7.9", f"{G} §7.3.4", "Floquet multipliers, reduced yaw (largest distance to "
-        "the printed set)", "-", "-0.2552±0.136i, 0.0002±0.0001i, 0.0001, 0; max 0.2892",
-        printed("0.0001"), lambda: _floquet_distance("7.9"), kind="design",
-        expected=(0.05, 0.12), reason="unknown, as floquet-7.8: the complex pair differs "
-        "more than the largest magnitude (0.2971 against 0.2892)",
-        detail=lambda: _floquet_text("7.9")),
+    _floquet_row("7.8", "§7.3.1", "q = 20000", "0.0684", (0.001, 0.005),
+                 "unknown: the gain of eq. 7.8 is reproduced to 0.14 %, so the document's "
+                 "periodic G(t) must differ from the dipole of eq. 5.24"),
+    _floquet_row("7.9", "§7.3.4", "reduced yaw", "0.2892", (0.05, 0.12),
+                 "unknown, as floquet-7.8: the complex pair differs more than the largest "
+                 "magnitude (0.2971 against 0.2892)"),
     Row("bdot-gain-bound", f"{G} eq. 7.3", "B-dot gain bound C", "A m^2 s/T", "3409.4",
         printed("3409.4"), lambda: _sizing("c-bound"), kind="design"),
     Row("microsat-k-w", f"{P} eq. 36", "normalised B-dot gain k_w, stowed", "kg m^2/s",
@@ -377,6 +382,17 @@ ROWS: list[Row] = [
 
 # --- rows added for issue 15: the documents' other measurable statements -------------------
 ROWS += [
+    Row("lqr-fast-rates", f"{G} §7.3.8", "orbits until the nadir error stays below 1 deg, "
+        "from 0.01 rad/s body rates, ideal conditions", "-", "app. 7", about(7.0),
+        lambda: orbits_to_recover("compass1-lqr-fast-rates", 1.0), expected=(1.8, 3.0),
+        reason="unknown: adcskit recovers three times faster; the printed rates have lost a "
+        "component and the document does not say when it calls the spacecraft recovered",
+        detail=lambda: f"below 10 deg from {orbits_to_recover('compass1-lqr-fast-rates', 10):.2f}"
+        " orbits; " + _per_orbit_text("compass1-lqr-fast-rates")),
+    Row("lqr-discrete-drift", f"{G} §7.3.9", "max nadir error, 1 Hz + hardware, orbits 6-8 "
+        "(the three after the five settled ones)", "deg", "increases to 15", about(15.0),
+        lambda: settled_max("compass1-lqr-discrete", first=5, last=8),
+        detail=lambda: _per_orbit_text("compass1-lqr-discrete")),
     Row("microsat-wheel-speed", f"{P} §11.3, Fig. 16", "max wheel speed / 6000 rpm "
         "(Table 9)", "-", "saturation much bigger than the speeds reached",
         below(0.1), lambda: float(_microsat()["wheel_rpm"].max() / _microsat()["max_rpm"]),
