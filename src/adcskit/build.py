@@ -64,7 +64,7 @@ def build_model(sc: Scenario, controller=None) -> LoopModel:
         fsw_phase_steps=clock.fsw_phase_steps,
         deploy_step=-1 if deploy is None else round(deploy / clock.step_s),
         deployable=sc.spacecraft.inertia_deployed_kg_m2 is not None,
-        kinematics=sc.dynamics.kinematics,
+        kinematics=sc.dynamics.kinematics, wheel_gyroscopic=sc.dynamics.wheel_gyroscopic,
         controller_needs=() if fsw is None else controller_needs(fsw),
     )
 

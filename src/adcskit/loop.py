@@ -80,6 +80,7 @@ class LoopModel:
     deploy_step: int = static(-1)
     deployable: bool = static(False)
     kinematics: str = static("quaternion")
+    wheel_gyroscopic: bool = static(True)  # False: Pareschi eq. 32's plant, no -w x h_w
     controller_needs: tuple = static(())  # ephemeris columns of the controller's references
     eph_layout: tuple = static(())  # columns of the packed ephemeris (see ``with_ephemeris``)
 
@@ -240,7 +241,8 @@ class LoopModel:
                 h_w = sum(a.momentum_body(sp) for (a, _), sp in zip(spinners, spin, strict=True))
                 h_w_dot = sum(a.momentum_rate_body(e) for a, e in spinners)
             dspin = tuple(a.spin_rate(e) for a, e in spinners)
-            dw = angular_acceleration(inertia, inertia_inv, w, tau_ext, h_w, h_w_dot)
+            dw = angular_acceleration(inertia, inertia_inv, w, tau_ext,
+                                      h_w if self.wheel_gyroscopic else 0.0, h_w_dot)
             datt = (quaternion_derivative(att, w) if self.kinematics == "quaternion"
                     else euler.euler_rates(att, w, euler_set))
             return datt, dw, dspin

@@ -95,6 +95,9 @@ class Environment(Strict):
         "igrf", description="igrf (spherical harmonics), dipole (tilted centred dipole, degree 1 "
         "IGRF), orbit-dipole (Gießelmann eq. 5.24)")
     igrf_degree: Annotated[int, Field(ge=1, le=13)] = 13
+    igrf_model: Literal["IGRF-14", "IGRF-10"] = Field(
+        "IGRF-14", description="coefficients of igrf, dipole and the on-board field map: "
+        "IGRF-14 (1900-2030) or IGRF-10 as printed in Gießelmann 2006, Appendix D (2005-2010)")
     gravity_gradient: bool = True
     drag: bool = False
     srp: bool = False
@@ -118,6 +121,9 @@ class Dynamics(Strict):
     euler_switch_tolerance: Annotated[float, Field(gt=0, lt=0.7)] = Field(
         0.1, description="switch 312 -> 313 when |cos theta| < tol, 313 -> 312 when |sin theta| "
         "< tol (Pareschi §5); below 0.7 so that the new set is never near its own singularity")
+    wheel_gyroscopic: bool = Field(
+        True, description="keep the wheels' gyroscopic torque -w x h_w in Euler's equation; "
+        "false gives the plant of Pareschi eq. 32 (I w' = -w x I w + tau - h_w')")
 
 
 class Initial(Strict):
@@ -170,7 +176,9 @@ class BDot(Strict):
 class OnboardModels(Strict):
     """What the flight computer uses as references (Gießelmann §6.3): truth or on-board."""
 
-    orbit: Literal["truth", "tle"] = "truth"
+    orbit: Literal["truth", "tle", "tle-sgp"] = Field(
+        "truth", description="the on-board orbit: truth, or the stored TLE propagated by SGP4 "
+        "(tle) or by SGP, Spacetrack Report No. 3 (tle-sgp), as Gießelmann §6.3.1 does")
     tle_line1: str | None = None
     tle_line2: str | None = None
     sun: Literal["truth", "low-precision"] = "truth"
@@ -180,8 +188,8 @@ class OnboardModels(Strict):
 
     @model_validator(mode="after")
     def _tle(self):
-        if self.orbit == "tle":
-            require_tle(self, "orbit 'tle'")
+        if self.orbit != "truth":
+            require_tle(self, f"orbit '{self.orbit}'")
         return self
 
 
@@ -340,6 +348,10 @@ class Scenario(Strict):
                 f"actuators.magnetorquer.measurement_window_s = {window}: expected a multiple of "
                 f"simulation.step_s = {step} shorter than fsw.period_s = {self.fsw.period_s}")
         env = self.environment
+        if env.igrf_model == "IGRF-10" and not "2005" <= self.epoch_utc[:4] < "2010":
+            raise ValueError(
+                f"environment.igrf_model = \"IGRF-10\" covers 2005.0-2010.0, epoch_utc = "
+                f"{self.epoch_utc}; expected an epoch in 2005-2009 or igrf_model = \"IGRF-14\"")
         if (env.drag or env.srp) and self.spacecraft.geometry.preset == "none":
             raise ValueError(
                 "environment.drag/srp need spacecraft.geometry.preset = cube, microsat or custom")
