@@ -1,6 +1,7 @@
 """The ``adcskit`` command line."""
 
 import sys
+import warnings
 from pathlib import Path
 
 import typer
@@ -9,6 +10,14 @@ app = typer.Typer(
     help="adcskit: simulate and design small-satellite attitude determination and control.",
     no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False,
 )
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    """Warnings as one line on stderr ('warning: ...'), as errors are."""
+    typer.echo(f"warning: {message}", err=True)
+
+
+warnings.showwarning = _one_line_warning
 
 
 def _fail(message: str) -> None:

@@ -20,6 +20,7 @@ import erfa
 import numpy as np
 
 from adcskit.ephemeris.constants import R_EARTH_IGRF
+from adcskit.ephemeris.time import mjd_to_utc_text
 
 MAX_DEGREE = 13
 
@@ -52,9 +53,10 @@ def coefficients_at(jd):
     epoch_jd, g, h = coefficients()
     jd = np.atleast_1d(np.asarray(jd, dtype=float))
     if np.any(jd < epoch_jd[0]) or np.any(jd > epoch_jd[-1]):
+        first, last = (mjd_to_utc_text(x - 2400000.5) for x in (jd.min(), jd.max()))
         raise FieldModelError(
-            f"date JD {jd.min():.1f}..{jd.max():.1f} is outside IGRF-14 (1900.0-2030.0); "
-            "expected a date in 1900-2030"
+            f"epoch_utc: the run's dates {first} to {last} UTC are outside IGRF-14 "
+            "(1900-01-01 to 2030-01-01 UTC); expected a run inside it"
         )
     k = np.clip(np.searchsorted(epoch_jd, jd, side="right") - 1, 0, len(epoch_jd) - 2)
     f = ((jd - epoch_jd[k]) / (epoch_jd[k + 1] - epoch_jd[k]))[:, None, None]

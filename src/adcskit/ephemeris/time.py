@@ -6,8 +6,20 @@ Bulletin A, daily, linearly interpolated); nothing is downloaded.
 
 Earth rotation GCRS -> ITRS is the IAU 2006/2000A celestial-to-terrestrial matrix of erfa
 (``c2t06a``: precession-nutation, Earth rotation angle, polar motion).
+
+Past the table's last row (its Bulletin A prediction ends about one year after the data's
+release) the Earth orientation is extrapolated, as the IERS itself predicts it: UT1-TAI is
+continued along its mean rate over the table's last year (the linear term of the Bulletin A
+prediction UT1-UTC = a + b (MJD - MJD0), IERS Bulletin A, "Predictions"; the seasonal terms
+average out over that year) and polar motion is held at its last value. Before the table's
+first row (1973) both are held at their first values. Attitude work hardly notices: cut the
+table at past dates and this rule predicts UT1-UTC two years on within 0.35 s (5 arcsec of
+Earth rotation) and polar motion within 0.25 arcsec (tests/ephemeris/test_earth_orientation).
+Dates before 1960, where UTC itself is undefined, are refused. An extrapolated date emits one
+``EarthOrientationExtrapolated`` warning.
 """
 
+import warnings
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from functools import lru_cache
@@ -20,6 +32,16 @@ from adcskit.ephemeris.constants import SECONDS_PER_DAY
 
 class TimeRangeError(ValueError):
     """A date outside the tables a model needs."""
+
+
+class EarthOrientationExtrapolated(UserWarning):
+    """Some dates lie outside the IERS table: UT1-UTC and polar motion were extrapolated."""
+
+
+warnings.simplefilter("once", EarthOrientationExtrapolated)
+
+FIRST_UTC_YEAR = 1960  # UTC, and erfa.dat's table of TAI-UTC, begin on 1960-01-01
+DAYS_PER_YEAR = 365.25
 
 
 @lru_cache(maxsize=1)
@@ -44,9 +66,12 @@ def _iers_table():
 
 
 def _tai_minus_utc(mjd_utc):
-    """TAI-UTC [s] at UTC MJDs (erfa.dat, vectorised)."""
+    """TAI-UTC [s] at UTC MJDs (erfa.dat, vectorised). erfa flags years more than five past
+    its release as dubious (a leap second may come); its last value is the best there is."""
     y, m, d, fd = erfa.jd2cal(2400000.5, np.asarray(mjd_utc, dtype=float))
-    return erfa.dat(y, m, d, fd)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", erfa.ErfaWarning)
+        return erfa.dat(y, m, d, fd)
 
 
 def iers_range_mjd():
@@ -54,20 +79,51 @@ def iers_range_mjd():
     return float(mjd[0]), float(mjd[-1])
 
 
-def earth_orientation(mjd_utc):
-    """UT1-UTC [s] and polar motion x_p, y_p [rad] at UTC MJDs (linear interpolation).
+def mjd_to_utc_text(mjd_utc: float) -> str:
+    """'YYYY-MM-DD' of a UTC MJD, for messages."""
+    y, m, d, _ = erfa.jd2cal(2400000.5, float(mjd_utc))
+    return f"{int(y):04d}-{int(m):02d}-{int(d):02d}"
 
-    Dates beyond the last predicted row raise ``TimeRangeError``: the table is not extrapolated.
-    """
+
+def extrapolated_orientation(mjd, ut1_tai, xp, yp, mjd_utc):
+    """(UT1-TAI, x_p, y_p) at ``mjd_utc`` from a table (mjd, ut1_tai, xp, yp): interpolated
+    linearly inside it; past its end UT1-TAI continues from the last row along the table's mean
+    rate over its last year (the linear Bulletin A prediction) and x_p, y_p are held; before
+    its start all three are held at the first row."""
+    mjd_utc = np.asarray(mjd_utc, dtype=float)
+    last_year = mjd >= mjd[-1] - DAYS_PER_YEAR
+    rate_s_per_day = np.polyfit(mjd[last_year], ut1_tai[last_year], 1)[0]
+    ut1 = np.interp(mjd_utc, mjd, ut1_tai)
+    ut1 = np.where(mjd_utc > mjd[-1], ut1_tai[-1] + rate_s_per_day * (mjd_utc - mjd[-1]), ut1)
+    return ut1, np.interp(mjd_utc, mjd, xp), np.interp(mjd_utc, mjd, yp)
+
+
+def earth_orientation(mjd_utc):
+    """UT1-UTC [s] and polar motion x_p, y_p [rad] at UTC MJDs: the IERS table interpolated
+    linearly, extrapolated outside it (see the module's notes; one warning says so)."""
     mjd, ut1_tai, xp, yp = _iers_table()
     mjd_utc = np.asarray(mjd_utc, dtype=float)
     if np.any(mjd_utc < mjd[0]) or np.any(mjd_utc > mjd[-1]):
-        raise TimeRangeError(
-            f"epoch MJD {float(np.min(mjd_utc)):.3f}..{float(np.max(mjd_utc)):.3f} is outside the "
-            f"IERS table {mjd[0]:.0f}..{mjd[-1]:.0f} (astropy-iers-data); expected a date inside it"
-        )
-    ut1_utc = np.interp(mjd_utc, mjd, ut1_tai) + _tai_minus_utc(mjd_utc)
-    return ut1_utc, np.interp(mjd_utc, mjd, xp), np.interp(mjd_utc, mjd, yp)
+        warnings.warn(EarthOrientationExtrapolated(extrapolation_note()), stacklevel=2)
+    ut1_tai_s, x_p, y_p = extrapolated_orientation(mjd, ut1_tai, xp, yp, mjd_utc)
+    return ut1_tai_s + _tai_minus_utc(mjd_utc), x_p, y_p
+
+
+def extrapolation_note() -> str:
+    """The one-line statement of what outside the IERS table means (warning, results attrs)."""
+    first, last = iers_range_mjd()
+    return (f"epoch_utc: dates outside the IERS table ({mjd_to_utc_text(first)} to "
+            f"{mjd_to_utc_text(last)} UTC, astropy-iers-data) use extrapolated Earth "
+            "orientation: UT1-UTC along its last-year rate, polar motion held (an error of "
+            "about 5 arcsec of Earth rotation two years past the table)")
+
+
+def orientation_extrapolated(epoch_utc: str, duration_s: float) -> bool:
+    """Whether any instant of [epoch, epoch + duration] lies outside the IERS table."""
+    first, last = iers_range_mjd()
+    j1, j2 = utc_jd(parse_epoch(epoch_utc))
+    start = (j1 - 2400000.5) + j2
+    return bool(start < first or start + duration_s / SECONDS_PER_DAY > last)
 
 
 def parse_epoch(epoch_utc: str) -> datetime:
@@ -75,7 +131,12 @@ def parse_epoch(epoch_utc: str) -> datetime:
     dt = datetime.fromisoformat(epoch_utc.replace("Z", "+00:00"))
     if dt.tzinfo is None:
         dt = dt.replace(tzinfo=UTC)
-    return dt.astimezone(UTC)
+    dt = dt.astimezone(UTC)
+    if dt.year < FIRST_UTC_YEAR:
+        raise TimeRangeError(
+            f"before {FIRST_UTC_YEAR}-01-01 UTC, where UTC is undefined; expected a date from "
+            f"{FIRST_UTC_YEAR} on")
+    return dt
 
 
 @dataclass(frozen=True)

@@ -39,8 +39,18 @@ def make_dataset(prep, logs: dict, compile_s: float, wall_s: float, seeds=None) 
             "wall_time_s": wall_s,
             "integration_steps": round((prep.n_log - 1) * dt / prep.scenario.simulation.step_s),
             "conventions": "quaternion scalar-last of A_BN; ECI = GCRS; SI units",
+            "earth_orientation": _earth_orientation_note(prep.scenario.epoch_utc,
+                                                         time[-1]),
         },
     )
+
+
+def _earth_orientation_note(epoch_utc: str, duration_s: float) -> str:
+    from adcskit.ephemeris.time import extrapolation_note, orientation_extrapolated
+
+    if orientation_extrapolated(epoch_utc, duration_s):
+        return extrapolation_note().removeprefix("epoch_utc: ")
+    return "IERS Bulletin A (astropy-iers-data), interpolated"
 
 
 def write_netcdf(ds: xr.Dataset, path) -> None:

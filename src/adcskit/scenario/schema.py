@@ -311,10 +311,12 @@ class Scenario(Strict):
     def _iso(cls, v):
         if v is None:
             return v
-        from adcskit.ephemeris.time import parse_epoch
+        from adcskit.ephemeris.time import TimeRangeError, parse_epoch
 
         try:
             parse_epoch(v)
+        except TimeRangeError:
+            raise
         except ValueError:
             raise ValueError("expected an ISO-8601 UTC date such as 2005-11-14T04:09:31Z") from None
         return v
