@@ -25,6 +25,18 @@ def test_batch_equals_single_runs():
     np.testing.assert_allclose(batch["w_bn_body"].sel(run=1).values, single["w_bn_body"].values,
                                rtol=0, atol=1e-14)
     np.testing.assert_array_equal(batch["seed"].values, [0, 1, 2])
+    # summary() of a batch: one row per run, each the single run's metrics
+    from adcskit.results.metrics import summary
+
+    rows = summary(batch, sc)
+    assert [r["seed"] for r in rows] == [0, 1, 2]
+    timing = ("wall_time_s", "compile_time_s")
+    one = {k: v for k, v in summary(single, sc.model_copy(update={
+        "simulation": sc.simulation.model_copy(update={"seed": 1})})).items() if k not in timing}
+    assert {k: v for k, v in rows[1].items() if k not in timing}.keys() == one.keys()
+    np.testing.assert_allclose(rows[1]["final_body_rate_rad_s"], one["final_body_rate_rad_s"],
+                               rtol=1e-12)
+    assert rows[1]["detumble_time_s"] == one["detumble_time_s"]
 
 
 def test_command_is_held_between_flight_software_calls():
@@ -70,7 +82,21 @@ def test_cli_run_writes_netcdf_summary_and_plot(tmp_path):
     for name, unit in [("q_bn", "1"), ("w_bn_body", "rad/s"), ("b_body", "T"),
                        ("m_cmd", "A m^2"), ("torque_control", "N m")]:
         assert ds[name].attrs["units"] == unit
-    assert ds["time"].attrs["units"] == "s" and ds.sizes["time"] == 5921
+    assert ds.sizes["time"] == 5921
+    # CF: time decodes to UTC datetimes from the epoch; coordinates carry no _FillValue
+    assert ds.attrs["Conventions"].startswith("CF-") and ds.attrs["source"].startswith("adcskit")
+    epoch = np.datetime64(ds.attrs["epoch_utc"].removesuffix("Z"), "ns")
+    assert ds["time"].values[0] == epoch
+    assert ds["time"].values[10] - epoch == np.timedelta64(10, "s")
+    raw = xr.open_dataset(tmp_path / "results.nc", engine="h5netcdf", decode_times=False)
+    assert raw["time"].attrs["units"].startswith("seconds since 2005-11-14 04:09:31")
+    assert all("_FillValue" not in raw[c].attrs and "_FillValue" not in raw[c].encoding
+               for c in raw.coords)
+    # the geodetic track: the TLE's 98.2 deg inclination bounds the latitude (Gießelmann
+    # Table 7.1), the altitude stays between 600 and 800 km
+    assert 75 < np.abs(ds["latitude"].values).max() < 82
+    assert 600e3 < ds["altitude"].values.min() < ds["altitude"].values.max() < 800e3
+    np.testing.assert_allclose(np.linalg.norm(ds["sun_eci"].values, axis=1), 1.0, rtol=1e-12)
     summ = json.loads((tmp_path / "summary.json").read_text())
     for key in ("detumble_time_s", "final_body_rate_rad_s", "wall_time_s", "compile_time_s"):
         assert key in summ

@@ -50,8 +50,9 @@ def build_facets(sc: Scenario):
     if g.preset == "none":
         return None
     deployed_only = None
-    if g.preset == "cube":
-        area, normal, centre, rho, cd = box_facets([g.cube_side_m] * 3, coeff(g.body)[:3],
+    if g.preset in ("cube", "box"):
+        sides = [g.cube_side_m] * 3 if g.preset == "cube" else g.box_sides_m
+        area, normal, centre, rho, cd = box_facets(sides, coeff(g.body)[:3],
                                                    g.body.drag_coefficient)
     elif g.preset == "microsat":
         area, normal, centre, rho4, _, deployed_only = microsat_facets(coeff(g.body),
@@ -98,7 +99,7 @@ def build_model(sc: Scenario) -> LoopModel:
         misalignment=misalignment_matrix(np.radians(mag.misalignment_deg)),
         scale_factor=jnp.asarray(mag.scale_factor), bias_t=jnp.asarray(mag.bias_nt) * NT,
         periodic_amplitude_t=jnp.asarray(mag.periodic_amplitude_nt) * NT,
-        periodic_period_s=mag.periodic_period_s,
+        periodic_period_s=mag.periodic_period_s or 1.0,  # none: the amplitude is zero
         periodic_phase_rad=math.radians(mag.periodic_phase_deg), noise_t=noise,
         resolution_t=mag.resolution_nt * NT,
         coil_coupling_t_per_am2=jnp.asarray(mag.coil_coupling_t_per_am2), noise_kind=kind)
@@ -129,8 +130,9 @@ def build_model(sc: Scenario) -> LoopModel:
         periods[3] = _steps(1 / rate, h)
     mtq = act.magnetorquer
     torquers = Magnetorquers(
-        jnp.full(3, mtq.max_dipole_am2), mtq.quantisation_am2, mtq.rate_limit_am2_s,
-        mtq.noise_am2, mtq.time_constant_s, mtq.turns_area_m2, mtq.saturation,
+        jnp.full(3, np.asarray(mtq.max_dipole_am2, float)), mtq.quantisation_am2,
+        mtq.rate_limit_am2_s, mtq.noise_am2, mtq.time_constant_s,
+        mtq.turns_area_m2 or math.inf, mtq.saturation,  # no N A given: no current reported
         noisy=mtq.noise_am2 > 0, lagged=mtq.time_constant_s > 0)
     wheels = None
     if act.wheels is not None:
@@ -193,6 +195,59 @@ def magnetic_equator_inclination(sc: Scenario) -> float:
     return float(np.arccos(abs(h @ axis) / np.linalg.norm(h)))
 
 
+def dipole_b0_t(sc: Scenario) -> float:
+    from adcskit.ephemeris.igrf import dipole_parameters
+    from adcskit.ephemeris.time import parse_epoch, utc_jd
+
+    return float(dipole_parameters(sum(utc_jd(parse_epoch(sc.epoch_utc))))[0][0])
+
+
+def semi_major_axis_m(sc: Scenario) -> float:
+    from adcskit.ephemeris.constants import MU_EARTH
+    from adcskit.sim import orbital_period_s
+
+    return (MU_EARTH * (orbital_period_s(sc) / (2 * math.pi)) ** 2) ** (1 / 3)
+
+
+def perigee_radius_m(sc: Scenario) -> float:
+    from adcskit.ephemeris.orbit import parse_tle
+
+    orb = sc.orbit
+    e = parse_tle(orb.tle_line1, orb.tle_line2).ecco if orb.model == "sgp4" else orb.eccentricity
+    return semi_major_axis_m(sc) * (1 - e)
+
+
+def default_bdot_gain(sc: Scenario) -> float:
+    """fsw.bdot.gain not given: the bound of Gießelmann eq. 7.3 for this spacecraft
+    (``adcskit.design.default_gains.bdot_gain``)."""
+    from adcskit.design.default_gains import bdot_gain
+    from adcskit.sim import orbital_period_s
+
+    return bdot_gain(sc.actuators.magnetorquer.max_dipole_am2,
+                     float(np.linalg.norm(sc.initial.w_bn_body_rad_s)),
+                     2 * math.pi / orbital_period_s(sc), dipole_b0_t(sc), perigee_radius_m(sc))
+
+
+def default_lqr_gain(sc: Scenario) -> np.ndarray:
+    """fsw.lqr.gains not given: the LQR synthesised for this inertia and orbit
+    (``adcskit.design.default_gains.lqr_gain_for``)."""
+    from adcskit.design.default_gains import lqr_gain_for
+
+    inertia = sc.spacecraft.inertia_deployed_kg_m2 or sc.spacecraft.inertia_kg_m2
+    return lqr_gain_for(np.diag(np.asarray(inertia, float)), semi_major_axis_m(sc),
+                        magnetic_equator_inclination(sc), dipole_b0_t(sc))
+
+
+def computed_gains(sc: Scenario) -> dict:
+    """The gains the run computes because the scenario gives none: {field path: value}."""
+    fsw = sc.fsw
+    if fsw.controller == "bdot" and fsw.bdot.gain is None:
+        return {"fsw.bdot.gain": default_bdot_gain(sc)}
+    if fsw.controller == "magnetic-lqr" and fsw.lqr.gains is None:
+        return {"fsw.lqr.gains": default_lqr_gain(sc).tolist()}
+    return {}
+
+
 def build_controller(sc: Scenario):
     from adcskit.fsw.control import K_LQR_COMPASS1, K_LQR_REDUCED_YAW, normalised_bdot_gain
     from adcskit.fsw.filters import butterworth
@@ -206,7 +261,8 @@ def build_controller(sc: Scenario):
     if fsw.controller == "bdot":
         b = fsw.bdot
         return BDotController(
-            gain=b.gain, filter=StateVariableFilter(b.cutoff_rad_s, ts, b.discretisation),
+            gain=b.gain if b.gain is not None else default_bdot_gain(sc),
+            filter=StateVariableFilter(b.cutoff_rad_s, ts, b.discretisation),
             engage_delay_samples=math.ceil(b.engage_delay_s / ts - 1e-9))
     d = fsw.determination
     determination = VectorDetermination(jnp.asarray(d.weights), jnp.asarray(d.weights_no_horizon),
@@ -215,6 +271,8 @@ def build_controller(sc: Scenario):
         q = fsw.lqr
         K = {"compass1": K_LQR_COMPASS1, "reduced-yaw": K_LQR_REDUCED_YAW}.get(
             q.gains if isinstance(q.gains, str) else "", None)
+        if q.gains is None:
+            K = jnp.asarray(default_lqr_gain(sc))
         K = jnp.asarray(q.gains) if K is None else K
         return MagneticLQR(K, jnp.asarray(q.parasitic_dipole_am2), determination, ts,
                            math.cos(math.radians(q.nadir_cone_deg)),

@@ -85,10 +85,17 @@ def presets():
 
 @app.command()
 def show(scenario: str = typer.Argument(..., help="preset name or TOML file")):
-    """Print the fully resolved scenario as TOML (accepted back by `adcskit run`)."""
+    """Print the fully resolved scenario as TOML (accepted back by `adcskit run`); values
+    that no file or preset gave end with `# default`."""
+    from adcskit.assemble import computed_gains
     from adcskit.scenario import to_toml
 
-    sys.stdout.write(to_toml(_load(scenario)))
+    sc = _load(scenario)
+    sys.stdout.write(to_toml(sc, mark_defaults=True))
+    units = {"fsw.bdot.gain": " [A m^2 s/T]", "fsw.lqr.gains": " [columns dq1..3, dq1'..3']"}
+    for path, value in computed_gains(sc).items():
+        sys.stdout.write(f"# computed for this spacecraft (not given): {path} = {value!r}"
+                         f"{units[path]}\n")
 
 
 @app.command()
@@ -158,10 +165,17 @@ def campaign(
         typer.echo(f"wrote {out}/campaign.nc, {out}/summary.json, {out}/report.html")
 
 
+def _row_ids() -> str:
+    from adcskit.validation import ROWS
+
+    return ", ".join(r.id for r in ROWS)
+
+
 @app.command()
 def validate(
     as_json: bool = typer.Option(False, "--json", help="print the rows as a JSON list"),
-    only: list[str] = typer.Option(None, "--only", help="row id (repeatable); default: all"),
+    only: list[str] = typer.Option(None, "--only", help="row id (repeatable); default: all. "
+                                   "Rows: " + _row_ids()),
 ):
     """Reproduce the published results of both documents and print quantity, published
     value, adcskit value, tolerance and verdict (pass / differs, with its reason / fail).

@@ -48,18 +48,38 @@ def _jsonable(x):
     return x
 
 
+# units of the printed values whose names do not carry them
+UNITS = {"c_bound": "A m^2 s/T (|C| at most)", "gain_c": "A m^2 s/T (m = C dB/dt)",
+         "k_w": "kg m^2/s", "K": "(u = -K x; columns dq1..3, dq1'..3')", "q_best": "(eq. 5.44)",
+         "uncovered_sr": "sr", "earth_sr": "sr", "uncovered_fraction": "(of the sphere)",
+         "mean_motion_rad_s": "", "b0_nt": "", "region": ""}
+
+
+def _text(value) -> str:
+    if isinstance(value, float):
+        return f"{value:+.6g}"
+    if isinstance(value, list) and value and isinstance(value[0], float):
+        return "[" + ", ".join(f"{v:+.6g}" for v in value) + "]"
+    return str(value)
+
+
 def _emit(result, as_json):
+    """One JSON object (--json), or one line per value with its sign and unit."""
     result = _jsonable(result)
     if as_json:
         typer.echo(json.dumps(result))
         return
-    for key, value in result.items():
+    _emit_table(result, 0)
+
+
+def _emit_table(table: dict, depth: int) -> None:
+    pad = "  " * depth
+    for key, value in table.items():
         if isinstance(value, dict):
-            typer.echo(f"{key}:")
-            for k, v in value.items():
-                typer.echo(f"  {k:28s} {v}")
+            typer.echo(f"{pad}{key}:")
+            _emit_table(value, depth + 1)
         else:
-            typer.echo(f"{key:30s} {value}")
+            typer.echo(f"{pad}{key:{30 - len(pad)}s} {_text(value)} {UNITS.get(key, '')}".rstrip())
 
 
 def _check_inertia(I):
@@ -171,7 +191,12 @@ def floquet_sweep_cmd(preset: str = PresetOpt, file: Path = FileOpt,
         _fail(f"--q-min {q_min}, --q-max {q_max}: expected 0 < q_min < q_max")
     qs = np.unique(np.concatenate([np.geomspace(q_min, q_max, points),
                                    np.linspace(max(q_min, 0.5 * q_max), q_max, points)]))
-    mu = np.array([_lqr(c, float(q), 0.001, 1e-5, None)["max_multiplier_abs"] for q in qs])
+    from rich.console import Console
+    from rich.progress import track
+
+    mu = np.array([_lqr(c, float(q), 0.001, 1e-5, None)["max_multiplier_abs"]
+                   for q in track(qs, description="Floquet multipliers", transient=True,
+                                  console=Console(stderr=True))])
     best = float(qs[np.argmin(mu)])
     if plot:
         from adcskit.report.plots import plot_floquet_sweep
@@ -190,50 +215,98 @@ def bdot_gain_cmd(preset: str = PresetOpt, file: Path = FileOpt, json_: bool = J
 
     c = _case(preset, file)
     xi = math.radians(c.xi_deg) if c.xi_deg is not None else c.incl_mag_rad
-    _emit(bdot_gain(c.m_max_am2, c.w_max_rad_s, c.b_max_t, c.mean_motion, xi,
-                    min(c.inertia_body)), json_)
+    out = bdot_gain(c.m_max_am2, c.w_max_rad_s, c.b_max_t, c.mean_motion, xi,
+                    min(c.inertia_body))
+    _emit({"c_bound": out["c_bound"], "gain_c": -out["c_bound"], "k_w": out["k_w"],
+           "m_max_am2": c.m_max_am2, "w_max_rad_s": c.w_max_rad_s, "b_max_t": c.b_max_t},
+          json_)
+
+
+def _optional_case(preset, file):
+    """The spacecraft of --preset/--file, or None (the tool's document assumptions)."""
+    return None if preset is None and file is None else _case(preset, file)
 
 
 @design_app.command("magnetorquer")
-def magnetorquer_cmd(json_: bool = JsonOpt):
-    """Air-coil figures per temperature (Table 4.3), time constants (4.5), resolution (4.6)."""
+def magnetorquer_cmd(preset: str = PresetOpt, file: Path = FileOpt, json_: bool = JsonOpt):
+    """Air-coil figures per temperature (Table 4.3), time constants (4.5), resolution (4.6);
+    with --preset/--file also the coil current that spacecraft's m_max needs (I = m / NA)."""
     from adcskit.design.magnetorquer import coil_design, magnetorquer_table
 
-    _emit({**magnetorquer_table(), "design_equations": coil_design()}, json_)
+    out = {**magnetorquer_table(), "design_equations": coil_design()}
+    c = _optional_case(preset, file)
+    if c is not None:
+        spacecraft = {"max_dipole_am2": c.m_max_am2, "turns_area_m2": c.turns_area_m2}
+        if c.turns_area_m2:
+            spacecraft["current_at_max_dipole_ma"] = 1e3 * c.m_max_am2 / c.turns_area_m2
+        out["spacecraft"] = spacecraft
+    _emit(out, json_)
 
 
 @design_app.command("disturbance-budget")
-def disturbance_budget_cmd(altitude_km: float = typer.Option(600.0, "--altitude-km"),
-                           side_m: float = typer.Option(0.1, "--side-m"),
+def disturbance_budget_cmd(preset: str = PresetOpt, file: Path = FileOpt,
+                           altitude_km: float = typer.Option(
+                               None, "--altitude-km", help="default: the orbit's, else 600"),
+                           side_m: float = typer.Option(
+                               None, "--side-m", help="cube side; default: the spacecraft's "
+                               "geometry, else 0.1"),
                            json_: bool = JsonOpt):
-    """Worst-case drag, solar pressure and dipole torques (Table 3.5)."""
-    from adcskit.design.sizing import disturbance_budget
+    """Worst-case drag, solar pressure and dipole torques (Table 3.5): for the spacecraft of
+    --preset/--file (its altitude, box or cube, CG offset and residual dipole where given),
+    otherwise Gießelmann's 10 cm cube at 600 km."""
+    from adcskit.design.sizing import box_max_projected_area_m2, disturbance_budget
 
-    if altitude_km <= 0 or side_m <= 0:
+    c = _optional_case(preset, file)
+    sides = c.box_sides_m if c is not None else None
+    altitude_km = altitude_km or (c.altitude_km if c is not None else 600.0)
+    if side_m is not None:
+        sides = (side_m,) * 3
+    sides = sides or (0.1, 0.1, 0.1)
+    if altitude_km <= 0 or min(sides) <= 0:
         _fail(f"--altitude-km {altitude_km}, --side-m {side_m}: expected positive values")
-    _emit(disturbance_budget(side_m=side_m, altitude_km=altitude_km), json_)
+    extra = {}
+    if c is not None and c.cp_cg_offset_m:
+        extra["cp_cg_offset_m"] = c.cp_cg_offset_m
+    if c is not None and c.residual_dipole_am2:
+        extra["residual_dipole_am2"] = c.residual_dipole_am2
+    cube = len(set(sides)) == 1
+    out = disturbance_budget(side_m=sides[0], altitude_km=altitude_km, projected_area_m2=None
+                             if cube else box_max_projected_area_m2(sides), **extra)
+    _emit({"box_sides_m": list(sides), "altitude_km": altitude_km, **out}, json_)
 
 
 @design_app.command("sun-coverage")
-def sun_coverage_cmd(fov_deg: float = typer.Option(60.0, "--fov-half-deg"),
-                     altitude_km: float = typer.Option(800.0, "--altitude-km"),
+def sun_coverage_cmd(preset: str = PresetOpt, file: Path = FileOpt,
+                     fov_deg: float = typer.Option(
+                         None, "--fov-half-deg", help="default: the spacecraft's sun sensors' "
+                         "fov_deg / 2, else 60"),
+                     altitude_km: float = typer.Option(
+                         None, "--altitude-km", help="default: the orbit's, else 800"),
                      json_: bool = JsonOpt):
     """FOV for gapless coverage (4.52), uncovered fraction (4.53-4.60), Earth radius (4.62)."""
     from adcskit.design.sizing import sun_coverage
 
+    c = _optional_case(preset, file)
+    fov_deg = fov_deg or (c.sun_fov_half_deg if c is not None else None) or 60.0
+    altitude_km = altitude_km or (c.altitude_km if c is not None else 800.0)
     if not 45 < fov_deg < 90:
         _fail(f"--fov-half-deg {fov_deg}: expected 45 < FOV/2 < 90 for the five-head geometry")
-    _emit(sun_coverage(fov_deg, altitude_km), json_)
+    _emit({"fov_half_deg": fov_deg, "altitude_km": altitude_km,
+           **sun_coverage(fov_deg, altitude_km)}, json_)
 
 
 @design_app.command("dipole-field")
-def dipole_field_cmd(date: str = typer.Option("2005-01-01", "--date", help="YYYY-MM-DD"),
+def dipole_field_cmd(preset: str = PresetOpt, file: Path = FileOpt,
+                     date: str = typer.Option(None, "--date", help="YYYY-MM-DD; default: the "
+                                              "spacecraft's epoch, else 2005-01-01"),
                      json_: bool = JsonOpt):
     """B0, dipole co-elevation and longitude, magnetic-equator inclination (eq. 3.16-3.18)."""
     import erfa
 
     from adcskit.design.sizing import dipole_field
 
+    c = _optional_case(preset, file)
+    date = date or (c.epoch_utc[:10] if c is not None else "2005-01-01")
     try:
         y, m, d = (int(x) for x in date.split("-"))
         jd = sum(erfa.cal2jd(y, m, d))
@@ -243,7 +316,8 @@ def dipole_field_cmd(date: str = typer.Option("2005-01-01", "--date", help="YYYY
 
 
 @design_app.command("sensor-accuracy")
-def sensor_accuracy_cmd(preset: str = typer.Option("microsat-sensor-accuracy", "--preset"),
+def sensor_accuracy_cmd(preset: str = typer.Option("microsat-sensor-accuracy", "--preset",
+                                                   help="a scenario preset"),
                         file: Path = FileOpt, json_: bool = JsonOpt):
     """E[phi] and sigma_phi of each sensor's angular error (Pareschi §8, Table 6)."""
     from adcskit import run

@@ -39,6 +39,7 @@ def base(**over):
         "environment": {"gravity_gradient": False},
         "simulation": {"step_s": 0.05, "duration_s": 20.0, "log_interval_s": 0.5},
         "fsw": {"controller": "none", "period_s": 0.5},
+        "actuators": {"magnetorquer": {"turns_area_m2": 2.082}},  # Giesselmann Table 4.3
     }
     for path, value in over.items():
         table = d

@@ -94,3 +94,88 @@ def test_sensor_accuracy_orders_of_table_6(tmp_path):
     assert 0.5 < out["earth_sensor"]["mean_deg"] < 3.0
     weights = [out[k]["suggested_weight"] for k in ("magnetometer", "sun_sensor", "earth_sensor")]
     assert weights[0] > weights[1] > weights[2] and sum(weights) == pytest.approx(1.0)
+
+
+CUBE3U_TOML = """epoch_utc = "2024-06-01T00:00:00Z"
+[spacecraft]
+inertia_kg_m2 = [0.033, 0.033, 0.0067]
+[spacecraft.geometry]
+preset = "box"
+box_sides_m = [0.1, 0.1, 0.34]
+[orbit]
+model = "kepler"
+semi_major_axis_km = 6898.137
+eccentricity = 0.0
+inclination_deg = 97.5
+raan_deg = 0.0
+arg_perigee_deg = 0.0
+true_anomaly_deg = 0.0
+[initial]
+w_bn_body_rad_s = [0.1, -0.1, 0.1]
+[simulation]
+duration_s = 600.0
+[actuators.magnetorquer]
+max_dipole_am2 = [0.2, 0.2, 0.1]
+"""
+
+
+def _in_process(*args):
+    from typer.testing import CliRunner
+
+    from adcskit.design_cli import design_app
+
+    res = CliRunner().invoke(design_app, [*args, "--json"])
+    assert res.exit_code == 0, res.output
+    return json.loads(res.stdout)
+
+
+@pytest.fixture
+def cube3u(tmp_path):
+    path = tmp_path / "cube3u.toml"
+    path.write_text(CUBE3U_TOML)
+    return path
+
+
+@pytest.mark.parametrize("tool", ["gg-stability", "linear-model", "bdot-gain", "magnetorquer",
+                                  "disturbance-budget", "sun-coverage", "dipole-field"])
+def test_every_design_tool_takes_file_and_preset(tool, cube3u):
+    assert _in_process(tool, "--file", str(cube3u))
+    assert _in_process(tool, "--preset", "compass1")
+
+
+def test_design_tools_use_the_team_spacecraft(cube3u):
+    from adcskit.assemble import computed_gains
+    from adcskit.design.sizing import dipole_field
+    from adcskit.scenario import load_scenario
+
+    sc = load_scenario(cube3u)
+    # the gain that `design bdot-gain` prints is the one a run computes (eq. 7.3)
+    out = _in_process("bdot-gain", "--file", str(cube3u))
+    assert out["gain_c"] == pytest.approx(computed_gains(sc)["fsw.bdot.gain"], rel=1e-12)
+    assert out["m_max_am2"] == 0.1  # the weakest coil
+    budget = _in_process("disturbance-budget", "--file", str(cube3u))
+    a, b, c = 0.1, 0.1, 0.34  # the box's largest shadow sqrt((bc)^2 + (ca)^2 + (ab)^2)
+    assert budget["projected_area_m2"] == pytest.approx(
+        ((b * c) ** 2 + (c * a) ** 2 + (a * b) ** 2) ** 0.5, rel=1e-14)
+    assert budget["altitude_km"] == pytest.approx(520.0, abs=1e-9)
+    assert _in_process("sun-coverage", "--file", str(cube3u))["altitude_km"] == pytest.approx(
+        520.0, abs=1e-9)
+    import erfa
+
+    field = _in_process("dipole-field", "--file", str(cube3u))
+    assert field["b0_nt"] == dipole_field(sum(erfa.cal2jd(2024, 6, 1)))["b0_nt"]
+
+
+def test_compass1_coil_current_at_its_dipole_is_the_driver_limit():
+    """0.052 A m^2 / 2.082 m^2 = 25 mA, the coil driver's full scale (Gießelmann §4.1.7)."""
+    out = _in_process("magnetorquer", "--preset", "compass1")
+    assert out["spacecraft"]["current_at_max_dipole_ma"] == pytest.approx(25.0, rel=2e-3)
+    # Table 3.5 assumes 600 km; the preset's orbit is at 693 km (Table 7.1)
+    budget = _in_process("disturbance-budget", "--preset", "compass1", "--altitude-km", "600")
+    assert budget["total_nm"] == pytest.approx(5.95e-7, rel=1e-2)
+
+
+def test_printed_values_carry_sign_and_unit():
+    proc = cli("bdot-gain", "--preset", "compass1")
+    assert "c_bound                        +3409.39 A m^2 s/T" in proc.stdout
+    assert "gain_c                         -3409.39 A m^2 s/T (m = C dB/dt)" in proc.stdout

@@ -35,6 +35,7 @@ def test_inside_the_table_is_plain_interpolation():
 
 def test_a_date_past_the_table_warns_and_stays_continuous():
     last = tm.iers_range_mjd()[1]
+    tm._WARNED.clear()  # once per process: an earlier test may have used it up
     with pytest.warns(tm.EarthOrientationExtrapolated, match="epoch_utc"):
         dut1, x_p, _ = tm.earth_orientation(np.array([last - 1e-6, last + 1e-6, last + 800]))
     assert abs(dut1[1] - dut1[0]) < 1e-6 and x_p[1] == x_p[2]

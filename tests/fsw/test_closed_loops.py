@@ -15,6 +15,10 @@ MICROSAT_ORBIT = {"model": "kepler", "semi_major_axis_km": 6851.0, "eccentricity
                   "inclination_deg": 97.4, "raan_deg": 0.0, "arg_perigee_deg": 101.58,
                   "true_anomaly_deg": 0.0}
 
+# two wheels along x and y: the wheel values these tests were written with
+WHEELS = {"axes": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], "rotor_inertia_kg_m2": 1.6e-3,
+          "max_speed_rpm": 6000.0, "max_torque_nm": 0.1}
+
 
 def pointing_error_deg(ds, convention):
     A = np.asarray(attitude_matrix(jnp.asarray(ds["q_bn"].values)))
@@ -43,7 +47,7 @@ def test_pd_tracking_from_30_degrees_to_below_a_hundredth_with_wheels():
                     "sun": {"layout": "custom", "boresights": [[0, 0, 1]], "fov_deg": 180.0,
                             **ideal},
                     "horizon": {"fov_deg": 180.0, "accuracy_deg": 0.0, **ideal}},
-        "actuators": {"magnetorquer": {"max_dipole_am2": 15.0}, "wheels": {}},
+        "actuators": {"magnetorquer": {"max_dipole_am2": 15.0}, "wheels": WHEELS},
     }))
     err = pointing_error_deg(ds, "nadir-x")
     assert err[0] == pytest.approx(30.0, abs=1e-9)
@@ -95,7 +99,7 @@ def test_lqr_settles_compass1_to_sub_degree_in_two_orbits():
                     "q_bn": np.asarray(quaternion_from_matrix(jnp.asarray(A_bo @ A_on))).tolist()},
         "simulation": {"step_s": 0.1, "duration_orbits": 3.0, "log_interval_s": 10.0},
         "fsw": {"controller": "magnetic-lqr", "period_s": 0.1,
-                "lqr": {"attitude": "ideal", "outage": False}},
+                "lqr": {"attitude": "ideal", "outage": False, "gains": "compass1"}},
     }))
     err = pointing_error_deg(ds, "compass1")
     t = ds["time"].values
@@ -116,7 +120,7 @@ def microsat_mission(**fsw_detumble):
                     "sun": {"layout": "custom", "boresights": [[0, 0, 1]], "fov_deg": 180.0,
                             "rate_hz": 10.0},
                     "horizon": {"fov_deg": 180.0, "accuracy_deg": 0.0, "rate_hz": 10.0}},
-        "actuators": {"magnetorquer": {"max_dipole_am2": 15.0}, "wheels": {}},
+        "actuators": {"magnetorquer": {"max_dipole_am2": 15.0}, "wheels": WHEELS},
     })
 
 
@@ -146,7 +150,8 @@ def test_lqr_outage_in_eclipse_gives_zero_command():
                   "true_anomaly_deg": 0.0},
         "simulation": {"step_s": 0.5, "duration_orbits": 1.0, "log_interval_s": 5.0},
         "fsw": {"controller": "magnetic-lqr", "period_s": 0.5,
-                "lqr": {"attitude": "ideal", "outage": True, "nadir_cone_deg": 45.0},
+                "lqr": {"attitude": "ideal", "outage": True, "nadir_cone_deg": 45.0,
+                        "gains": "compass1"},
                 "onboard": {"sun": "low-precision"}},
         "sensors": {"sun": {"fov_deg": 140.0}},
     }))

@@ -28,6 +28,31 @@ def test_bad_base_is_a_one_line_error():
         scenario_from_dict({"base": "nope"})
 
 
+def test_base_may_name_a_file_relative_to_the_file_naming_it(tmp_path):
+    (tmp_path / "team").mkdir()
+    (tmp_path / "team" / "cube3u.toml").write_text(
+        'base = "compass1-detumble-ideal"\nname = "cube3u"\n[spacecraft]\nmass_kg = 4.0\n')
+    (tmp_path / "team" / "run.toml").write_text(
+        'base = "cube3u.toml"\n[simulation]\nduration_s = 60.0\n')
+    sc = load_scenario(tmp_path / "team" / "run.toml")
+    parent = load_scenario("compass1-detumble-ideal")
+    assert sc.name == "cube3u" and sc.spacecraft.mass_kg == 4.0
+    assert sc.simulation.duration_s == 60.0 and sc.orbit == parent.orbit
+
+
+def test_missing_and_cyclic_base_files_are_one_line_errors(tmp_path):
+    (tmp_path / "a.toml").write_text('base = "b.toml"\n')
+    (tmp_path / "b.toml").write_text('base = "a.toml"\n')
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(tmp_path / "a.toml")
+    message = str(err.value)
+    assert message.startswith("base = 'b.toml': scenarios name each other in a cycle")
+    assert "\n" not in message
+    (tmp_path / "c.toml").write_text('base = "missing.toml"\n')
+    with pytest.raises(ScenarioError, match="base = 'missing.toml': No such file"):
+        load_scenario(tmp_path / "c.toml")
+
+
 def dispersed(**dispersions):
     return scenario_from_dict({**BASE, "dispersions": dispersions})
 

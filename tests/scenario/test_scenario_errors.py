@@ -98,7 +98,8 @@ def test_show_round_trips_through_run_loader(tmp_path):
     path = tmp_path / "resolved.toml"
     path.write_text(proc.stdout)
     assert load_scenario(path) == load_scenario("compass1-detumble-ideal")
-    assert to_toml(load_scenario(path)) == proc.stdout
+    assert to_toml(load_scenario(path)) == proc.stdout.replace("  # default", "")
+    assert to_toml(load_scenario("compass1-detumble-ideal"), mark_defaults=True) == proc.stdout
 
 
 def test_presets_are_listed():

@@ -6,7 +6,9 @@
 ``microsat``: Pareschi et al. (2024) deployed (eq. 1), nadir attitude x_b to nadir and z_b
 along the orbit normal: roll (along-track) y_b, pitch z_b, yaw x_b. ``microsat-stowed``: eq. 2.
 Any scenario preset or file is accepted too: its inertia in body axes taken as roll, pitch,
-yaw, its orbit's semi-major axis and inclination.
+yaw, its orbit's semi-major axis and inclination, the IGRF dipole at its epoch (B0, the orbit's
+inclination xi to the magnetic equator, the polar field at perigee as B_max), its initial rate
+(at least 2 n) as the B-dot design rate, its geometry, CG offset, residual dipole and sensors.
 """
 
 import math
@@ -29,6 +31,16 @@ class DesignCase:
     magnetic_equator_inclination_deg: float = 10.26
     xi_deg: float | None = None  # orbit vs magnetic equator for k_w (None: i_m)
     epoch_utc: str = "2005-11-14T04:09:31.75Z"
+    # for the disturbance budget and the sun coverage (None: the document's assumptions)
+    box_sides_m: tuple | None = None
+    residual_dipole_am2: float | None = None
+    cp_cg_offset_m: float | None = None
+    sun_fov_half_deg: float | None = None
+    turns_area_m2: float | None = None
+
+    @property
+    def altitude_km(self):
+        return (self.semi_major_axis_m - 6378.137e3) / 1e3
 
     @property
     def mean_motion(self):
@@ -45,7 +57,8 @@ class DesignCase:
 
 
 PRESETS = {
-    "compass1": DesignCase("compass1", (1.98e-3, 2.10e-3, 1.88e-3), (0, 1, 2), 7070.8e3, 98.182),
+    "compass1": DesignCase("compass1", (1.98e-3, 2.10e-3, 1.88e-3), (0, 1, 2), 7070.8e3, 98.182,
+                           box_sides_m=(0.1, 0.1, 0.1), turns_area_m2=2.082),
     "microsat": DesignCase("microsat", (22.9724, 7.7770, 23.1895), (1, 2, 0), 6851e3, 97.40,
                            m_max_am2=15.0, xi_deg=84.58, epoch_utc="2023-12-16T12:00:00Z"),
     "microsat-stowed": DesignCase("microsat-stowed", (8.1667, 8.1667, 8.1667), (1, 2, 0),
@@ -69,14 +82,30 @@ def design_case(preset=None, file=None) -> DesignCase:
     sc = load_scenario(source)
     import numpy as np
 
-    from adcskit.assemble import magnetic_equator_inclination
+    from adcskit.assemble import (
+        dipole_b0_t,
+        magnetic_equator_inclination,
+        perigee_radius_m,
+        semi_major_axis_m,
+    )
+    from adcskit.design.default_gains import polar_field_t
     from adcskit.ephemeris.table import scenario_inclination_deg
-    from adcskit.sim import orbital_period_s
 
-    a = (MU_EARTH * (orbital_period_s(sc) / (2 * math.pi)) ** 2) ** (1 / 3)
-    return DesignCase(sc.name, tuple(np.diag(sc.inertia)), (0, 1, 2), a,
-                      scenario_inclination_deg(sc), m_max_am2=sc.actuators.magnetorquer.
-                      max_dipole_am2, w_max_rad_s=float(np.linalg.norm(
-                          sc.initial.w_bn_body_rad_s)) or 0.328,
-                      xi_deg=math.degrees(magnetic_equator_inclination(sc)),
-                      epoch_utc=sc.epoch_utc)
+    a, b0 = semi_major_axis_m(sc), dipole_b0_t(sc)
+    geometry, mtq = sc.spacecraft.geometry, sc.actuators.magnetorquer
+    sides = {"cube": (geometry.cube_side_m,) * 3, "box": tuple(geometry.box_sides_m or ()),
+             "microsat": (0.7, 0.7, 0.7)}.get(geometry.preset)
+    xi_deg, incl_deg = math.degrees(magnetic_equator_inclination(sc)), scenario_inclination_deg(sc)
+    return DesignCase(
+        sc.name, tuple(np.diag(sc.inertia)), (0, 1, 2), a, incl_deg,
+        m_max_am2=float(np.min(mtq.max_dipole_am2)),
+        # the design rate and field of adcskit.design.default_gains.bdot_gain
+        w_max_rad_s=max(float(np.linalg.norm(sc.initial.w_bn_body_rad_s)),
+                        2 * math.sqrt(MU_EARTH / a**3)),
+        b_max_t=polar_field_t(b0, perigee_radius_m(sc)), b0_t=b0,
+        magnetic_equator_inclination_deg=incl_deg - xi_deg,  # so that i_m = xi
+        xi_deg=xi_deg, epoch_utc=sc.epoch_utc, box_sides_m=sides,
+        residual_dipole_am2=float(np.linalg.norm(sc.spacecraft.residual_dipole_am2)) or None,
+        cp_cg_offset_m=float(np.linalg.norm(sc.spacecraft.cg_m)) or None,
+        sun_fov_half_deg=sc.sensors.sun.fov_deg / 2 if sc.sensors.sun else None,
+        turns_area_m2=mtq.turns_area_m2)

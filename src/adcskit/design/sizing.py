@@ -25,13 +25,22 @@ def bdot_gain(m_max_am2, w_max_rad_s, b_max_t, mean_motion_rad_s=None, xi_rad=No
     return out
 
 
+def box_max_projected_area_m2(sides_m) -> float:
+    """Largest shadow of a box a x b x c: |n_x| bc + |n_y| ca + |n_z| ab is largest along
+    n ~ (bc, ca, ab), sqrt((bc)^2 + (ca)^2 + (ab)^2) (sqrt 3 a^2 for a cube)."""
+    a, b, c = sides_m
+    return math.sqrt((b * c) ** 2 + (c * a) ** 2 + (a * b) ** 2)
+
+
 def disturbance_budget(side_m=0.1, altitude_km=600.0, density_kg_m3=6.2e-12, cd=2.2,
                        cp_cg_offset_m=0.02, solar_flux_w_m2=1428.0, reflectance=0.6,
                        incidence_deg=0.0, residual_dipole_am2=0.01, dipole_moment_t_m3=7.79e15,
-                       r_earth_m=6378.135e3, speed_of_light=3e8):
+                       r_earth_m=6378.135e3, speed_of_light=3e8, projected_area_m2=None):
     """Worst-case torques [N m]; defaults are Gießelmann's §3.2 assumptions (600 km, high solar
-    activity, 2 cm CP-CG, the perihelion flux 1428 W/m^2 of Table 3.4)."""
-    area = side_m**2 / 2 * (1 + math.sqrt(6))
+    activity, 2 cm CP-CG, the perihelion flux 1428 W/m^2 of Table 3.4). ``projected_area_m2``
+    replaces the cube's A_p (eq. 3.2) for other shapes."""
+    area = side_m**2 / 2 * (1 + math.sqrt(6)) if projected_area_m2 is None else \
+        projected_area_m2
     r = r_earth_m + altitude_km * 1e3
     v = math.sqrt(MU_EARTH / r)
     drag = 0.5 * density_kg_m3 * cd * area * v**2 * cp_cg_offset_m

@@ -38,7 +38,7 @@ class EarthOrientationExtrapolated(UserWarning):
     """Some dates lie outside the IERS table: UT1-UTC and polar motion were extrapolated."""
 
 
-warnings.simplefilter("once", EarthOrientationExtrapolated)
+_WARNED: set = set()  # one warning per process
 
 FIRST_UTC_YEAR = 1960  # UTC, and erfa.dat's table of TAI-UTC, begin on 1960-01-01
 DAYS_PER_YEAR = 365.25
@@ -103,7 +103,8 @@ def earth_orientation(mjd_utc):
     linearly, extrapolated outside it (see the module's notes; one warning says so)."""
     mjd, ut1_tai, xp, yp = _iers_table()
     mjd_utc = np.asarray(mjd_utc, dtype=float)
-    if np.any(mjd_utc < mjd[0]) or np.any(mjd_utc > mjd[-1]):
+    if (np.any(mjd_utc < mjd[0]) or np.any(mjd_utc > mjd[-1])) and not _WARNED:
+        _WARNED.add(True)
         warnings.warn(EarthOrientationExtrapolated(extrapolation_note()), stacklevel=2)
     ut1_tai_s, x_p, y_p = extrapolated_orientation(mjd, ut1_tai, xp, yp, mjd_utc)
     return ut1_tai_s + _tai_minus_utc(mjd_utc), x_p, y_p

@@ -50,7 +50,7 @@ def plot_rate_and_dipole(ds, path, threshold_rad_s=None, detumble_time_s=None, i
         ax3.semilogy(t, np.maximum(energy, 1e-30), color="k", lw=1.0, label="kinetic energy")
         ax3.set_ylabel("kinetic energy [J]")
         ax3.grid(True, which="both", alpha=0.3)
-        if commanded:
+        if commanded and "charge_c" in ds:
             current_ma = np.gradient(ds["charge_c"].values, t) * 1e3
             ax4 = ax3.twinx()
             ax4.plot(t, current_ma, color="tab:orange", lw=0.6, label="coil current (sum)")

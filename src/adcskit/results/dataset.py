@@ -16,6 +16,8 @@ def make_dataset(prep, logs: dict, compile_s: float, wall_s: float, seeds=None) 
     time = np.arange(prep.n_log) * dt
     lead = ("run", "time") if seeds is not None else ("time",)
     data_vars = {}
+    if prep.scenario.actuators.magnetorquer.turns_area_m2 is None:  # no coil current known
+        logs = {k: v for k, v in logs.items() if k != "charge_c"}
     for name, arr in logs.items():
         unit, description = LOG_SIGNALS[name]
         if arr.ndim == len(lead):
@@ -25,13 +27,26 @@ def make_dataset(prep, logs: dict, compile_s: float, wall_s: float, seeds=None) 
         else:
             dims = lead + (COMPONENTS[arr.shape[-1]][0],)
         data_vars[name] = (dims, arr, {"units": unit, "long_name": description})
-    coords = {"time": ("time", time, {"units": "s", "long_name": "time since epoch"}),
+    coords = {"time": ("time", time, {"units": "s", "long_name": "time since epoch",
+                                      "standard_name": "time"}),
               "axis": COMPONENTS[3][1], "q_index": COMPONENTS[4][1]}
+    if any("wheel" in dims for dims, *_ in data_vars.values()):
+        n_wheels = next(arr.shape[-1] for dims, arr, _ in data_vars.values() if "wheel" in dims)
+        coords["wheel"] = ("wheel", np.arange(1, n_wheels + 1), {"long_name": "wheel number"})
     if seeds is not None:
         coords["seed"] = ("run", np.asarray(seeds))
+    else:  # one run: where it flew and where the Sun was
+        data_vars.update(_geodetic_and_sun(prep.scenario.epoch_utc, time, logs["r_eci"]))
+    from adcskit import __version__
+
     return xr.Dataset(
         data_vars, coords=coords,
         attrs={
+            "Conventions": "CF-1.10",
+            "title": f"adcskit run of scenario {prep.scenario.name}",
+            "source": f"adcskit {__version__}",
+            "comment": prep.scenario.description,
+            "history": f"{_utc_now()} simulated by adcskit {__version__}",
             "scenario": prep.scenario.name,
             "scenario_toml": to_toml(prep.scenario),
             "epoch_utc": prep.scenario.epoch_utc,
@@ -43,6 +58,54 @@ def make_dataset(prep, logs: dict, compile_s: float, wall_s: float, seeds=None) 
                                                          time[-1]),
         },
     )
+
+
+def _utc_now() -> str:
+    from datetime import UTC, datetime
+
+    return datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def _geodetic_and_sun(epoch_utc: str, time_s, r_eci) -> dict:
+    """Geodetic latitude, longitude, altitude (WGS-84, erfa.gc2gd of the ITRS position) and
+    the Sun's unit vector in ECI at the logged instants."""
+    import erfa
+
+    from adcskit.ephemeris.sun import sun_direction_gcrs
+    from adcskit.ephemeris.time import gcrs_to_itrs_matrix, parse_epoch, time_scales
+
+    ts = time_scales(parse_epoch(epoch_utc), time_s)
+    r_itrs = np.einsum("nij,nj->ni", gcrs_to_itrs_matrix(ts), r_eci)
+    lon, lat, height = erfa.gc2gd(1, r_itrs)
+    return {
+        "latitude": ("time", np.degrees(lat), {"units": "degrees_north",
+                                               "standard_name": "latitude",
+                                               "long_name": "geodetic latitude (WGS-84)"}),
+        "longitude": ("time", np.degrees(lon), {"units": "degrees_east",
+                                                "standard_name": "longitude",
+                                                "long_name": "longitude (WGS-84)"}),
+        "altitude": ("time", height, {"units": "m", "standard_name": "height_above_reference_"
+                                      "ellipsoid", "long_name": "height above WGS-84"}),
+        "sun_eci": (("time", "axis"), sun_direction_gcrs(ts), {
+            "units": "1", "long_name": "unit vector Earth to Sun, ECI (GCRS)"}),
+    }
+
+
+def cf_encoded(ds: xr.Dataset) -> xr.Dataset:
+    """The Dataset as CF files carry it: ``time`` in seconds since the epoch (xarray decodes
+    it to UTC datetimes; the standard calendar has no leap seconds), no _FillValue on
+    coordinates."""
+    out = ds.copy()
+    epoch = ds.attrs.get("epoch_utc")
+    if "time" in out.coords and epoch:
+        from adcskit.ephemeris.time import parse_epoch
+
+        since = parse_epoch(epoch).strftime("%Y-%m-%d %H:%M:%S.%f")
+        out["time"].attrs = {**out["time"].attrs, "units": f"seconds since {since}",
+                             "calendar": "standard"}
+    for name in out.coords:
+        out[name].encoding["_FillValue"] = None
+    return out
 
 
 def _earth_orientation_note(epoch_utc: str, duration_s: float) -> str:
@@ -59,7 +122,7 @@ def write_netcdf(ds: xr.Dataset, path) -> None:
 
     path = Path(path)
     tmp = path.with_name(path.name + ".part")
-    ds.to_netcdf(tmp, engine="h5netcdf", invalid_netcdf=False)
+    cf_encoded(ds).to_netcdf(tmp, engine="h5netcdf", invalid_netcdf=False)
     tmp.replace(path)
 
 

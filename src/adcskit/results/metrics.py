@@ -84,7 +84,13 @@ def mode_switches(ds: xr.Dataset) -> list[dict]:
     return [{"time_s": float(t[i]), "from": int(mode[i - 1]), "to": int(mode[i])} for i in k]
 
 
-def summary(ds: xr.Dataset, scenario) -> dict:
+def summary(ds: xr.Dataset, scenario) -> "dict | list[dict]":
+    """The metrics of one run (a dict, as in summary.json); of a ``run_batch`` Dataset, one
+    dict per run, in the order of its ``run`` dimension, each with its seed."""
+    if "run" in ds.dims:
+        return [summary(ds.isel(run=k), scenario.model_copy(update={
+            "simulation": scenario.simulation.model_copy(update={"seed": int(seed)})}))
+            for k, seed in enumerate(ds["seed"].values)]
     met = scenario.metrics
     t = ds["time"].values
     rate = body_rate_norm(ds)
@@ -115,7 +121,8 @@ def summary(ds: xr.Dataset, scenario) -> dict:
         out["wheel_speed_max_rpm"] = (np.abs(ds["wheel_speed"].values).max(0)
                                       * 60 / (2 * np.pi)).tolist()
     out["dipole_max_am2"] = np.abs(ds["m_act"].values).max(0).tolist()
-    out["charge_consumed_c"] = float(ds["charge_c"].values[-1])
+    if "charge_c" in ds:  # absent when the coils' turns_area_m2 is not given
+        out["charge_consumed_c"] = float(ds["charge_c"].values[-1])
     out["disturbance_max_nm"] = {
         name: float(np.linalg.norm(ds[f"torque_{name}"].values, axis=-1).max())
         for name in DISTURBANCES if f"torque_{name}" in ds}

@@ -39,10 +39,13 @@ class Facet(OpticalCoefficients):
 
 
 class Geometry(Strict):
-    preset: Literal["none", "cube", "microsat", "custom"] = Field(
-        "none", description="cube: side cube_side_m; microsat: 70 cm cube + four 70x70 cm panels "
-        "along y (Pareschi §3.1), stowed panels add no facets; custom: the facets list")
-    cube_side_m: PositiveFloat = 0.1
+    preset: Literal["none", "cube", "box", "microsat", "custom"] = Field(
+        "none", description="none: no surfaces (no drag or SRP); cube: side cube_side_m; box: "
+        "sides box_sides_m along x, y, z; microsat: 70 cm cube + four 70x70 cm panels along y "
+        "(Pareschi §3.1), stowed panels add no facets; custom: the facets list")
+    cube_side_m: PositiveFloat = Field(0.1, description="cube: side length [m]")
+    box_sides_m: Vector3 | None = Field(
+        None, description="box: side lengths along body x, y, z [m] (a 3U CubeSat: 0.1, 0.1, 0.34)")
     body: OpticalCoefficients = OpticalCoefficients()
     panels: OpticalCoefficients = OpticalCoefficients()
     facets: list[Facet] = []
@@ -51,6 +54,9 @@ class Geometry(Strict):
     def _custom(self):
         if self.preset == "custom" and not self.facets:
             raise ValueError("preset 'custom' needs a facets list")
+        if self.preset == "box" and (self.box_sides_m is None or min(self.box_sides_m) <= 0):
+            raise ValueError(f"preset 'box' with box_sides_m = {self.box_sides_m}: expected three "
+                             "positive side lengths [m]")
         return self
 
 
@@ -60,7 +66,9 @@ class Magnetometer(Strict):
     noise_sigma_nt: NonNegative | None = None
     noise_peak_nt: NonNegative | None = None
     periodic_amplitude_nt: Vector3 = [0.0, 0.0, 0.0]
-    periodic_period_s: PositiveFloat = 5920.8
+    periodic_period_s: PositiveFloat | None = Field(
+        None, description="period of the periodic error [s] (Compass-1: one orbit, 5920.8 s); "
+        "needed when periodic_amplitude_nt is not zero")
     periodic_phase_deg: float = 0.0
     resolution_nt: NonNegative = 0.0
     bias_nt: Vector3 = [0.0, 0.0, 0.0]
@@ -74,6 +82,9 @@ class Magnetometer(Strict):
                  if getattr(self, k) is not None]
         if len(given) > 1:
             raise ValueError(f"{' and '.join(given)} both given; expected at most one noise form")
+        if any(self.periodic_amplitude_nt) and self.periodic_period_s is None:
+            raise ValueError(f"periodic_amplitude_nt = {self.periodic_amplitude_nt} needs "
+                             "periodic_period_s; expected the periodic error's period [s]")
         return self
 
 
@@ -118,23 +129,36 @@ class Sensors(Strict):
 
 
 class MagnetorquerHardware(Strict):
-    max_dipole_am2: PositiveFloat = 0.052
+    max_dipole_am2: float | list[float] = Field(
+        0.052, description="saturation dipole of each coil [A m^2]: one value for all three, or "
+        "one per body axis x, y, z")
     saturation: Literal["direction-preserving", "per-axis-clip"] = "direction-preserving"
     quantisation_am2: NonNegative = 0.0
     rate_limit_am2_s: NonNegative = Field(0.0, description="0: no rate limit")
     noise_am2: NonNegative = 0.0
     time_constant_s: NonNegative = Field(0.0, description="RL time constant L/R; 0: instantaneous")
-    turns_area_m2: PositiveFloat = Field(2.082, description="N A of one coil (current = m / NA)")
+    turns_area_m2: PositiveFloat | None = Field(
+        None, description="N A of one coil [m^2] (current = m / NA; Compass-1: 2.082); none: "
+        "coil current and charge are not reported")
     measurement_window_s: NonNegative = Field(
         0.0, description="time-division multiplexing: coils off for this long at the start of "
         "each flight-software period while the magnetometer samples (0: off)")
 
 
+    @field_validator("max_dipole_am2")
+    @classmethod
+    def _positive_limits(cls, v):
+        values = v if isinstance(v, list) else [v]
+        if len(values) not in (1, 3) or min(values) <= 0:
+            raise ValueError("expected one positive value or three (x, y, z) in A m^2")
+        return v
+
+
 class Wheels(Strict):
-    axes: list[Vector3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
-    rotor_inertia_kg_m2: PositiveFloat = 1.6e-3
-    max_speed_rpm: PositiveFloat = 6000.0
-    max_torque_nm: PositiveFloat = 0.1
+    axes: list[Vector3] = Field(description="spin axis of each wheel, body axes")
+    rotor_inertia_kg_m2: PositiveFloat = Field(description="rotor inertia about its spin axis")
+    max_speed_rpm: PositiveFloat = Field(description="speed limit [rpm]")
+    max_torque_nm: PositiveFloat = Field(description="motor torque limit [N m]")
     torque_rate_limit_nm_s: NonNegative = 0.0
     torque_noise_nm: NonNegative = 0.0
     speed_noise_rpm: NonNegative = 0.0

@@ -1,7 +1,8 @@
 """Load scenarios from preset names or TOML files; write them back as TOML.
 
-A scenario may start from a preset: ``base = "compass1-lqr-reduced-yaw"`` takes that preset
-(itself resolved the same way) and the file's tables replace its values key by key.
+A scenario may start from a preset or another file: ``base = "compass1-lqr-reduced-yaw"`` or
+``base = "cube3u.toml"`` (relative to the file that names it) takes that scenario (itself
+resolved the same way) and the file's tables replace its values key by key.
 
 Every failure becomes a ``ScenarioError`` whose message is one line naming the field, the
 value and what was expected.
@@ -36,19 +37,19 @@ def load_scenario(source: "str | Path | Scenario") -> Scenario:
     text_source = str(source)
     path = Path(text_source)
     if text_source in preset_names():
-        text, origin = _preset_text(text_source), f"preset {text_source}"
+        text, origin, folder = _preset_text(text_source), f"preset {text_source}", None
     elif path.suffix == ".toml" or path.exists():
         try:
             text = path.read_text()
         except OSError as exc:
             raise ScenarioError(f"scenario file {text_source!r}: {exc.strerror}") from None
-        origin = text_source
+        origin, folder = text_source, path.resolve().parent
     else:
         raise ScenarioError(
             f"scenario {text_source!r}: unknown preset; expected a TOML file or one of: "
             + ", ".join(preset_names())
         )
-    return scenario_from_dict(_parse(text, origin))
+    return scenario_from_dict(_parse(text, origin), folder)
 
 
 def _parse(text: str, origin: str) -> dict:
@@ -58,19 +59,32 @@ def _parse(text: str, origin: str) -> dict:
         raise ScenarioError(f"{origin}: invalid TOML: {exc}") from None
 
 
-def _resolve_base(data: dict, chain: tuple[str, ...] = ()) -> dict:
-    """``data`` laid over the preset its ``base`` key names (recursively)."""
+def _resolve_base(data: dict, folder: Path | None = None, chain: tuple[str, ...] = ()) -> dict:
+    """``data`` laid over the preset or file its ``base`` key names (recursively); a file is
+    found relative to ``folder``, the folder of the file that names it."""
     if "base" not in data:
         return data
     data = dict(data)
     base = data.pop("base")
-    if base not in preset_names():
-        raise ScenarioError(f"base = {base!r}: unknown preset; expected one of: "
-                            + ", ".join(preset_names()))
-    if base in chain:
-        raise ScenarioError(f"base = {base!r}: presets name each other in a cycle "
-                            + " -> ".join(chain + (base,)))
-    parent = _resolve_base(_parse(_preset_text(base), f"preset {base}"), chain + (base,))
+    if not isinstance(base, str):
+        raise ScenarioError(f"base = {base!r}: expected a preset name or a TOML file name")
+    if base in preset_names():
+        key, text, origin, parent_folder = base, _preset_text(base), f"preset {base}", None
+    elif base.endswith(".toml"):
+        path = (folder or Path.cwd()) / base
+        key, origin, parent_folder = str(path.resolve()), base, path.resolve().parent
+        try:
+            text = path.read_text()
+        except OSError as exc:
+            raise ScenarioError(f"base = {base!r}: {exc.strerror} ({path}); expected a TOML "
+                                "file relative to the file that names it") from None
+    else:
+        raise ScenarioError(f"base = {base!r}: unknown preset; expected a TOML file or one "
+                            "of: " + ", ".join(preset_names()))
+    if key in chain:
+        raise ScenarioError(f"base = {base!r}: scenarios name each other in a cycle "
+                            + " -> ".join(chain + (key,)))
+    parent = _resolve_base(_parse(text, origin), parent_folder, chain + (key,))
     return _merge(parent, data)
 
 
@@ -95,9 +109,10 @@ def _merge(parent: dict, child: dict, path: str = "") -> dict:
     return out
 
 
-def scenario_from_dict(data: dict) -> Scenario:
+def scenario_from_dict(data: dict, folder: Path | None = None) -> Scenario:
+    """A Scenario from a table (its ``base`` files found relative to ``folder``)."""
     try:
-        return Scenario.model_validate(_resolve_base(data))
+        return Scenario.model_validate(_resolve_base(data, folder))
     except ValidationError as exc:
         raise ScenarioError(_one_line(exc)) from None
 
@@ -132,15 +147,30 @@ def _allowed_keys(model: type[BaseModel], path: list[str]) -> list[str]:
     return list(model.model_fields)
 
 
-def to_toml(scenario: Scenario) -> str:
-    """The fully resolved scenario as TOML that ``load_scenario`` accepts back unchanged."""
+def to_toml(scenario: Scenario, mark_defaults: bool = False) -> str:
+    """The fully resolved scenario as TOML that ``load_scenario`` accepts back unchanged;
+    ``mark_defaults`` ends each value that no file or preset gave with ``# default``."""
     data = scenario.model_dump(mode="json", exclude_none=True)
     lines: list[str] = []
-    _write_table(data, [], lines)
+    _write_table(data, [], lines, defaulted_paths(scenario) if mark_defaults else set())
     return "\n".join(lines).strip() + "\n"
 
 
-def _write_table(table: dict, prefix: list[str], lines: list[str]) -> None:
+def defaulted_paths(model: BaseModel, prefix: str = "") -> set[str]:
+    """Dotted paths of the values that took the schema's default (set by no file or preset)."""
+    out = set()
+    for name in type(model).model_fields:
+        path = f"{prefix}{name}"
+        value = getattr(model, name)
+        if isinstance(value, BaseModel):
+            out |= defaulted_paths(value, path + ".")
+        elif name not in model.model_fields_set:
+            out.add(path)
+    return out
+
+
+def _write_table(table: dict, prefix: list[str], lines: list[str],
+                 defaults: set[str] = frozenset()) -> None:
     if prefix == ["dispersions"]:  # dotted field paths: one inline table each
         if table:
             lines.append("\n[dispersions]")
@@ -151,9 +181,10 @@ def _write_table(table: dict, prefix: list[str], lines: list[str]) -> None:
     if prefix and scalars:
         lines.append(f"\n[{'.'.join(prefix)}]")
     for k, v in scalars.items():
-        lines.append(f"{k} = {_toml_value(v)}")
+        mark = "  # default" if ".".join(prefix + [k]) in defaults else ""
+        lines.append(f"{k} = {_toml_value(v)}{mark}")
     for k, v in tables.items():
-        _write_table(v, prefix + [k], lines)
+        _write_table(v, prefix + [k], lines, defaults)
 
 
 def _toml_value(v) -> str:

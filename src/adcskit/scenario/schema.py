@@ -26,6 +26,9 @@ class Spacecraft(Strict):
     residual_dipole_am2: Vector3 = [0.0, 0.0, 0.0]
     cg_m: Vector3 = Field([0.0, 0.0, 0.0], description="centre of mass from the geometric centre")
     geometry: Geometry = Geometry()
+    mass_kg: PositiveFloat | None = Field(
+        None, description="total mass [kg] (recorded with the results; the attitude loop does "
+        "not need it)")
 
     @field_validator("inertia_kg_m2", "inertia_deployed_kg_m2")
     @classmethod
@@ -164,7 +167,10 @@ class Simulation(Strict):
 
 
 class BDot(Strict):
-    gain: float = Field(-4000.0, lt=0, description="C of m = C dB/dt [A m^2 s/T], negative")
+    gain: Annotated[float, Field(lt=0)] | None = Field(
+        None, description="C of m = C dB/dt [A m^2 s/T], negative; none: the bound "
+        "-m_max / (|w_0| B_max) of Gießelmann eq. 7.3 for this spacecraft "
+        "(adcskit.design.default_gains)")
     cutoff_rad_s: PositiveFloat = Field(2.0, description="state-variable filter w_c")
     discretisation: Literal["forward-euler", "exact"] = Field(
         "forward-euler", description="forward-euler (Gießelmann eq. 5.13) or exact exp(-w_c Ts)")
@@ -244,7 +250,10 @@ class LQR(Strict):
     (§7.3.10): no command in eclipse or while the Sun is unseen or inside the cone of
     ``nadir_cone_deg`` about the payload boresight +b3 (needs sun sensors)."""
 
-    gains: Literal["compass1", "reduced-yaw"] | list[list[float]] = "compass1"
+    gains: Literal["compass1", "reduced-yaw"] | list[list[float]] | None = Field(
+        None, description="compass1 (eq. 7.8), reduced-yaw (eq. 7.9), a 3x6 matrix, or none: "
+        "synthesised for this inertia and orbit as in eq. 5.31-5.44 "
+        "(adcskit.design.default_gains)")
     parasitic_dipole_am2: Vector3 = [0.0, 0.0, 0.0]
     attitude: Literal["determined", "ideal"] = "determined"
     outage: bool = True

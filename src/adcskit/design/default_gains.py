@@ -1,0 +1,53 @@
+"""Controller gains for a spacecraft that gives none: computed from its own inertia, orbit,
+field and torquers, never inherited from a published mission.
+
+- ``bdot_gain``: the largest B-dot gain that keeps the coils out of saturation at the design
+  rate, C = -m_max / (w_ref |B|_max) (Gießelmann 2006, eq. 7.3), with m_max the weakest coil,
+  |B|_max = 2 B0 (R_E / r_p)^3 the dipole's polar field at perigee (eq. 3.6) and w_ref the
+  larger of the initial body rate and 2 n (the rate at which the field turns in an orbit, so
+  that a scenario starting at rest still gets a finite gain).
+- ``lqr_gain``: the magnetic LQR of Gießelmann (2006) §5.2 synthesised for this inertia and
+  orbit: the plant F (eq. 2.70 with physical signs), the orbit-averaged dipole input G_avg
+  (eq. 5.42), Q (eq. 5.44) with the document's tuning q = 20000, k1 = 0.001, k2 = 1e-5, and
+  K = G_avg^T P from the algebraic Riccati equation (eq. 5.31-5.32). For Compass-1 this is the
+  published gain (eq. 7.8) to about 0.2 % (tests/design).
+"""
+
+import math
+
+import numpy as np
+
+from adcskit.design.lqr import (
+    averaged_control_input_analytic,
+    lqr_gain,
+    plant_matrix,
+    weighting_matrix,
+)
+from adcskit.ephemeris.constants import MU_EARTH, R_EARTH_IGRF
+
+LQR_Q, LQR_K1, LQR_K2 = 20000.0, 0.001, 1e-5  # Gießelmann 2006, §5.2.6 and eq. 7.8
+
+
+def polar_field_t(b0_t: float, radius_m: float) -> float:
+    """|B| of the centred dipole over a pole, 2 B0 (R_E / r)^3 (Gießelmann 2006, eq. 3.6)."""
+    return 2.0 * b0_t * (R_EARTH_IGRF / radius_m) ** 3
+
+
+def bdot_gain(max_dipole_am2, initial_rate_rad_s: float, mean_motion_rad_s: float,
+              b0_t: float, perigee_radius_m: float) -> float:
+    """C [A m^2 s/T], negative: -min(m_max) / (max(|w_0|, 2 n) |B|_max) (eq. 7.3)."""
+    m_max = float(np.min(np.atleast_1d(max_dipole_am2)))
+    w_ref = max(float(initial_rate_rad_s), 2.0 * mean_motion_rad_s)
+    return -m_max / (w_ref * polar_field_t(b0_t, perigee_radius_m))
+
+
+def lqr_gain_for(inertia_diagonal_kg_m2, semi_major_axis_m: float,
+                 magnetic_inclination_rad: float, b0_t: float) -> np.ndarray:
+    """K (3, 6) of u = -K x for the principal inertia (roll, pitch, yaw = body 1, 2, 3 on the
+    Compass-1 orbit frame), eq. 5.31-5.44."""
+    w0 = math.sqrt(MU_EARTH / semi_major_axis_m**3)
+    F = plant_matrix(inertia_diagonal_kg_m2, w0)
+    G_avg = averaged_control_input_analytic(inertia_diagonal_kg_m2, semi_major_axis_m,
+                                            magnetic_inclination_rad, b0_t)
+    K, _ = lqr_gain(F, G_avg, weighting_matrix(LQR_Q, LQR_K1, LQR_K2))
+    return K
