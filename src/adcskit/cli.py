@@ -154,12 +154,17 @@ def campaign(
             _fail(str(exc))
     if not quiet:
         table = Table(title=f"{summ['runs']} runs, {summ['failed']} failed")
-        for col in ("metric", "p50", "p95", "p99", "max"):
+        for col in ("metric", "unit", "runs", "p50", "p95", "p99", "max"):
             table.add_column(col)
         for name, st in summ["metrics"].items():
-            if st["runs"]:
-                table.add_row(name, *(f"{st[k]:.4g}" for k in ("p50", "p95", "p99", "max")))
+            values = [f"{st[k]:.4g}" for k in ("p50", "p95", "p99", "max")] if st["runs"] \
+                else ["-"] * 4
+            if st["runs"] and not st["p99_reliable"]:
+                values[2] += "*"
+            table.add_row(name, st["units"], st["reached"].removesuffix(" runs"), *values)
         Console().print(table)
+        if any(st["runs"] and not st["p99_reliable"] for st in summ["metrics"].values()):
+            typer.echo("* p99 of fewer than 100 runs: an interpolation of the largest runs")
         if summ["failed"]:
             typer.echo(f"failed seeds: {summ['failed_seeds']}")
         typer.echo(f"wrote {out}/campaign.nc, {out}/summary.json, {out}/report.html")

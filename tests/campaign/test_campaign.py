@@ -56,10 +56,36 @@ def test_summary_has_percentiles_and_the_runs_differ(reference):
     assert (out / "report.html").exists() and (out / "envelopes.png").exists()
 
 
+def test_campaign_file_keeps_every_draw_and_unit(reference):
+    """campaign.nc: each run's drawn values beside its seed (the same draw that realise()
+    gives), a unit on every metric; unreached metrics are '0 of N runs'; p99 of 6 runs is
+    flagged."""
+    from adcskit.scenario import realise
+
+    out, summary = reference
+    ds, sc = load(out), scenario()
+    for k, seed in enumerate(ds["seed"].values):
+        run_k = realise(sc, int(seed))
+        np.testing.assert_array_equal(ds["drawn_initial_w_bn_body_rad_s"].values[k],
+                                      run_k.initial.w_bn_body_rad_s)
+        np.testing.assert_array_equal(ds["drawn_spacecraft_inertia_kg_m2"].values[k],
+                                      np.ravel(run_k.spacecraft.inertia_kg_m2))
+    assert ds["drawn_initial_w_bn_body_rad_s"].attrs["units"] == "rad/s"
+    assert ds["drawn_spacecraft_inertia_kg_m2"].attrs["units"] == "kg m^2"
+    metric_vars = [n for n, v in ds.data_vars.items() if v.dims == ("run",) and n != "failed"
+                   and not n.startswith("drawn_")]
+    assert all(ds[n].attrs["units"] != "" for n in metric_vars)
+    assert ds["final_body_rate_rad_s"].attrs["units"] == "rad/s"
+    # from up to 0.52 rad/s, 300 s of B-dot cannot reach the 0.005 rad/s threshold
+    assert summary["metrics"]["detumble_time_s"]["reached"] == "0 of 6 runs"
+    assert summary["metrics"]["final_body_rate_rad_s"]["p99_reliable"] is False
+    assert "0 of 6 runs" in (out / "report.html").read_text()
+
+
 def test_campaign_report_renders_in_headless_chromium(reference, chromium_dom):
     dom, console = chromium_dom(reference[0] / "report.html")
     assert 'data-images="2/2"' in dom and not console, console  # metrics.png, envelopes.png
-    assert "final_body_rate_rad_s p95" in dom
+    assert "final body rate [rad/s]" in dom and "p95" in dom  # names with units
 
 
 def test_chunk_size_does_not_change_a_bit(reference, tmp_path):

@@ -40,12 +40,12 @@ def test_run_writes_every_file_with_the_metrics(run_dir):
         assert key in summary
     assert summary["mode_switch_times_s"][0]["from"] == 2  # starts in outage (Sun on +b3)
     html = (run_dir / "report.html").read_text()
-    assert "nadir_error_deg.max" in html and 'name = "report-check"' in html
+    assert "nadir error [deg].max" in html and 'name = "report-check"' in html  # with units
     assert "src='data:image/png;base64," in html and "http" not in html.split("<body>")[1]
 
 
 def test_report_renders_in_headless_chromium(run_dir, chromium_dom):
     dom, console = chromium_dom(run_dir / "report.html")
-    assert 'data-images="4/4"' in dom  # every plot decoded (the page's own check)
+    assert 'data-images="5/5"' in dom  # every plot decoded (the page's own check)
     assert not console, console
     assert "<table>" in dom and "report-check" in dom

@@ -113,3 +113,11 @@ def test_docs_scenario_reference_is_current():
     path = Path(__file__).parents[2] / "docs" / "scenario.md"
     assert path.read_text() == reference(), "run: python -m adcskit.scenario.reference > " \
         "docs/scenario.md"
+
+
+def test_every_key_has_a_meaning():
+    """docs/scenario.md gives each key of every table a description (its last column)."""
+    rows = [line for line in reference().splitlines() if line.startswith("| `")]
+    assert len(rows) > 150
+    empty = [row.split("|")[1].strip() for row in rows if row.rstrip().endswith("|  |")]
+    assert empty == []

@@ -9,6 +9,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from adcskit.report.html import write_report  # noqa: E402
+from adcskit.results.dataset import label_from_name  # noqa: E402
 
 KEY_METRICS = ("detumble_time_s", "final_body_rate_rad_s", "nadir_error_deg_max",
                "nadir_error_deg_mean", "mode_switch_first_s", "charge_consumed_c",
@@ -18,6 +19,7 @@ KEY_METRICS = ("detumble_time_s", "final_body_rate_rad_s", "nadir_error_deg_max"
 def plot_metric_distributions(ds, path) -> bool:
     ok = ~ds["failed"].values.astype(bool)
     names = [n for n in KEY_METRICS if n in ds and np.isfinite(ds[n].values[ok]).any()]
+    unreached = [n for n in KEY_METRICS if n in ds and n not in names]
     if not names:
         return False
     fig, axes = plt.subplots(len(names), 2, figsize=(10, 2.6 * len(names)),
@@ -26,17 +28,22 @@ def plot_metric_distributions(ds, path) -> bool:
         x = ds[name].values[ok]
         x = np.sort(x[np.isfinite(x)])
         ax_h.hist(x, bins=min(40, max(5, x.size // 5)), color="tab:blue", alpha=0.8)
-        ax_h.set_xlabel(name)
+        ax_h.set_xlabel(f"{label_from_name(name)}: {x.size} of {ok.sum()} runs")
         ax_h.set_ylabel("runs")
         ax_c.step(x, np.arange(1, x.size + 1) / x.size, where="post", color="k", lw=1.2)
         for p, style in ((50, ":"), (95, "--"), (99, "-.")):
-            ax_c.axvline(np.percentile(x, p), color="tab:red", ls=style, lw=1, label=f"p{p}")
-        ax_c.set_xlabel(name)
+            few = p == 99 and x.size < 100
+            ax_c.axvline(np.percentile(x, p), color="tab:red", ls=style, lw=1,
+                         label=f"p{p}" + (f" (only {x.size} runs)" if few else ""))
+        ax_c.set_xlabel(label_from_name(name))
         ax_c.set_ylabel("fraction of runs")
         ax_c.legend(fontsize=8, loc="lower right")
         for ax in (ax_h, ax_c):
             ax.grid(True, alpha=0.3)
     axes[0, 0].set_title(f"{ok.sum()} runs: histograms")
+    if unreached:
+        missing = ", ".join(label_from_name(n) for n in unreached)
+        fig.suptitle(f"reached by 0 of {ok.sum()} runs: {missing}", fontsize=9, color="tab:red")
     axes[0, 1].set_title("empirical CDFs")
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -67,6 +74,15 @@ def plot_envelopes(ds, path) -> None:
     plt.close(fig)
 
 
+def _metric_row(stats: dict) -> str:
+    """'p50 1.2, p95 3.4, p99 5.6*, max 7.8 (40 of 40 runs)', or '0 of 40 runs'."""
+    if not stats["runs"]:
+        return stats["reached"]
+    flag = "" if stats["p99_reliable"] else "* (fewer than 100 runs)"
+    return (f"p50 {stats['p50']:.4g}, p95 {stats['p95']:.4g}, p99 {stats['p99']:.4g}{flag}, "
+            f"max {stats['max']:.4g} ({stats['reached']})")
+
+
 def write_campaign_report(ds, summary: dict, scenario_toml: str, out: Path) -> None:
     images = []
     if plot_metric_distributions(ds, out / "metrics.png"):
@@ -75,8 +91,8 @@ def write_campaign_report(ds, summary: dict, scenario_toml: str, out: Path) -> N
     images.append(out / "envelopes.png")
     table = {"runs": summary["runs"], "failed": summary["failed"],
              "failed_seeds": summary["failed_seeds"],
-             **{f"{name} {k}": v for name, stats in summary["metrics"].items()
-                for k, v in stats.items() if k != "runs"}}
+             **{label_from_name(name): _metric_row(stats)
+                for name, stats in summary["metrics"].items()}}
     write_report(out / "report.html", scenario_toml, table, images,
                  title=f"adcskit campaign: {summary['scenario']}",
                  description=f"{summary['runs']} runs, percentiles over the runs that did "

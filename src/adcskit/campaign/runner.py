@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from adcskit.results.dataset import write_json, write_netcdf
+from adcskit.results.dataset import unit_from_name, write_json, write_netcdf
 
 HISTORY_POINTS = 200
 
@@ -53,6 +53,39 @@ def flat_metrics(summary: dict) -> dict[str, float]:
     return out
 
 
+def drawn_parameters(base, seeds: list[int]) -> dict:
+    """Every dispersed field's drawn value per run: ``drawn_<path>`` (run[, component]) with
+    the field path and its unit; ``epoch_offset_s`` as seconds from the base epoch."""
+    from adcskit.ephemeris.time import parse_epoch
+    from adcskit.scenario import realise
+
+    runs = [realise(base, s).model_dump(mode="json") for s in seeds]
+    out = {}
+    for path in base.dispersions:
+        if path == "epoch_offset_s":
+            t0 = parse_epoch(base.epoch_utc)
+            values = [(parse_epoch(r["epoch_utc"]) - t0).total_seconds() for r in runs]
+        elif path == "orbit.raan_deg" and base.orbit.model == "sgp4":
+            values = [float(r["orbit"]["tle_line2"][17:25]) for r in runs]
+        else:
+            values = [_get_path(r, path) for r in runs]
+        array = np.asarray(values, float).reshape(len(seeds), -1)
+        name = "drawn_" + path.replace(".", "_")
+        attrs = {"field": path, "units": unit_from_name(path.rsplit(".", 1)[-1]),
+                 "long_name": f"drawn {path}"}
+        if array.shape[1] == 1:
+            out[name] = ("run", array[:, 0], attrs)
+        else:
+            out[name] = (("run", f"{name}_component"), array, attrs)
+    return out
+
+
+def _get_path(table: dict, path: str):
+    for key in path.split("."):
+        table = table[key]
+    return table
+
+
 def simulate_chunk(scenario_toml: str, seeds: list[int]) -> xr.Dataset:
     """Per-run metrics and decimated histories of ``seeds`` (one vmap batch)."""
     import tomllib
@@ -85,7 +118,9 @@ def simulate_chunk(scenario_toml: str, seeds: list[int]) -> xr.Dataset:
         else:
             rows.append({})
     names = sorted({n for r in rows for n in r})
-    data = {n: ("run", np.array([r.get(n, math.nan) for r in rows]), {}) for n in names}
+    data = {n: ("run", np.array([r.get(n, math.nan) for r in rows]),
+                {"units": unit_from_name(n), "long_name": n.replace("_", " ")}) for n in names}
+    data.update(drawn_parameters(base, seeds))
     data["failed"] = ("run", np.array(failed), {"long_name": "NaN or Inf in the run's state"})
     data["body_rate_norm"] = (("run", "history_time"), np.array(rate_hist),
                               {"units": "rad/s", "long_name": "|w_bn|, decimated"})
@@ -225,17 +260,26 @@ def _assemble(paths: list[Path], target: Path, scenario_toml: str, runs: int) ->
     write_netcdf(ds, target)
 
 
+P99_MIN_RUNS = 100  # below this the 99th percentile is an interpolation of the largest runs
+
+
 def campaign_summary(ds: xr.Dataset) -> dict:
-    """p50, p95, p99 and max of every metric over the runs that did not fail."""
+    """p50, p95, p99 and max of every metric over the runs that did not fail, with its unit
+    and how many runs reached it ("0 of N runs": none); p99 of fewer than 100 runs is
+    flagged (``p99_reliable``)."""
     ok = ~ds["failed"].values.astype(bool)
     metrics = {}
     for name, var in ds.data_vars.items():
-        if var.dims != ("run",) or name == "failed":
+        if var.dims != ("run",) or name == "failed" or name.startswith("drawn_"):
             continue
         x = var.values[ok].astype(float)
         x = x[np.isfinite(x)]
-        metrics[name] = ({"p50": float(np.percentile(x, 50)), "p95": float(np.percentile(x, 95)),
+        stats = {"units": var.attrs.get("units", unit_from_name(name)), "runs": int(x.size),
+                 "reached": f"{x.size} of {int(ok.sum())} runs"}
+        if x.size:
+            stats.update({"p50": float(np.percentile(x, 50)), "p95": float(np.percentile(x, 95)),
                           "p99": float(np.percentile(x, 99)), "max": float(x.max()),
-                          "runs": int(x.size)} if x.size else {"runs": 0})
+                          "p99_reliable": bool(x.size >= P99_MIN_RUNS)})
+        metrics[name] = stats
     return {"runs": int(ds.sizes["run"]), "failed": int((~ok).sum()),
             "failed_seeds": ds["seed"].values[~ok].tolist(), "metrics": metrics}

@@ -1,23 +1,88 @@
-"""Plots a reader of the documents expects, written as PNG files."""
+"""Plots a reader of the documents expects. Each helper returns its matplotlib ``Figure``;
+given ``path`` it also writes a PNG, given ``ax`` (an Axes, or a sequence of them for the
+stacked plots) it draws into a notebook's own axes. Every time plot shades eclipse (from the
+logged Sun vector and position, cylindrical shadow) and carries orbits on a second axis."""
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from adcskit.ephemeris.constants import MU_EARTH
 
 
-def plot_rate_and_dipole(ds, path, threshold_rad_s=None, detumble_time_s=None, inertia=None):
+def _figure(n_panels: int, ax, figsize, sharex=True):
+    """(figure, list of n_panels axes): new ones, or the caller's ``ax``."""
+    if ax is not None:
+        axes = list(np.atleast_1d(ax))
+        if len(axes) != n_panels:
+            raise ValueError(f"ax: {len(axes)} axes given; expected {n_panels}")
+        return axes[0].figure, axes
+    fig, axes = plt.subplots(n_panels, 1, figsize=figsize, sharex=sharex,
+                             constrained_layout=True, squeeze=False)
+    return fig, list(axes[:, 0])
+
+
+def _finish(fig, path, owned: bool):
+    if path is not None:
+        fig.savefig(path, dpi=110)
+    if owned and path is not None:
+        plt.close(fig)
+    return fig
+
+
+def orbital_period_s(ds) -> float | None:
+    """T = 2 pi sqrt(a^3 / mu) with a from vis-viva at the first logged state."""
+    if "r_eci" not in ds or "v_eci" not in ds:
+        return None
+    r = np.linalg.norm(ds["r_eci"].values[0])
+    v = np.linalg.norm(ds["v_eci"].values[0])
+    a = 1.0 / (2.0 / r - v * v / MU_EARTH)
+    return float(2 * np.pi * np.sqrt(a**3 / MU_EARTH)) if a > 0 else None
+
+
+def eclipse_mask(ds) -> np.ndarray | None:
+    """True where the spacecraft is in the Earth's cylindrical shadow (needs sun_eci)."""
+    if "sun_eci" not in ds or "r_eci" not in ds:
+        return None
+    from adcskit.ephemeris.sun import cylindrical_shadow
+
+    return np.asarray(cylindrical_shadow(ds["r_eci"].values, ds["sun_eci"].values)) < 0.5
+
+
+def _time_axis(ds):
+    t = ds["time"].values
+    return (t / 3600.0, 3600.0, "time since epoch [h]") if t[-1] > 4 * 3600 else \
+        (t, 1.0, "time since epoch [s]")
+
+
+def _decorate_time(axes, ds, scale: float, xlabel: str):
+    """Eclipse shading on every panel, orbits on top, the UTC epoch in the x label."""
+    t = ds["time"].values / scale
+    dark = eclipse_mask(ds)
+    for ax in axes:
+        if dark is not None and dark.any():
+            ax.fill_between(t, 0, 1, where=dark, transform=ax.get_xaxis_transform(),
+                            color="0.5", alpha=0.15, lw=0, label="_eclipse")
+        ax.grid(True, which="both", alpha=0.3)
+    period = orbital_period_s(ds)
+    if period:
+        k = period / scale
+        top = axes[0].secondary_xaxis("top", functions=(lambda x: x / k, lambda n: n * k))
+        top.set_xlabel("orbits" + (" (grey: eclipse)" if dark is not None and dark.any()
+                                   else ""))
+    epoch = ds.attrs.get("epoch_utc")
+    axes[-1].set_xlabel(xlabel + (f" (epoch {epoch} UTC)" if epoch else ""))
+
+
+def plot_rate_and_dipole(ds, path=None, threshold_rad_s=None, detumble_time_s=None,
+                         inertia=None, ax=None):
     """|w_bn| (log scale), the commanded dipole per axis and, given the inertia, the kinetic
     energy 1/2 w^T I w with the coils' total current (Gießelmann Fig. 7.1-7.4)."""
-    t = ds["time"].values
+    t, scale, xlabel = _time_axis(ds)
     w = np.linalg.norm(ds["w_bn_body"].values, axis=-1)
     m = ds["m_cmd"].values
     commanded = bool(np.any(m != 0))  # a passive run has no dipole or current to show
     rows = 1 + commanded + (inertia is not None)
-    fig, axes = plt.subplots(rows, 1, figsize=(9, 3.2 * rows + 0.2), sharex=True,
-                             constrained_layout=True, squeeze=False)
-    axes = axes[:, 0]
+    fig, axes = _figure(rows, ax, (9, 3.2 * rows + 0.6))
     ax1 = axes[0]
     ax1.semilogy(t, w, color="k", lw=1.2, label="|ω_bn|")
     for k, name in enumerate("xyz"):
@@ -26,21 +91,19 @@ def plot_rate_and_dipole(ds, path, threshold_rad_s=None, detumble_time_s=None, i
     if threshold_rad_s is not None:
         ax1.axhline(threshold_rad_s, color="tab:red", ls="--", lw=1,
                     label=f"threshold {threshold_rad_s} rad/s")
-    if detumble_time_s is not None and detumble_time_s > t[0]:
-        ax1.axvline(detumble_time_s, color="tab:red", lw=1,
+    if detumble_time_s is not None and detumble_time_s > ds["time"].values[0]:
+        ax1.axvline(detumble_time_s / scale, color="tab:red", lw=1,
                     label=f"detumbled at {detumble_time_s:.0f} s")
     ax1.set_ylabel("body rate [rad/s]")
     ax1.set_ylim(bottom=max(1e-5, w.min() / 2))
-    ax1.grid(True, which="both", alpha=0.3)
     ax1.legend(loc="upper right", fontsize=8, ncol=2)
     ax1.set_title(f"{ds.attrs.get('scenario', '')}: body rate"
-                  + (" and commanded dipole" if commanded else ""))
+                  + (" and commanded dipole" if commanded else ""), pad=28)
     if commanded:
         ax2 = axes[1]
         for k, name in enumerate("xyz"):
-            ax2.plot(t, m[:, k] * 1e3, lw=0.7, label=f"m_{name}")
-        ax2.set_ylabel("dipole [mA m²]")
-        ax2.grid(True, alpha=0.3)
+            ax2.plot(t, m[:, k], lw=0.7, label=f"m_{name}")
+        ax2.set_ylabel("commanded dipole [A m²]")
         ax2.legend(loc="upper right", fontsize=8)
     if inertia is not None:
         I = np.diag(inertia) if np.ndim(inertia) == 1 else np.asarray(inertia)
@@ -49,48 +112,44 @@ def plot_rate_and_dipole(ds, path, threshold_rad_s=None, detumble_time_s=None, i
         ax3 = axes[-1]
         ax3.semilogy(t, np.maximum(energy, 1e-30), color="k", lw=1.0, label="kinetic energy")
         ax3.set_ylabel("kinetic energy [J]")
-        ax3.grid(True, which="both", alpha=0.3)
         if commanded and "charge_c" in ds:
-            current_ma = np.gradient(ds["charge_c"].values, t) * 1e3
+            current_ma = np.gradient(ds["charge_c"].values, ds["time"].values) * 1e3
             ax4 = ax3.twinx()
             ax4.plot(t, current_ma, color="tab:orange", lw=0.6, label="coil current (sum)")
             ax4.set_ylabel("coil current [mA]", color="tab:orange")
         ax3.legend(loc="upper right", fontsize=8)
-    axes[-1].set_xlabel("time since epoch [s]")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _decorate_time(axes, ds, scale, xlabel)
+    return _finish(fig, path, ax is None)
 
 
-def plot_disturbances(ds, path):
+def plot_disturbances(ds, path=None, ax=None):
     """|T| of each disturbance source on a log scale, and the components of the largest."""
     names = [n for n in ("gravity_gradient", "magnetic", "drag", "srp") if f"torque_{n}" in ds]
-    t = ds["time"].values
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True, constrained_layout=True)
+    t, scale, xlabel = _time_axis(ds)
+    fig, (ax1, ax2) = _figure(2, ax, (9, 7))
     peak = {}
     for n in names:
         mag = np.linalg.norm(ds[f"torque_{n}"].values, axis=-1)
         peak[n] = mag.max()
         ax1.semilogy(t, np.maximum(mag, 1e-30), lw=0.9, label=n.replace("_", " "))
     ax1.set_ylabel("|torque| [N m]")
-    ax1.grid(True, which="both", alpha=0.3)
     ax1.legend(loc="lower right", fontsize=8)
-    ax1.set_title(f"{ds.attrs.get('scenario', '')}: disturbance torques by source")
+    ax1.set_title(f"{ds.attrs.get('scenario', '')}: disturbance torques by source", pad=28)
     floor = max(1e-30, min(v for v in peak.values() if v > 0) / 10) if any(peak.values()) else 1e-30
     ax1.set_ylim(bottom=floor)
     top = max(peak, key=peak.get)
     for k, axis in enumerate("xyz"):
         ax2.plot(t, ds[f"torque_{top}"].values[:, k], lw=0.8, label=f"{axis}")
     ax2.set_ylabel(f"{top.replace('_', ' ')} [N m]")
-    ax2.set_xlabel("time since epoch [s]")
-    ax2.grid(True, alpha=0.3)
     ax2.legend(loc="upper right", fontsize=8)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _decorate_time([ax1, ax2], ds, scale, xlabel)
+    return _finish(fig, path, ax is None)
 
 
-def plot_floquet_sweep(q, mu, path, label=""):
+def plot_floquet_sweep(q, mu, path=None, label="", ax=None):
     """Max |characteristic multiplier| against q (Gießelmann Fig. 7.5)."""
-    fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
+    owned = ax is None
+    fig, (ax,) = _figure(1, ax, (8, 4.5))
     ax.semilogx(q, mu, "k-", lw=1.2)
     ax.axhline(1.0, color="tab:red", ls="--", lw=1, label="stability limit |mu| = 1")
     k = int(np.argmin(mu))
@@ -101,72 +160,88 @@ def plot_floquet_sweep(q, mu, path, label=""):
     ax.set_title(f"{label}: Floquet stability of the magnetic LQR")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="upper left", fontsize=8)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return _finish(fig, path, owned)
 
 
-def _time_axis(ds):
-    t = ds["time"].values
-    return (t / 3600.0, "time since epoch [h]") if t[-1] > 4 * 3600 else (t, "time since epoch [s]")
-
-
-def plot_attitude(ds, path, frame: str, boresight_body):
+def plot_attitude(ds, path=None, frame: str = "compass1-orbit", boresight_body=(0, 0, 1),
+                  ax=None):
     """Attitude error per axis (rotation vector of A_BT) and the payload's nadir error, the
     stacks of Gießelmann Fig. 7.6-7.16 and Pareschi Fig. 9-12."""
     from adcskit.results.metrics import attitude_error, nadir_error_deg
 
-    t, xlabel = _time_axis(ds)
+    t, scale, xlabel = _time_axis(ds)
     err = np.degrees(attitude_error(ds, frame))
     nadir = nadir_error_deg(ds, boresight_body)
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True, constrained_layout=True)
+    fig, (ax1, ax2) = _figure(2, ax, (9, 7))
     for k, name in enumerate("xyz"):
         ax1.plot(t, err[:, k], lw=0.8, label=f"α_{name}")
     ax1.set_ylabel(f"attitude error w.r.t. {frame} [deg]")
-    ax1.grid(True, alpha=0.3)
     ax1.legend(loc="upper right", fontsize=8)
-    ax1.set_title(f"{ds.attrs.get('scenario', '')}: attitude and nadir pointing error")
+    ax1.set_title(f"{ds.attrs.get('scenario', '')}: attitude and nadir pointing error", pad=28)
     ax2.plot(t, nadir, color="k", lw=0.9, label=f"boresight {list(boresight_body)} to nadir")
     if "mode" in ds and (ds["mode"].values == 2).any():  # Compass-1 outage intervals
         out = ds["mode"].values == 2
         ax2.fill_between(t, 0, nadir.max(), where=out, color="tab:orange", alpha=0.25,
                          label="determination outage")
     ax2.set_ylabel("nadir error [deg]")
-    ax2.set_xlabel(xlabel)
-    ax2.grid(True, alpha=0.3)
     ax2.legend(loc="upper right", fontsize=8)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _decorate_time([ax1, ax2], ds, scale, xlabel)
+    return _finish(fig, path, ax is None)
 
 
-def plot_actuators(ds, path):
+def plot_actuators(ds, path=None, ax=None):
     """Applied dipole, control torque, wheel speeds and the mode flag (Pareschi Fig. 15-17)."""
-    t, xlabel = _time_axis(ds)
+    t, scale, xlabel = _time_axis(ds)
     panels = ["dipole", "torque"] + (["wheels"] if "wheel_speed" in ds else []) + (
         ["mode"] if "mode" in ds else [])
-    fig, axes = plt.subplots(len(panels), 1, figsize=(9, 2.2 * len(panels) + 1), sharex=True,
-                             constrained_layout=True)
-    for ax, panel in zip(axes, panels, strict=True):
+    fig, axes = _figure(len(panels), ax, (9, 2.2 * len(panels) + 1.4))
+    for ax_k, panel in zip(axes, panels, strict=True):
         if panel == "dipole":
             for k, name in enumerate("xyz"):
-                ax.plot(t, ds["m_act"].values[:, k], lw=0.7, label=f"m_{name}")
-            ax.set_ylabel("dipole [A m²]")
-            ax.set_title(f"{ds.attrs.get('scenario', '')}: actuators")
+                ax_k.plot(t, ds["m_act"].values[:, k], lw=0.7, label=f"m_{name}")
+            ax_k.set_ylabel("applied dipole [A m²]")
+            ax_k.set_title(f"{ds.attrs.get('scenario', '')}: actuators", pad=28)
         elif panel == "torque":
             total = ds["torque_control"].values + (
                 ds["torque_wheels"].values if "torque_wheels" in ds else 0.0)
             for k, name in enumerate("xyz"):
-                ax.plot(t, total[:, k], lw=0.7, label=f"T_{name}")
-            ax.set_ylabel("control torque [N m]")
+                ax_k.plot(t, total[:, k], lw=0.7, label=f"T_{name}")
+            ax_k.set_ylabel("control torque [N m]")
         elif panel == "wheels":
             speed = ds["wheel_speed"].values * 60 / (2 * np.pi)
             for k in range(speed.shape[1]):
-                ax.plot(t, speed[:, k], lw=0.8, label=f"wheel {k + 1}")
-            ax.set_ylabel("wheel speed [rpm]")
+                ax_k.plot(t, speed[:, k], lw=0.8, label=f"wheel {k + 1}")
+            ax_k.set_ylabel("wheel speed [rpm]")
         else:
-            ax.step(t, ds["mode"].values, where="post", color="k", lw=0.9, label="mode")
-            ax.set_ylabel("mode flag")
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
-    axes[-1].set_xlabel(xlabel)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+            mode = ds["mode"].values
+            ax_k.step(t, mode, where="post", color="k", lw=0.9, label="mode")
+            levels = np.unique(mode)
+            ax_k.set_yticks(levels)  # integer flags, not a 0.96-1.04 axis for a constant one
+            ax_k.set_ylim(levels.min() - 0.5, levels.max() + 0.5)
+            ax_k.set_ylabel("mode flag")
+        ax_k.legend(loc="upper right", fontsize=8)
+    _decorate_time(axes, ds, scale, xlabel)
+    return _finish(fig, path, ax is None)
+
+
+def plot_ground_track(ds, path=None, ax=None):
+    """Geodetic latitude against longitude (WGS-84), eclipse in grey."""
+    owned = ax is None
+    fig, (ax,) = _figure(1, ax, (9, 4.8))
+    lon, lat = ds["longitude"].values, ds["latitude"].values
+    lon_wrapped = np.where(np.abs(np.diff(lon, prepend=lon[0])) > 180, np.nan, lon)
+    ax.plot(lon_wrapped, lat, color="tab:blue", lw=0.9, label="ground track")
+    dark = eclipse_mask(ds)
+    if dark is not None and dark.any():
+        ax.plot(lon[dark], lat[dark], ".", color="0.4", ms=1.5, label="in eclipse")
+    ax.plot(lon[0], lat[0], "go", ms=5, label="start")
+    ax.set_xlim(-180, 180)
+    ax.set_ylim(-90, 90)
+    ax.set_xticks(range(-180, 181, 60))
+    ax.set_yticks(range(-90, 91, 30))
+    ax.set_xlabel("longitude [deg]")
+    ax.set_ylabel("geodetic latitude [deg]")
+    ax.set_title(f"{ds.attrs.get('scenario', '')}: ground track")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="lower left", fontsize=8)
+    return _finish(fig, path, owned)

@@ -2,15 +2,24 @@
 
 from pathlib import Path
 
-from adcskit.report.html import write_report
-from adcskit.report.plots import (
+import matplotlib
+
+matplotlib.use("Agg")  # files only: no display needed
+from adcskit.report.html import write_report  # noqa: E402
+from adcskit.report.plots import (  # noqa: E402
     plot_actuators,
     plot_attitude,
     plot_disturbances,
+    plot_ground_track,
     plot_rate_and_dipole,
 )
-from adcskit.results.dataset import write_json, write_netcdf
-from adcskit.results.metrics import BORESIGHTS, target_frame
+from adcskit.results.dataset import (  # noqa: E402
+    label_from_name,
+    unit_from_name,
+    write_json,
+    write_netcdf,
+)
+from adcskit.results.metrics import BORESIGHTS, target_frame  # noqa: E402
 
 
 def write_run(ds, scenario, summary: dict, out: Path) -> list[str]:
@@ -19,8 +28,11 @@ def write_run(ds, scenario, summary: dict, out: Path) -> list[str]:
     write_netcdf(ds, out / "results.nc")
     write_json(summary, out / "summary.json")
     plots = ["rates.png"]
+    detumbles = scenario.fsw.controller == "bdot" or (
+        scenario.fsw.controller == "detumble-track" and scenario.fsw.initial_mode == "detumble")
     plot_rate_and_dipole(ds, out / "rates.png", summary["detumble_threshold_rad_s"],
-                         summary["detumble_time_s"], inertia=scenario.inertia)
+                         summary["detumble_time_s"] if detumbles else None,
+                         inertia=scenario.inertia)
     frame = target_frame(scenario)
     if frame != "none":
         plot_attitude(ds, out / "attitude.png", frame,
@@ -31,7 +43,13 @@ def write_run(ds, scenario, summary: dict, out: Path) -> list[str]:
         plots.append("disturbances.png")
     plot_actuators(ds, out / "actuators.png")
     plots.append("actuators.png")
-    write_report(out / "report.html", ds.attrs["scenario_toml"], summary,
+    if "latitude" in ds:
+        plot_ground_track(ds, out / "ground_track.png")
+        plots.append("ground_track.png")
+    table = {k if unit_from_name(k) == "1" else label_from_name(k): v for k, v in summary.items()}
+    write_report(out / "report.html", ds.attrs["scenario_toml"], table,
                  [out / p for p in plots], title=f"adcskit run: {scenario.name}",
                  description=scenario.description)
     return ["results.nc", "summary.json", *plots, "report.html"]
+
+

@@ -60,6 +60,36 @@ def make_dataset(prep, logs: dict, compile_s: float, wall_s: float, seeds=None) 
     )
 
 
+# unit tokens of the naming convention (``final_body_rate_rad_s``, ``nadir_error_deg_mean``):
+# anywhere in a name, then the short ones only at its end
+UNIT_TOKENS = (("rad_s", "rad/s"), ("kg_m2", "kg m^2"), ("am2", "A m^2"), ("deg", "deg"),
+               ("rpm", "rpm"), ("nm", "N m"), ("nt", "nT"), ("km", "km"))
+UNIT_ENDINGS = (("m2", "m^2"), ("m", "m"), ("s", "s"), ("c", "C"), ("t", "T"))
+
+
+def unit_from_name(name: str) -> str:
+    """The unit a metric or field name carries ('1' for none)."""
+    padded = f"_{name}_"
+    for token, unit in UNIT_TOKENS:
+        if f"_{token}_" in padded:
+            return unit
+    for token, unit in UNIT_ENDINGS:
+        if name.endswith(f"_{token}"):
+            return unit
+    return "1"
+
+
+def label_from_name(name: str) -> str:
+    """An axis label: the name in words with its unit, 'final body rate [rad/s]'."""
+    unit = unit_from_name(name)
+    words = f"_{name}_"
+    for token, u in UNIT_TOKENS + UNIT_ENDINGS:
+        if u == unit and f"_{token}_" in words:
+            words = words.replace(f"_{token}_", "_", 1)
+            break
+    return f"{words.strip('_').replace('_', ' ')} [{unit}]"
+
+
 def _utc_now() -> str:
     from datetime import UTC, datetime
 

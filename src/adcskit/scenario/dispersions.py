@@ -36,12 +36,19 @@ _EXTRA_PATHS = ("epoch_offset_s",)
 
 class Distribution(Strict):
     distribution: Literal["normal", "uniform", "uniform-attitude"]
+    """normal, uniform, or uniform-attitude (a uniformly random quaternion)"""
     mean: Values = 0.0
+    """normal: mean (a number or one per component)"""
     sigma: Values | None = None
+    """normal: standard deviation (a number or one per component)"""
     truncate_sigma: Annotated[float, Field(gt=0)] | None = None
+    """normal: redraw values beyond this many sigma"""
     low: Values | None = None
+    """uniform: lower bound"""
     high: Values | None = None
+    """uniform: upper bound"""
     apply: Literal["add", "scale", "set"] = "add"
+    """add the draw to the value, scale it by (1 + draw), or set it to the draw"""
 
     @model_validator(mode="after")
     def _parameters(self):

@@ -11,9 +11,13 @@ from adcskit.scenario.common import FOV, NonNegative, PositiveFloat, Strict, Vec
 
 class OpticalCoefficients(Strict):
     rho_s: Annotated[float, Field(ge=0, le=1)] = 0.0
+    """specular reflection coefficient (Pareschi et al. 2024, eq. 12)"""
     rho_d: Annotated[float, Field(ge=0, le=1)] = 0.0
+    """diffuse reflection coefficient"""
     rho_a: Annotated[float, Field(ge=0, le=1)] = 1.0
+    """absorption coefficient; rho_s + rho_d + rho_a = 1"""
     drag_coefficient: NonNegative = 2.2
+    """drag coefficient C_D of the surface"""
 
     @model_validator(mode="after")
     def _energy_balance(self):
@@ -27,8 +31,11 @@ class OpticalCoefficients(Strict):
 
 class Facet(OpticalCoefficients):
     area_m2: PositiveFloat
+    """facet area [m^2]"""
     normal: Vector3
+    """outward normal, body axes (normalised on use)"""
     centre_m: Vector3
+    """facet centre from the geometric centre, body axes [m]"""
 
     @field_validator("normal")
     @classmethod
@@ -47,8 +54,11 @@ class Geometry(Strict):
     box_sides_m: Vector3 | None = Field(
         None, description="box: side lengths along body x, y, z [m] (a 3U CubeSat: 0.1, 0.1, 0.34)")
     body: OpticalCoefficients = OpticalCoefficients()
+    """optical and drag coefficients of the body's faces (cube, box, microsat)"""
     panels: OpticalCoefficients = OpticalCoefficients()
+    """optical and drag coefficients of the microsat's solar panels"""
     facets: list[Facet] = []
+    """custom: flat facets, each with area_m2, normal, centre_m and coefficients"""
 
     @model_validator(mode="after")
     def _custom(self):
@@ -63,18 +73,28 @@ class Geometry(Strict):
 class Magnetometer(Strict):
     rate_hz: PositiveFloat | None = Field(None, description="default: the flight-software rate")
     noise_density_nt_per_sqrt_hz: NonNegative | None = None
+    """white noise as a density [nT/sqrt(Hz)], sigma = NSD sqrt(rate)"""
     noise_sigma_nt: NonNegative | None = None
+    """white Gaussian noise, standard deviation per sample [nT]"""
     noise_peak_nt: NonNegative | None = None
+    """uniform noise within +- this peak [nT] (Gießelmann Table 7.4)"""
     periodic_amplitude_nt: Vector3 = [0.0, 0.0, 0.0]
+    """amplitude of a periodic (thermal) error per axis [nT]"""
     periodic_period_s: PositiveFloat | None = Field(
         None, description="period of the periodic error [s] (Compass-1: one orbit, 5920.8 s); "
         "needed when periodic_amplitude_nt is not zero")
     periodic_phase_deg: float = 0.0
+    """phase of the periodic error at epoch [deg]"""
     resolution_nt: NonNegative = 0.0
+    """quantisation step of the reading [nT] (0: none)"""
     bias_nt: Vector3 = [0.0, 0.0, 0.0]
+    """constant bias per axis [nT]"""
     scale_factor: Vector3 = [0.0, 0.0, 0.0]
+    """scale-factor error per axis (0.01: reads 1 % high)"""
     misalignment_deg: Vector3 = [0.0, 0.0, 0.0]
+    """mounting misalignment as a small rotation vector, body axes [deg]"""
     coil_coupling_t_per_am2: list[list[float]] = [[0.0] * 3] * 3
+    """3x3 coupling K of the torquer dipole into the reading [T per A m^2]"""
 
     @model_validator(mode="after")
     def _one_noise(self):
@@ -92,10 +112,14 @@ class SunSensors(Strict):
     layout: Literal["compass1", "custom"] = Field(
         "compass1", description="compass1: five heads on all faces but +b3 (nadir)")
     boresights: list[Vector3] = []
+    """custom: boresight of each head, body axes"""
     fov_deg: FOV = 140.0
     accuracy_deg: NonNegative = 0.0
+    """angular noise of each measured Sun direction, 1 sigma [deg]"""
     rate_hz: PositiveFloat | None = None
+    """sample rate [Hz] (default: the flight-software rate)"""
     misalignment_deg: Vector3 = [0.0, 0.0, 0.0]
+    """mounting misalignment of the heads, rotation vector [deg]"""
 
     @model_validator(mode="after")
     def _custom(self):
@@ -106,26 +130,40 @@ class SunSensors(Strict):
 
 class HorizonSensor(Strict):
     boresight: Vector3 = [1.0, 0.0, 0.0]
+    """boresight, body axes (nominally nadir)"""
     fov_deg: FOV = 33.0
     accuracy_deg: NonNegative = 1.0
+    """angular noise of the measured nadir, 1 sigma [deg]"""
     rate_hz: PositiveFloat = 30.0
+    """sample rate [Hz]"""
     misalignment_deg: Vector3 = [0.0, 0.0, 0.0]
+    """mounting misalignment, rotation vector [deg]"""
 
 
 class Gyro(Strict):
     rate_hz: PositiveFloat | None = None
+    """sample rate [Hz] (default: the flight-software rate)"""
     arw_deg_per_sqrt_h: NonNegative = 0.0
+    """angle random walk [deg/sqrt(h)]"""
     bias_instability_deg_per_h: NonNegative = 0.0
+    """steady-state standard deviation of the drifting bias [deg/h]"""
     bias_correlation_s: PositiveFloat = 3600.0
+    """correlation time of the bias (first-order Gauss-Markov) [s]"""
     initial_bias_deg_per_h: Vector3 = [0.0, 0.0, 0.0]
+    """bias at epoch per axis [deg/h]"""
     misalignment_deg: Vector3 = [0.0, 0.0, 0.0]
+    """mounting misalignment, rotation vector [deg]"""
 
 
 class Sensors(Strict):
     magnetometer: Magnetometer = Magnetometer()
+    """three-axis magnetometer (always present)"""
     sun: SunSensors | None = None
+    """sun sensor heads (none: no sun sensors)"""
     horizon: HorizonSensor | None = None
+    """horizon (Earth) sensor (none: no horizon sensor)"""
     gyro: Gyro | None = None
+    """rate gyro (none: no gyro)"""
 
 
 class MagnetorquerHardware(Strict):
@@ -133,9 +171,12 @@ class MagnetorquerHardware(Strict):
         0.052, description="saturation dipole of each coil [A m^2]: one value for all three, or "
         "one per body axis x, y, z")
     saturation: Literal["direction-preserving", "per-axis-clip"] = "direction-preserving"
+    """scale the whole command (direction kept) or clip each axis"""
     quantisation_am2: NonNegative = 0.0
+    """command quantisation step [A m^2] (0: none)"""
     rate_limit_am2_s: NonNegative = Field(0.0, description="0: no rate limit")
     noise_am2: NonNegative = 0.0
+    """white noise on the produced dipole, 1 sigma [A m^2]"""
     time_constant_s: NonNegative = Field(0.0, description="RL time constant L/R; 0: instantaneous")
     turns_area_m2: PositiveFloat | None = Field(
         None, description="N A of one coil [m^2] (current = m / NA; Compass-1: 2.082); none: "
@@ -160,9 +201,13 @@ class Wheels(Strict):
     max_speed_rpm: PositiveFloat = Field(description="speed limit [rpm]")
     max_torque_nm: PositiveFloat = Field(description="motor torque limit [N m]")
     torque_rate_limit_nm_s: NonNegative = 0.0
+    """limit on the change of motor torque [N m/s] (0: none)"""
     torque_noise_nm: NonNegative = 0.0
+    """white noise on the motor torque, 1 sigma [N m]"""
     speed_noise_rpm: NonNegative = 0.0
+    """white noise on the measured speed, 1 sigma [rpm]"""
     initial_speed_rpm: list[float] | None = None
+    """speed of each wheel at epoch [rpm] (default: at rest)"""
 
     @field_validator("axes")
     @classmethod
@@ -174,4 +219,6 @@ class Wheels(Strict):
 
 class Actuators(Strict):
     magnetorquer: MagnetorquerHardware = MagnetorquerHardware()
+    """three magnetorquers along the body axes"""
     wheels: Wheels | None = None
+    """reaction wheels (none: no wheels)"""

@@ -24,8 +24,10 @@ class Spacecraft(Strict):
     deploy_time_s: Annotated[float, Field(ge=0)] | None = Field(
         None, description="deploy at this time (otherwise on the flight software's mode flag)")
     residual_dipole_am2: Vector3 = [0.0, 0.0, 0.0]
+    """the spacecraft's own dipole, body axes [A m^2] (see environment.residual_dipole)"""
     cg_m: Vector3 = Field([0.0, 0.0, 0.0], description="centre of mass from the geometric centre")
     geometry: Geometry = Geometry()
+    """the surfaces that drag and solar pressure act on"""
     mass_kg: PositiveFloat | None = Field(
         None, description="total mass [kg] (recorded with the results; the attitude loop does "
         "not need it)")
@@ -59,13 +61,21 @@ class Orbit(Strict):
         description="sgp4 from a TLE; kepler two-body; kepler-j2 with J2 secular drift"
     )
     tle_line1: str | None = None
+    """sgp4: first line of the two-line element set (69 characters, checksum)"""
     tle_line2: str | None = None
+    """sgp4: second line of the two-line element set"""
     semi_major_axis_km: PositiveFloat | None = None
+    """kepler: semi-major axis [km]"""
     eccentricity: Annotated[float, Field(ge=0, lt=1)] | None = None
+    """kepler: eccentricity, 0 <= e < 1"""
     inclination_deg: Annotated[float, Field(ge=0, le=180)] | None = None
+    """kepler: inclination to the GCRS equator [deg]"""
     raan_deg: float | None = None
+    """kepler: right ascension of the ascending node [deg]"""
     arg_perigee_deg: float | None = None
+    """kepler: argument of perigee [deg]"""
     true_anomaly_deg: float | None = None
+    """kepler: true anomaly at epoch [deg]"""
 
     @field_validator("tle_line1", "tle_line2")
     @classmethod
@@ -102,16 +112,25 @@ class Environment(Strict):
         "igrf", description="igrf (spherical harmonics), dipole (tilted centred dipole, degree 1 "
         "IGRF), orbit-dipole (Gießelmann eq. 5.24)")
     igrf_degree: Annotated[int, Field(ge=1, le=13)] = 13
+    """igrf: highest degree of the spherical-harmonic expansion (1..13)"""
     gravity_gradient: bool = True
+    """apply the gravity-gradient torque"""
     drag: bool = False
+    """apply the aerodynamic torque of the facets (needs a geometry)"""
     srp: bool = False
+    """apply the solar-radiation-pressure torque of the facets (needs a geometry)"""
     residual_dipole: bool = False
+    """apply the torque of spacecraft.residual_dipole_am2 in the field"""
     srp_model: Literal["optical", "reflectance"] = Field(
         "optical", description="optical: Pareschi eq. 12; reflectance: Giesselmann eq. 3.5")
     reflectance: Annotated[float, Field(ge=0, le=1)] = 0.6
+    """reflectance: the reflectivity r of Gießelmann eq. 3.5"""
     solar_flux_w_m2: PositiveFloat = 1361.0
+    """solar flux at 1 AU [W/m^2]"""
     shadow: Literal["cylindrical", "conical"] = "cylindrical"
+    """Earth's shadow: cylindrical (umbra only) or conical (umbra and penumbra)"""
     atmosphere: Literal["exponential", "exponential-table", "nrlmsis"] = "exponential-table"
+    """drag density: exponential (one layer), exponential-table (layers), nrlmsis (2.1)"""
     exponential_rho0_kg_m3: PositiveFloat = Field(1.585e-12, description="exponential: rho0")
     exponential_h0_km: Annotated[float, Field(ge=0)] = Field(450.0, description="exponential: h0")
     exponential_scale_height_km: PositiveFloat = Field(60.828, description="exponential: H")
@@ -122,6 +141,7 @@ class Environment(Strict):
 
 class Dynamics(Strict):
     kinematics: Literal["quaternion", "euler-312-313"] = "quaternion"
+    """attitude state: a quaternion, or Euler angles switching 312/313 (Pareschi §5)"""
     euler_switch_tolerance: Annotated[float, Field(gt=0, lt=0.7)] = Field(
         0.1, description="switch 312 -> 313 when |cos theta| < tol, 313 -> 312 when |sin theta| "
         "< tol (Pareschi §5); below 0.7 so that the new set is never near its own singularity")
@@ -129,7 +149,9 @@ class Dynamics(Strict):
 
 class Initial(Strict):
     w_bn_body_rad_s: Vector3 = [0.0, 0.0, 0.0]
+    """initial body rate, body axes [rad/s] (w.r.t. the frame of relative_to)"""
     q_bn: Annotated[list[float], Field(min_length=4, max_length=4)] = [0.0, 0.0, 0.0, 1.0]
+    """initial quaternion [q1, q2, q3, q4], scalar last (w.r.t. the frame of relative_to)"""
     euler_312_deg: Vector3 | None = Field(
         None, description="initial attitude as 312 angles (phi, theta, psi); replaces q_bn")
     relative_to: Literal["inertial", "compass1-orbit", "nadir-x-orbit"] = Field(
@@ -148,10 +170,15 @@ class Initial(Strict):
 
 class Simulation(Strict):
     step_s: PositiveFloat = 0.1
+    """integration step of the truth dynamics (RK4) [s]"""
     duration_s: PositiveFloat | None = None
+    """run length [s] (or duration_orbits)"""
     duration_orbits: PositiveFloat | None = None
+    """run length in orbital periods (or duration_s)"""
     log_interval_s: PositiveFloat = 1.0
+    """interval of the logged samples in results.nc [s], a multiple of step_s"""
     ephemeris_step_s: PositiveFloat = 1.0
+    """grid of the precomputed orbit and environment, interpolated in the loop [s]"""
     seed: Annotated[int, Field(ge=0)] = Field(0, description="seed of the run's random numbers")
 
     @model_validator(mode="after")
@@ -175,18 +202,26 @@ class BDot(Strict):
     discretisation: Literal["forward-euler", "exact"] = Field(
         "forward-euler", description="forward-euler (Gießelmann eq. 5.13) or exact exp(-w_c Ts)")
     engage_delay_s: Annotated[float, Field(ge=0)] = 0.0
+    """no command for this long after the start (filter settling) [s]"""
 
 
 class OnboardModels(Strict):
     """What the flight computer uses as references (Gießelmann §6.3): truth or on-board."""
 
     orbit: Literal["truth", "tle"] = "truth"
+    """on-board orbit: the truth, or SGP4 from the on-board TLE"""
     tle_line1: str | None = None
+    """orbit = tle: first line of the on-board TLE"""
     tle_line2: str | None = None
+    """orbit = tle: second line of the on-board TLE"""
     sun: Literal["truth", "low-precision"] = "truth"
+    """on-board Sun: the truth, or the low-precision model (Gießelmann eq. 6.27-6.32)"""
     sun_constants: Literal["thesis", "almanac"] = "thesis"
+    """low-precision Sun: the thesis's printed constants or the Astronomical Almanac's"""
     field: Literal["truth", "map"] = "truth"
+    """on-board field: the truth, or a latitude-argument map of the IGRF (Gießelmann §6.3)"""
     map_step_deg: PositiveFloat = 0.5
+    """field = map: grid step of the map [deg]"""
 
     @model_validator(mode="after")
     def _tle(self):
@@ -203,8 +238,11 @@ class Determination(Strict):
     """Weights of [magnetometer, Sun, horizon] (Pareschi Table 7: alpha_1, alpha_2)."""
 
     method: Literal["svd", "quest", "q-method", "triad"] = "svd"
+    """svd (Pareschi eq. 30), quest, q-method (Davenport) or triad"""
     weights: Vector3 = [0.80, 0.15, 0.05]
+    """weights of the magnetometer, Sun and horizon vectors"""
     weights_no_horizon: Vector3 = [0.80, 0.20, 0.0]
+    """the weights while the horizon sensor sees no Earth"""
 
 
 class Detumble(Strict):
@@ -216,8 +254,11 @@ class Detumble(Strict):
         None, description="orbit inclination to the magnetic equator; default from the IGRF "
         "dipole axis at epoch")
     derivative_order: Annotated[int, Field(ge=1, le=8)] = 1
+    """order of the Butterworth filter of the field derivative"""
     derivative_cutoff_rad_s: PositiveFloat = 0.06
+    """cutoff of that filter [rad/s]"""
     exit_rate_per_s: PositiveFloat = 0.003
+    """leave detumble when the filtered |d(B/|B|)/dt| falls below this [1/s]"""
     exit_time_s: PositiveFloat | None = Field(
         None, description="exit by timer instead (Giesselmann §7.5: one orbit)")
     min_time_s: Annotated[float, Field(ge=0)] = Field(
@@ -228,7 +269,9 @@ class Tracking(Strict):
     """Nonlinear PD tracking of LVLH (Pareschi eq. 37-40) and its allocation."""
 
     k1: PositiveFloat = 0.001
+    """proportional gain k1 of M = -k1 eps - k2 w_BL [N m] (Pareschi eq. 37)"""
     k2: PositiveFloat = 0.6
+    """derivative gain k2 [N m s] (Pareschi eq. 37)"""
     filters: bool = Field(True, description="Butterworth filters on the determined attitude")
     gyroscopic_compensation: bool = Field(
         False, description="add w x (I w + h_w) to the PD torque (not in the document: without "
@@ -237,12 +280,19 @@ class Tracking(Strict):
         "mean-motion", description="w_LN as n z_L (eq. 38) or |r x v| / r^2 z_L (exact "
         "for a Keplerian orbit)")
     attitude_filter_order: Annotated[int, Field(ge=1, le=8)] = 2
+    """order of the Butterworth filter on the determined attitude"""
     attitude_cutoff_rad_s: PositiveFloat = 0.5
+    """its cutoff [rad/s]"""
     rate_filter_order: Annotated[int, Field(ge=1, le=8)] = 1
+    """order of the Butterworth filter on the rate estimate"""
     rate_cutoff_rad_s: PositiveFloat = 1.0
+    """its cutoff [rad/s]"""
     rate_source: Literal["attitude", "gyro"] = "attitude"
+    """rate from differentiated attitudes, or from the gyro"""
     allocation: Literal["magnetorquers-wheels", "magnetorquers"] = "magnetorquers-wheels"
+    """share the torque between torquers and wheels (Pareschi eq. 45-48), or torquers only"""
     wheel_threshold_t: PositiveFloat = 1e-5
+    """use the x wheel while |B_x| >= this, else the y wheel [T] (Pareschi eq. 45-48)"""
 
 
 class LQR(Strict):
@@ -255,9 +305,13 @@ class LQR(Strict):
         "synthesised for this inertia and orbit as in eq. 5.31-5.44 "
         "(adcskit.design.default_gains)")
     parasitic_dipole_am2: Vector3 = [0.0, 0.0, 0.0]
+    """known parasitic dipole m_p subtracted from the command, body axes [A m^2] (§7.3.7)"""
     attitude: Literal["determined", "ideal"] = "determined"
+    """feed back the determined attitude, or the true one (ideal)"""
     outage: bool = True
+    """no command in eclipse, with the Sun unseen or near the payload boresight (§7.3.10)"""
     nadir_cone_deg: Annotated[float, Field(ge=0, lt=90)] = 45.0
+    """half-angle of the outage cone about +b3 [deg]"""
 
     @field_validator("gains")
     @classmethod
@@ -269,21 +323,30 @@ class LQR(Strict):
 
 class FlightSoftware(Strict):
     period_s: PositiveFloat = 0.5
+    """flight-software period [s], a multiple of simulation.step_s"""
     controller: Literal["bdot", "none", "detumble-track", "magnetic-lqr"] = "bdot"
+    """bdot (Gießelmann §5.1), detumble-track (Pareschi §7), magnetic-lqr (§5.2), none"""
     initial_mode: Literal["detumble", "track"] = Field(
         "detumble", description="detumble-track: start in this mode")
     bdot: BDot = BDot()
+    """bdot: gain and state-variable filter"""
     determination: Determination = Determination()
+    """attitude determination from vector measurements"""
     detumble: Detumble = Detumble()
+    """detumble-track: the normalised B-dot phase and its exit"""
     tracking: Tracking = Tracking()
+    """detumble-track: the nonlinear PD tracking phase"""
     lqr: LQR = LQR()
+    """magnetic-lqr: gains, parasitic dipole, outage"""
     onboard: OnboardModels = OnboardModels()
+    """the reference models the flight computer uses"""
 
 
 class Metrics(Strict):
     """What summary.json reports; pointing metrics need a target frame."""
 
     detumble_threshold_rad_s: PositiveFloat = 0.005
+    """detumbled once |w_bn| stays below this [rad/s]"""
     target_frame: Literal["compass1-orbit", "nadir-x-orbit", "none"] | None = Field(
         None, description="attitude target: default compass1-orbit for magnetic-lqr, "
         "nadir-x-orbit for detumble-track, none otherwise")
@@ -298,19 +361,31 @@ class Scenario(Strict):
     """A complete, validated scenario (SI units inside)."""
 
     name: str = "scenario"
+    """the scenario's name (results, reports, campaign files)"""
     description: str = ""
+    """what the scenario is and where its values come from (the results' comment)"""
     epoch_utc: str | None = Field(
         None, description="ISO-8601 UTC; defaults to the TLE epoch for sgp4 orbits")
     spacecraft: Spacecraft
+    """mass properties, geometry and residual dipole of the spacecraft"""
     orbit: Orbit
+    """the truth orbit: SGP4 from a TLE, or Keplerian elements"""
     environment: Environment = Environment()
+    """the field, disturbances and atmosphere models along the orbit"""
     dynamics: Dynamics = Dynamics()
+    """attitude kinematics of the truth model"""
     initial: Initial = Initial()
+    """attitude and body rate at epoch"""
     simulation: Simulation
+    """integration step, duration, logging and the run's seed"""
     fsw: FlightSoftware = FlightSoftware()
+    """the flight software: rate, controller, determination, mode logic"""
     sensors: Sensors = Sensors()
+    """magnetometer, sun sensors, horizon sensor and gyro models"""
     actuators: Actuators = Actuators()
+    """magnetorquers and reaction wheels"""
     metrics: Metrics = Metrics()
+    """what summary.json reports and against which target"""
     dispersions: dict[str, Distribution] = Field(
         {}, description="field path -> distribution, drawn per run from its seed "
         "(see adcskit.scenario.dispersions)")
