@@ -85,3 +85,14 @@ def test_a_date_before_utc_exits_2_naming_epoch_utc(tmp_path):
     assert proc.stderr.strip().splitlines() == [
         "error: epoch_utc = '1955-06-01T00:00:00Z': before 1960-01-01 UTC, where UTC is "
         "undefined; expected a date from 1960 on"]
+
+
+def test_a_2028_campaign_warns_once_not_per_worker(tmp_path):
+    path = tmp_path / "future.toml"
+    path.write_text('base = "compass1-detumble-ideal"\nepoch_utc = "2028-06-01T00:00:00Z"\n'
+                    "[simulation]\nstep_s = 0.5\nduration_s = 20.0\nlog_interval_s = 10.0\n")
+    proc = _cli("campaign", str(path), "--runs", "2", "--chunk", "1", "-j", "2", "--out",
+                str(tmp_path / "mc"), "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr.strip().splitlines() == [
+        "warning: " + tm.extrapolation_note()]

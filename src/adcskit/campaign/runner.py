@@ -89,14 +89,18 @@ def _get_path(table: dict, path: str):
 def simulate_chunk(scenario_toml: str, seeds: list[int]) -> xr.Dataset:
     """Per-run metrics and decimated histories of ``seeds`` (one vmap batch)."""
     import tomllib
+    import warnings
 
+    from adcskit.ephemeris.time import EarthOrientationExtrapolated
     from adcskit.results.metrics import BORESIGHTS, nadir_error_deg, summary, target_frame
     from adcskit.scenario import scenario_from_dict
     from adcskit.sim import run_batch
 
     base = scenario_from_dict(tomllib.loads(scenario_toml))
     t0 = time.perf_counter()
-    ds = run_batch(base, seeds)
+    with warnings.catch_warnings():  # run_campaign says it once, not each worker
+        warnings.simplefilter("ignore", EarthOrientationExtrapolated)
+        ds = run_batch(base, seeds)
     n_time = ds.sizes["time"]
     stride = max(1, math.ceil(n_time / HISTORY_POINTS))
     frame = target_frame(base)
@@ -200,6 +204,7 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
         raise CampaignError(f"--runs {runs}, --chunk {chunk}, --workers {workers}: expected "
                             "positive integers")
     base = load_scenario(scenario)
+    _warn_if_extrapolated(base)
     scenario_toml = to_toml(base)
     seed0 = base.simulation.seed
     manifest = {"scenario_toml": scenario_toml, "runs": runs, "chunk": chunk, "seed0": seed0}
@@ -245,6 +250,23 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
     write_json(summary, out / "summary.json")
     write_campaign_report(ds, summary, scenario_toml, out)
     return summary
+
+
+def _warn_if_extrapolated(base) -> None:
+    """The Earth-orientation warning of ``adcskit.ephemeris.time``, once for the campaign."""
+    import warnings
+
+    from adcskit.ephemeris.time import (
+        EarthOrientationExtrapolated,
+        extrapolation_note,
+        orientation_extrapolated,
+    )
+    from adcskit.sim import duration_s
+
+    offset = base.dispersions.get("epoch_offset_s")
+    spread = 0.0 if offset is None else 10 * 86400.0  # drawn epochs: look a little further
+    if orientation_extrapolated(base.epoch_utc, duration_s(base) + spread):
+        warnings.warn(EarthOrientationExtrapolated(extrapolation_note()), stacklevel=3)
 
 
 def _assemble(paths: list[Path], target: Path, scenario_toml: str, runs: int) -> None:
