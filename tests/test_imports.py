@@ -1,5 +1,6 @@
-"""The package's imports point one way: scenario -> ephemeris -> components -> loop ->
-results -> simulate -> design/campaign/report -> cli, with the neutral modules below them all.
+"""The package's imports point one way: scenario -> ephemeris -> components -> gain synthesis
+-> loop -> results -> simulate -> tools (closed-loop analysis, campaigns, reports, validation)
+-> cli, with the neutral modules below them all.
 
 Every import counts, at module level or inside a function (an import deferred to dodge a circle
 is still a circle), and importing a submodule counts as importing its package's __init__."""
@@ -19,11 +20,12 @@ LAYERS = [
     {"adcskit.ephemeris"},
     {"adcskit.component", "adcskit.controller", "adcskit.dynamics", "adcskit.sensors",
      "adcskit.actuators", "adcskit.disturbances", "adcskit.fsw"},
+    {"adcskit.design"},  # the design math: gain synthesis, sizing, Floquet (the build uses it)
     {"adcskit.components", "adcskit.loop", "adcskit.build"},
     {"adcskit.results"},
     {"adcskit.simulate"},
-    {"adcskit.design", "adcskit.campaign", "adcskit.report", "adcskit.validation"},
-    {"adcskit.cli", "adcskit.design_cli", "adcskit.__main__"},
+    {"adcskit.design.closed_loop", "adcskit.campaign", "adcskit.report", "adcskit.validation"},
+    {"adcskit._cli", "adcskit.cli", "adcskit.design_cli", "adcskit.__main__"},
 ]
 
 
@@ -36,10 +38,12 @@ MODULES = {module_name(p): p for p in SRC.rglob("*.py")}
 
 
 def layer(mod: str) -> int:
-    for k, group in enumerate(LAYERS):
-        if any(mod == g or mod.startswith(g + ".") for g in group):
-            return k
-    raise AssertionError(f"{mod} belongs to no layer of this test: add it")
+    """The layer of the longest entry of LAYERS that is ``mod`` or a package above it."""
+    matches = [(len(g), k) for k, group in enumerate(LAYERS) for g in group
+               if mod == g or mod.startswith(g + ".")]
+    if not matches:
+        raise AssertionError(f"{mod} belongs to no layer of this test: add it")
+    return max(matches)[1]
 
 
 def resolve(name: str, attr: str | None = None) -> str | None:

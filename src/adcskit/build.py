@@ -14,18 +14,22 @@ import numpy as np
 
 from adcskit.component import LoopClock
 from adcskit.components import build_components
+from adcskit.constants import MU_EARTH
 from adcskit.controller import controller_needs, loop_controller
+from adcskit.design.default_gains import bdot_gain, lqr_gain_for
 from adcskit.dynamics import euler
 from adcskit.dynamics.quaternion import (
     attitude_matrix,
     quaternion_from_matrix,
     quaternion_multiply,
 )
+from adcskit.ephemeris.igrf import dipole_parameters
 from adcskit.ephemeris.table import (
     epoch_position_velocity,
     magnetic_equator_inclination,
     orbital_period_s,
 )
+from adcskit.ephemeris.time import parse_epoch, utc_jd
 from adcskit.fsw.bdot import BDotController, StateVariableFilter
 from adcskit.fsw.control import K_LQR_COMPASS1, K_LQR_REDUCED_YAW, normalised_bdot_gain
 from adcskit.fsw.filters import butterworth
@@ -33,6 +37,7 @@ from adcskit.fsw.modes import DetumbleTrack, MagneticLQR, VectorDetermination
 from adcskit.geometry import orbit_frame
 from adcskit.loop import LoopModel, LoopState
 from adcskit.scenario import Scenario
+from adcskit.scenario.tle import parse_tle
 
 
 def loop_clock(sc: Scenario) -> LoopClock:
@@ -69,6 +74,49 @@ def build_model(sc: Scenario, controller=None) -> LoopModel:
     )
 
 
+def dipole_b0_t(sc: Scenario) -> float:
+    """B0 [T] of the IGRF centred dipole at the scenario's epoch."""
+    return float(dipole_parameters(sum(utc_jd(parse_epoch(sc.epoch_utc))))[0][0])
+
+
+def semi_major_axis_m(sc: Scenario) -> float:
+    """a [m] from the orbital period (the TLE's mean motion for SGP4)."""
+    return (MU_EARTH * (orbital_period_s(sc.orbit) / (2 * math.pi)) ** 2) ** (1 / 3)
+
+
+def perigee_radius_m(sc: Scenario) -> float:
+    orb = sc.orbit
+    e = parse_tle(orb.tle_line1, orb.tle_line2).ecco if orb.model == "sgp4" else orb.eccentricity
+    return semi_major_axis_m(sc) * (1 - e)
+
+
+def default_bdot_gain(sc: Scenario) -> float:
+    """fsw.bdot.gain not given: the bound of Gießelmann eq. 7.3 for this spacecraft
+    (``adcskit.design.default_gains.bdot_gain``)."""
+    return bdot_gain(sc.actuators.magnetorquer.max_dipole_am2,
+                     float(np.linalg.norm(sc.initial.w_bn_body_rad_s)),
+                     2 * math.pi / orbital_period_s(sc.orbit), dipole_b0_t(sc),
+                     perigee_radius_m(sc))
+
+
+def default_lqr_gain(sc: Scenario) -> np.ndarray:
+    """fsw.lqr.gains not given: the LQR synthesised for this inertia and orbit
+    (``adcskit.design.default_gains.lqr_gain_for``)."""
+    inertia = sc.spacecraft.inertia_deployed_kg_m2 or sc.spacecraft.inertia_kg_m2
+    return lqr_gain_for(np.diag(np.asarray(inertia, float)), semi_major_axis_m(sc),
+                        magnetic_equator_inclination(sc), dipole_b0_t(sc))
+
+
+def computed_gains(sc: Scenario) -> dict:
+    """The gains the run computes because the scenario gives none: {field path: value}."""
+    fsw = sc.fsw
+    if fsw.controller == "bdot" and fsw.bdot.gain is None:
+        return {"fsw.bdot.gain": default_bdot_gain(sc)}
+    if fsw.controller == "magnetic-lqr" and fsw.lqr.gains is None:
+        return {"fsw.lqr.gains": default_lqr_gain(sc).tolist()}
+    return {}
+
+
 def build_controller(sc: Scenario):
     """The scenario's ``[fsw]`` controller (None for ``controller = "none"``)."""
     fsw = sc.fsw
@@ -78,7 +126,8 @@ def build_controller(sc: Scenario):
     if fsw.controller == "bdot":
         b = fsw.bdot
         return BDotController(
-            gain=b.gain, filter=StateVariableFilter(b.cutoff_rad_s, ts, b.discretisation),
+            gain=b.gain if b.gain is not None else default_bdot_gain(sc),
+            filter=StateVariableFilter(b.cutoff_rad_s, ts, b.discretisation),
             engage_delay_samples=math.ceil(b.engage_delay_s / ts - 1e-9))
     d = fsw.determination
     determination = VectorDetermination(jnp.asarray(d.weights), jnp.asarray(d.weights_no_horizon),
@@ -87,6 +136,8 @@ def build_controller(sc: Scenario):
         q = fsw.lqr
         K = {"compass1": K_LQR_COMPASS1, "reduced-yaw": K_LQR_REDUCED_YAW}.get(
             q.gains if isinstance(q.gains, str) else "", None)
+        if q.gains is None:
+            K = jnp.asarray(default_lqr_gain(sc))
         K = jnp.asarray(q.gains) if K is None else K
         return MagneticLQR(K, jnp.asarray(q.parasitic_dipole_am2), determination, ts,
                            math.cos(math.radians(q.nadir_cone_deg)),

@@ -1,6 +1,7 @@
 """The ``adcskit`` command line."""
 
 import sys
+import warnings
 from pathlib import Path
 
 import typer
@@ -11,6 +12,14 @@ app = typer.Typer(
     help="adcskit: simulate and design small-satellite attitude determination and control.",
     no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False,
 )
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    """Warnings as one line on stderr ('warning: ...'), as errors are."""
+    typer.echo(f"warning: {message}", err=True)
+
+
+warnings.showwarning = _one_line_warning
 
 
 def _load(source: str):
@@ -79,10 +88,17 @@ def presets():
 
 @app.command()
 def show(scenario: str = typer.Argument(..., help="preset name or TOML file")):
-    """Print the fully resolved scenario as TOML (accepted back by `adcskit run`)."""
+    """Print the fully resolved scenario as TOML (accepted back by `adcskit run`); values
+    that no file or preset gave end with `# default`."""
+    from adcskit.build import computed_gains
     from adcskit.scenario import to_toml
 
-    sys.stdout.write(to_toml(_load(scenario)))
+    sc = _load(scenario)
+    sys.stdout.write(to_toml(sc, mark_defaults=True))
+    units = {"fsw.bdot.gain": " [A m^2 s/T]", "fsw.lqr.gains": " [columns dq1..3, dq1'..3']"}
+    for path, value in computed_gains(sc).items():
+        sys.stdout.write(f"# computed for this spacecraft (not given): {path} = {value!r}"
+                         f"{units[path]}\n")
 
 
 @app.command()
@@ -145,21 +161,33 @@ def campaign(
             _fail(str(exc))
     if not quiet:
         table = Table(title=f"{summ['runs']} runs, {summ['failed']} failed")
-        for col in ("metric", "p50", "p95", "p99", "max"):
+        for col in ("metric", "unit", "runs", "p50", "p95", "p99", "max"):
             table.add_column(col)
         for name, st in summ["metrics"].items():
-            if st["runs"]:
-                table.add_row(name, *(f"{st[k]:.4g}" for k in ("p50", "p95", "p99", "max")))
+            values = [f"{st[k]:.4g}" for k in ("p50", "p95", "p99", "max")] if st["runs"] \
+                else ["-"] * 4
+            if st["runs"] and not st["p99_reliable"]:
+                values[2] += "*"
+            table.add_row(name, st["units"], st["reached"].removesuffix(" runs"), *values)
         Console().print(table)
+        if any(st["runs"] and not st["p99_reliable"] for st in summ["metrics"].values()):
+            typer.echo("* p99 of fewer than 100 runs: an interpolation of the largest runs")
         if summ["failed"]:
             typer.echo(f"failed seeds: {summ['failed_seeds']}")
         typer.echo(f"wrote {out}/campaign.nc, {out}/summary.json, {out}/report.html")
 
 
+def _row_ids() -> str:
+    from adcskit.validation import ROWS
+
+    return ", ".join(r.id for r in ROWS)
+
+
 @app.command()
 def validate(
     as_json: bool = typer.Option(False, "--json", help="print the rows as a JSON list"),
-    only: list[str] = typer.Option(None, "--only", help="row id (repeatable); default: all"),
+    only: list[str] = typer.Option(None, "--only", help="row id (repeatable); default: all. "
+                                   "Rows: " + _row_ids()),
 ):
     """Reproduce the published results of both documents and print quantity, published
     value, adcskit value, tolerance and verdict (pass / differs, with its reason / fail).

@@ -23,6 +23,9 @@ from adcskit.results.dataset import make_dataset
 from adcskit.results.signals import signal_table
 from adcskit.scenario import Scenario, load_scenario, realise
 
+#: dispersions of these paths change a run's initial state only, never its model
+STATE_ONLY = ("initial.",)
+
 
 def duration_s(scenario: Scenario) -> float:
     """The run's length [s]: ``simulation.duration_s``, or ``duration_orbits`` periods."""
@@ -164,7 +167,7 @@ def execute(prep: Prepared, state: LoopState, in_axes=None, progress=None):
 def advance(prep: Prepared, state: LoopState, steps: int) -> LoopState:
     """The state ``steps`` integration steps on, sensors and flight software included, without
     logging: a traceable function (``jax.jacfwd`` through it gives the closed loop's
-    sensitivities, as ``adcskit.design.floquet`` does)."""
+    sensitivities, as ``adcskit.design.closed_loop`` does)."""
     model = prep.model
     return jax.lax.fori_loop(
         0, steps, lambda _, s: model.propagate(model.before_step(s, prep.eph), prep.eph), state)
@@ -195,15 +198,15 @@ def _stack(trees):
 def run_batch(scenario, seeds, controller=None, progress=None):
     """Run ``seed`` of the scenario for each seed (its dispersions drawn from it, see
     ``realise``) under ``jax.vmap``; a Dataset with a ``run`` dimension. Runs whose draws
-    leave the model alone share it; runs with equal orbit, epoch and environment share one
-    ephemeris, otherwise each run has its own."""
+    leave the model alone (dispersions of ``initial.*`` only) share it; runs with equal orbit,
+    epoch and environment share one ephemeris, otherwise each run has its own."""
     base = load_scenario(scenario)
     seeds = [int(s) for s in seeds]
     if not seeds:
         raise ValueError("run_batch: seeds is empty; expected at least one seed")
     runs = [realise(base, s) for s in seeds]
     prep = prepare(runs[0], controller)
-    shared_model = not base.dispersions
+    shared_model = all(path.startswith(STATE_ONLY) for path in base.dispersions)
     models = [prep.model] if shared_model else [
         dataclasses.replace(build_model(sc, controller), eph_layout=prep.model.eph_layout)
         for sc in runs]

@@ -20,7 +20,8 @@ model: the tolerance below is 5 %, and both the full IGRF and the dipole results
 import numpy as np
 import pytest
 
-from adcskit.design.floquet import closed_loop_monodromy, multipliers
+from adcskit.design.closed_loop import closed_loop_monodromy
+from adcskit.design.floquet import multipliers
 from adcskit.scenario import scenario_from_dict
 
 

@@ -17,10 +17,12 @@ the charge drawn is its time integral summed over the coils (eq. 7.5). Torque T 
 (eq. 5.3).
 """
 
+import math
 from typing import ClassVar
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from adcskit._linalg import mv
 from adcskit._pytree import pytree_dataclass, static
@@ -71,10 +73,12 @@ class Magnetorquers(Actuator):
 
     @classmethod
     def from_config(cls, table, clock, scenario):
-        """``[actuators.magnetorquer]``: limits in A m^2, the RL time constant in s."""
+        """``[actuators.magnetorquer]``: limits in A m^2 (one, or one per axis), the RL time
+        constant in s."""
         return cls(
-            jnp.full(3, table.max_dipole_am2), table.quantisation_am2, table.rate_limit_am2_s,
-            table.noise_am2, table.time_constant_s, table.turns_area_m2, table.saturation,
+            jnp.full(3, np.asarray(table.max_dipole_am2, float)), table.quantisation_am2,
+            table.rate_limit_am2_s, table.noise_am2, table.time_constant_s,
+            table.turns_area_m2 or math.inf, table.saturation,  # no N A given: no current
             noisy=table.noise_am2 > 0, lagged=table.time_constant_s > 0,
             window_steps=round(table.measurement_window_s / clock.step_s),
             fsw_period_steps=clock.fsw_period_steps)

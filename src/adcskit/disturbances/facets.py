@@ -113,15 +113,16 @@ def microsat_facets(body, panels):
 
 
 def facets_from_config(spacecraft) -> Facets | None:
-    """The facets of ``[spacecraft.geometry]`` (cube, microsat or custom), centres from the CG;
+    """The facets of ``[spacecraft.geometry]`` (cube, box, microsat or custom), centres from the CG;
     None without a geometry."""
     g = spacecraft.geometry
     coeff = lambda c: (c.rho_s, c.rho_d, c.rho_a, c.drag_coefficient)  # noqa: E731
     if g.preset == "none":
         return None
     deployed_only = None
-    if g.preset == "cube":
-        area, normal, centre, rho, cd = box_facets([g.cube_side_m] * 3, coeff(g.body)[:3],
+    if g.preset in ("cube", "box"):
+        sides = [g.cube_side_m] * 3 if g.preset == "cube" else g.box_sides_m
+        area, normal, centre, rho, cd = box_facets(sides, coeff(g.body)[:3],
                                                    g.body.drag_coefficient)
     elif g.preset == "microsat":
         area, normal, centre, rho4, _, deployed_only = microsat_facets(coeff(g.body),

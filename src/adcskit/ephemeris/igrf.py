@@ -21,6 +21,7 @@ import erfa
 import numpy as np
 
 from adcskit.constants import R_EARTH_IGRF
+from adcskit.ephemeris.time import mjd_to_utc_text
 
 MAX_DEGREE = 13
 
@@ -79,10 +80,11 @@ def coefficients_at(jd, model: str = "IGRF-14"):
     epoch_jd, g, h = coefficients(model)
     jd = np.atleast_1d(np.asarray(jd, dtype=float))
     if np.any(jd < epoch_jd[0]) or np.any(jd > epoch_jd[-1]):
-        first, last = (erfa.jd2cal(e, 0.0)[0] for e in (epoch_jd[0], epoch_jd[-1]))
+        first, last = (mjd_to_utc_text(x - 2400000.5) for x in (jd.min(), jd.max()))
+        lo, hi = (mjd_to_utc_text(e - 2400000.5) for e in (epoch_jd[0], epoch_jd[-1]))
         raise FieldModelError(
-            f"date JD {jd.min():.1f}..{jd.max():.1f} is outside {model} ({first}.0-{last}.0); "
-            f"expected a date in {first}-{last}"
+            f"epoch_utc: the run's dates {first} to {last} UTC are outside {model} "
+            f"({lo} to {hi} UTC); expected a run inside it"
         )
     k = np.clip(np.searchsorted(epoch_jd, jd, side="right") - 1, 0, len(epoch_jd) - 2)
     f = ((jd - epoch_jd[k]) / (epoch_jd[k + 1] - epoch_jd[k]))[:, None, None]

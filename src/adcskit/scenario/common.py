@@ -7,7 +7,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", use_attribute_docstrings=True)
 
 
 Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
@@ -21,9 +21,22 @@ def is_multiple(x: float, step: float) -> bool:
     return abs(k - round(k)) < 1e-9 * max(1.0, k) and round(k) >= 1
 
 
+FIRST_UTC_YEAR = 1960  # UTC, and erfa.dat's table of TAI-UTC, begin on 1960-01-01
+
+
+class TimeRangeError(ValueError):
+    """A date outside the tables a model needs."""
+
+
 def parse_epoch(epoch_utc: str) -> datetime:
-    """ISO-8601 UTC string ('2005-11-14T04:09:31.2' or with 'Z'/'+00:00') to an aware datetime."""
+    """ISO-8601 UTC string ('2005-11-14T04:09:31.2' or with 'Z'/'+00:00') to an aware datetime;
+    ``TimeRangeError`` before 1960, where UTC is undefined."""
     dt = datetime.fromisoformat(epoch_utc.replace("Z", "+00:00"))
     if dt.tzinfo is None:
         dt = dt.replace(tzinfo=UTC)
-    return dt.astimezone(UTC)
+    dt = dt.astimezone(UTC)
+    if dt.year < FIRST_UTC_YEAR:
+        raise TimeRangeError(
+            f"before {FIRST_UTC_YEAR}-01-01 UTC, where UTC is undefined; expected a date from "
+            f"{FIRST_UTC_YEAR} on")
+    return dt

@@ -68,7 +68,7 @@ class Magnetometer(Sensor):
             scale_factor=jnp.asarray(table.scale_factor),
             bias_t=jnp.asarray(table.bias_nt) * T_PER_NT,
             periodic_amplitude_t=jnp.asarray(table.periodic_amplitude_nt) * T_PER_NT,
-            periodic_period_s=table.periodic_period_s,
+            periodic_period_s=table.periodic_period_s or 1.0,  # none: the amplitude is zero
             periodic_phase_rad=math.radians(table.periodic_phase_deg), noise_t=noise,
             resolution_t=table.resolution_nt * T_PER_NT,
             coil_coupling_t_per_am2=jnp.asarray(table.coil_coupling_t_per_am2), noise_kind=kind,
