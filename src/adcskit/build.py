@@ -14,7 +14,6 @@ import numpy as np
 
 from adcskit.component import LoopClock
 from adcskit.components import build_components
-from adcskit.constants import MU_EARTH
 from adcskit.controller import controller_needs, loop_controller
 from adcskit.design.default_gains import bdot_gain, lqr_gain_for
 from adcskit.dynamics import euler
@@ -23,13 +22,14 @@ from adcskit.dynamics.quaternion import (
     quaternion_from_matrix,
     quaternion_multiply,
 )
-from adcskit.ephemeris.igrf import dipole_parameters
 from adcskit.ephemeris.table import (
+    dipole_b0_t,
     epoch_position_velocity,
     magnetic_equator_inclination,
     orbital_period_s,
+    perigee_radius_m,
+    semi_major_axis_m,
 )
-from adcskit.ephemeris.time import parse_epoch, utc_jd
 from adcskit.fsw.bdot import BDotController, StateVariableFilter
 from adcskit.fsw.control import K_LQR_COMPASS1, K_LQR_REDUCED_YAW, normalised_bdot_gain
 from adcskit.fsw.filters import butterworth
@@ -37,7 +37,6 @@ from adcskit.fsw.modes import DetumbleTrack, MagneticLQR, VectorDetermination
 from adcskit.geometry import orbit_frame
 from adcskit.loop import LoopModel, LoopState
 from adcskit.scenario import Scenario
-from adcskit.scenario.tle import parse_tle
 
 
 def loop_clock(sc: Scenario) -> LoopClock:
@@ -72,22 +71,6 @@ def build_model(sc: Scenario, controller=None) -> LoopModel:
         kinematics=sc.dynamics.kinematics, wheel_gyroscopic=sc.dynamics.wheel_gyroscopic,
         controller_needs=() if fsw is None else controller_needs(fsw),
     )
-
-
-def dipole_b0_t(sc: Scenario) -> float:
-    """B0 [T] of the IGRF centred dipole at the scenario's epoch."""
-    return float(dipole_parameters(sum(utc_jd(parse_epoch(sc.epoch_utc))))[0][0])
-
-
-def semi_major_axis_m(sc: Scenario) -> float:
-    """a [m] from the orbital period (the TLE's mean motion for SGP4)."""
-    return (MU_EARTH * (orbital_period_s(sc.orbit) / (2 * math.pi)) ** 2) ** (1 / 3)
-
-
-def perigee_radius_m(sc: Scenario) -> float:
-    orb = sc.orbit
-    e = parse_tle(orb.tle_line1, orb.tle_line2).ecco if orb.model == "sgp4" else orb.eccentricity
-    return semi_major_axis_m(sc) * (1 - e)
 
 
 def default_bdot_gain(sc: Scenario) -> float:

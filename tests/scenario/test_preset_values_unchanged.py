@@ -33,15 +33,32 @@ def _unread(path: str, now: dict) -> bool:
                 and not any(now["sensors.magnetometer.periodic_amplitude_nt"])))
 
 
-def test_every_preset_was_captured():
-    assert sorted(CAPTURED) == preset_names()
+#: keys added since the capture, and the value that keeps the old behaviour
+NEUTRAL = {"dynamics.wheel_gyroscopic": True, "environment.igrf_model": "IGRF-14"}
+
+#: values changed on purpose since the capture, with the issue that changed them
+INTENDED = {
+    # issue 15: Fig. 7.11's CG is (0, -5, 0) mm in the thesis's list of figures
+    "compass1-lqr-cg-y": {"spacecraft.cg_m", "description"},
+    # issue 15: §7.3.9's drift to about 15 deg is read over ten orbits
+    "compass1-lqr-discrete": {"simulation.duration_orbits"},
+    # issue 15: the RW40 datasheet's 4 N m s wheel, and the document's plant (eq. 32)
+    "microsat-mission": {"actuators.wheels.rotor_inertia_kg_m2", "dynamics.wheel_gyroscopic"},
+}
 
 
-@pytest.mark.parametrize("name", preset_names())
+def test_every_captured_preset_still_exists():
+    assert set(CAPTURED) <= set(preset_names())  # presets added since are new
+
+
+@pytest.mark.parametrize("name", sorted(CAPTURED))
 def test_preset_values_are_unchanged(name):
     now = dict(_leaves(load_scenario(name).model_dump(mode="json")))
+    intended = INTENDED.get(name, set())
     moved = {path: (old, now.get(path, "<absent>")) for path, old in _leaves(CAPTURED[name])
-             if now.get(path, "<absent>") != old and not _unread(path, now)}
+             if now.get(path, "<absent>") != old and not _unread(path, now)
+             and path not in intended}
     assert moved == {}
-    added = set(now) - set(dict(_leaves(CAPTURED[name])))
-    assert all(now[path] is None for path in added), added  # new keys are neutral
+    added = set(now) - set(dict(_leaves(CAPTURED[name]))) - intended
+    not_neutral = {p: now[p] for p in added if now[p] is not None and now[p] != NEUTRAL.get(p)}
+    assert not_neutral == {}  # new keys keep the old behaviour

@@ -1,6 +1,7 @@
 """The Ephemeris table: truth orbit and environment on a uniform time grid, computed once by
 vectorised numpy and linearly interpolated inside the attitude loop."""
 
+import math
 from dataclasses import dataclass
 from datetime import datetime
 
@@ -8,9 +9,10 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from adcskit.constants import MU_EARTH
 from adcskit.ephemeris import atmosphere, igrf, orbit, sun
 from adcskit.ephemeris import onboard as ob
-from adcskit.ephemeris.time import gcrs_to_itrs_matrix, parse_epoch, time_scales
+from adcskit.ephemeris.time import gcrs_to_itrs_matrix, parse_epoch, time_scales, utc_jd
 from adcskit.geometry import in_cylindrical_shadow, orbit_frame
 
 
@@ -219,3 +221,21 @@ def magnetic_equator_inclination(scenario) -> float:
     axis = gcrs_to_itrs_matrix(ts)[0].T @ axis_ecef
     h = np.cross(r, v)
     return float(np.arccos(abs(h @ axis) / np.linalg.norm(h)))
+
+
+def dipole_b0_t(sc) -> float:
+    """B0 [T] of the IGRF centred dipole at the scenario's epoch."""
+    return float(igrf.dipole_parameters(sum(utc_jd(parse_epoch(sc.epoch_utc))))[0][0])
+
+
+def semi_major_axis_m(sc) -> float:
+    """a [m] from the orbital period (the TLE's mean motion for SGP4)."""
+    return (MU_EARTH * (orbital_period_s(sc.orbit) / (2 * math.pi)) ** 2) ** (1 / 3)
+
+
+def perigee_radius_m(sc) -> float:
+    """r_p = a (1 - e) [m]."""
+    orb = sc.orbit
+    e = (orbit.parse_tle(orb.tle_line1, orb.tle_line2).ecco if orb.model == "sgp4"
+         else orb.eccentricity)
+    return semi_major_axis_m(sc) * (1 - e)
