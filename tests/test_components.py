@@ -102,7 +102,7 @@ def test_toy_components_run_and_log(toys, tmp_path):
     assert back["toy_rate"].attrs["units"] == "rad/s"
     assert back["torque_toy"].attrs["source"] == "toy"
     # a torque along a principal axis from rest: w_x = T t / I_x exactly (no gyroscopic term)
-    t = back["time"].values
+    t = (back["time"].values - back["time"].values[0]) / np.timedelta64(1, "s")  # CF: UTC
     np.testing.assert_allclose(back["w_bn_body"].values[:, 0], 1e-3 * t / 2.0, rtol=1e-12,
                                atol=1e-18)
     np.testing.assert_array_equal(back["w_bn_body"].values[:, 1:], 0.0)

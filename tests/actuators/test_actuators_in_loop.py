@@ -176,8 +176,8 @@ def test_spinning_wheel_conserves_the_momentum_of_its_plant(gyroscopic):
     final, _ = run_with(sc, ConstantCommand(jnp.zeros(3), jnp.zeros(1)))
     w0 = np.array([0.02, -0.01, 0.03])
     h_w = np.array([1e-2 * 3000 * 2 * np.pi / 60, 0.0, 0.0])  # 3.14 N m s on b1
-    A = np.asarray(attitude_matrix(final["att"]))
-    w = np.asarray(final["w"])
+    A = np.asarray(attitude_matrix(final.att))
+    w = np.asarray(final.w)
     if gyroscopic:
         np.testing.assert_allclose(A.T @ (I @ w + h_w), I @ w0 + h_w, rtol=1e-9)
         assert np.linalg.norm(A.T @ (I @ w) - I @ w0) > 1e-2  # the wheel turned the body

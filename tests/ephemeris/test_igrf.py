@@ -91,5 +91,6 @@ def test_dipole_strength_and_orbit_dipole_magnitude_agree():
 def test_dates_outside_igrf_are_refused():
     with pytest.raises(igrf.FieldModelError, match="outside IGRF-14"):
         igrf.coefficients_at(sum(erfa.cal2jd(2031, 1, 1)))
-    with pytest.raises(igrf.FieldModelError, match=r"outside IGRF-10 \(2005.0-2010.0\)"):
+    outside = r"outside IGRF-10 \(2005-01-01 to 2010-01-01 UTC\)"
+    with pytest.raises(igrf.FieldModelError, match=outside):
         igrf.coefficients_at(sum(erfa.cal2jd(2010, 6, 1)), "IGRF-10")

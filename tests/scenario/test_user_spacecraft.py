@@ -37,7 +37,10 @@ def _with(**tables):
 
 
 def test_box_facets_cover_the_box_and_reduce_to_the_cube():
-    from adcskit.build import build_facets
+    from adcskit.disturbances.facets import facets_from_config
+
+    def build_facets(sc):
+        return facets_from_config(sc.spacecraft)
 
     box = build_facets(scenario_from_dict(CUBE3U))
     a, b, c = 0.1, 0.1, 0.34
@@ -57,10 +60,10 @@ def test_per_axis_dipole_limits_reach_the_torquers():
     from adcskit.build import build_model
 
     model = build_model(scenario_from_dict(CUBE3U))
-    assert np.asarray(model.torquers.max_dipole_am2).tolist() == [0.2, 0.2, 0.1]
+    assert np.asarray(model.actuators[0].max_dipole_am2).tolist() == [0.2, 0.2, 0.1]
     scalar = build_model(scenario_from_dict(_with(actuators__magnetorquer={
         "max_dipole_am2": 0.2})))
-    assert np.asarray(scalar.torquers.max_dipole_am2).tolist() == [0.2, 0.2, 0.2]
+    assert np.asarray(scalar.actuators[0].max_dipole_am2).tolist() == [0.2, 0.2, 0.2]
 
 
 @pytest.mark.parametrize("data, start, expected", [

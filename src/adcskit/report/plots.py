@@ -43,9 +43,9 @@ def eclipse_mask(ds) -> np.ndarray | None:
     """True where the spacecraft is in the Earth's cylindrical shadow (needs sun_eci)."""
     if "sun_eci" not in ds or "r_eci" not in ds:
         return None
-    from adcskit.ephemeris.sun import cylindrical_shadow
+    from adcskit.geometry import in_cylindrical_shadow
 
-    return np.asarray(cylindrical_shadow(ds["r_eci"].values, ds["sun_eci"].values)) < 0.5
+    return np.asarray(in_cylindrical_shadow(ds["r_eci"].values, ds["sun_eci"].values))
 
 
 def _time_axis(ds):
