@@ -76,6 +76,7 @@ def test_campaign_file_keeps_every_draw_and_unit(reference):
                    and not n.startswith("drawn_")]
     assert all(ds[n].attrs["units"] != "" for n in metric_vars)
     assert ds["final_body_rate_rad_s"].attrs["units"] == "rad/s"
+    assert ds.attrs["Conventions"].startswith("CF-") and "_FillValue" not in ds["seed"].encoding
     # from up to 0.52 rad/s, 300 s of B-dot cannot reach the 0.005 rad/s threshold
     assert summary["metrics"]["detumble_time_s"]["reached"] == "0 of 6 runs"
     assert summary["metrics"]["final_body_rate_rad_s"]["p99_reliable"] is False

@@ -277,7 +277,11 @@ def _assemble(paths: list[Path], target: Path, scenario_toml: str, runs: int) ->
                 parts.append(d.load())
     ds = xr.concat(parts, dim="run", data_vars="all", coords="minimal", compat="override",
                    join="outer", combine_attrs="override")  # variables keep their units
-    ds.attrs = {"scenario_toml": scenario_toml, "runs_planned": runs,
+    from adcskit import __version__
+
+    ds.attrs = {"Conventions": "CF-1.10", "source": f"adcskit {__version__}",
+                "title": "adcskit campaign: per-run metrics, drawn parameters, histories",
+                "scenario_toml": scenario_toml, "runs_planned": runs,
                 "runs_done": int(ds.sizes["run"])}
     write_netcdf(ds, target)
 
