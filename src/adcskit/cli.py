@@ -91,9 +91,13 @@ def show(scenario: str = typer.Argument(..., help="preset name or TOML file")):
     from adcskit.scenario import to_toml
 
     sc = _load(scenario)
+    try:
+        computed = computed_gains(sc)
+    except ValueError as exc:  # a date outside IGRF-14
+        _fail(str(exc))
     sys.stdout.write(to_toml(sc, mark_defaults=True))
     units = {"fsw.bdot.gain": " [A m^2 s/T]", "fsw.lqr.gains": " [columns dq1..3, dq1'..3']"}
-    for path, value in computed_gains(sc).items():
+    for path, value in computed.items():
         sys.stdout.write(f"# computed for this spacecraft (not given): {path} = {value!r}"
                          f"{units[path]}\n")
 

@@ -28,7 +28,7 @@ def _case(preset, file):
 
     try:
         return design_case(preset, file)
-    except ScenarioError as exc:
+    except (ScenarioError, ValueError) as exc:  # ValueError: a date outside IGRF-14
         _fail(str(exc))
 
 

@@ -96,3 +96,23 @@ def test_a_2028_campaign_warns_once_not_per_worker(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr.strip().splitlines() == [
         "warning: " + tm.extrapolation_note()]
+
+
+@pytest.mark.parametrize("command", [["show"], ["design", "bdot-gain", "--file"]])
+def test_a_date_past_igrf_is_one_line_naming_epoch_utc(tmp_path, command):
+    """No gain given: computing it needs the IGRF dipole at epoch, outside IGRF-14 in 2031."""
+    from adcskit.scenario import load_scenario
+    from adcskit.scenario.loading import _write_table
+
+    data = load_scenario("compass1-detumble-ideal").model_dump(mode="json", exclude_none=True)
+    data["epoch_utc"] = "2031-06-01T00:00:00Z"
+    data["fsw"]["bdot"].pop("gain")
+    lines = []
+    _write_table(data, [], lines)
+    path = tmp_path / "y2031.toml"
+    path.write_text("\n".join(lines) + "\n")
+    proc = _cli(*command, str(path))
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == [
+        "error: epoch_utc: the run's dates 2031-06-01 to 2031-06-01 UTC are outside IGRF-14 "
+        "(1900-01-01 to 2030-01-01 UTC); expected a run inside it"]

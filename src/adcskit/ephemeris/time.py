@@ -159,7 +159,9 @@ def utc_jd(epoch: datetime):
     """Two-part UTC Julian date of an aware datetime (erfa.dtf2d, leap-second aware)."""
     e = epoch.astimezone(UTC)
     sec = e.second + e.microsecond * 1e-6
-    return erfa.dtf2d("UTC", e.year, e.month, e.day, e.hour, e.minute, sec)
+    with warnings.catch_warnings():  # "dubious year": see _tai_minus_utc
+        warnings.simplefilter("ignore", erfa.ErfaWarning)
+        return erfa.dtf2d("UTC", e.year, e.month, e.day, e.hour, e.minute, sec)
 
 
 def time_scales(epoch: datetime, t_s: np.ndarray) -> TimeScales:
@@ -167,13 +169,17 @@ def time_scales(epoch: datetime, t_s: np.ndarray) -> TimeScales:
     t_s = np.asarray(t_s, dtype=float)
     j1, j2 = utc_jd(epoch)
     # Step in TAI (uniform SI seconds), then convert back to UTC across any leap second.
-    a1, a2 = erfa.utctai(j1, j2)
-    tai = (np.full_like(t_s, a1), a2 + t_s / SECONDS_PER_DAY)
-    utc = erfa.taiutc(*tai)
+    with warnings.catch_warnings():  # "dubious year": see _tai_minus_utc
+        warnings.simplefilter("ignore", erfa.ErfaWarning)
+        a1, a2 = erfa.utctai(j1, j2)
+        tai = (np.full_like(t_s, a1), a2 + t_s / SECONDS_PER_DAY)
+        utc = erfa.taiutc(*tai)
     tt = erfa.taitt(*tai)
     mjd_utc = (utc[0] - 2400000.5) + utc[1]
     dut1, xp, yp = earth_orientation(mjd_utc)
-    ut1 = erfa.utcut1(utc[0], utc[1], dut1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", erfa.ErfaWarning)
+        ut1 = erfa.utcut1(utc[0], utc[1], dut1)
     return TimeScales(jd_utc=utc, jd_tt=tt, jd_ut1=ut1, xp_rad=xp, yp_rad=yp)
 
 
