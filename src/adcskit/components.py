@@ -21,6 +21,7 @@ from adcskit.scenario.extensions import add_table
 from adcskit.sensors.gyro import Gyro
 from adcskit.sensors.horizon import HorizonSensor
 from adcskit.sensors.magnetometer import Magnetometer
+from adcskit.sensors.star_tracker import StarTracker
 from adcskit.sensors.sun_sensor import SunSensorHeads
 from adcskit.sensors.tachometer import WheelTachometer
 
@@ -40,6 +41,7 @@ REGISTRY: list[Registration] = [
     Registration("sensor", "sensors.horizon", HorizonSensor),
     Registration("sensor", "sensors.gyro", Gyro),
     Registration("sensor", "actuators.wheels", WheelTachometer),
+    Registration("sensor", "sensors.star_tracker", StarTracker),
     Registration("actuator", "actuators.magnetorquer", Magnetorquers),
     Registration("actuator", "actuators.wheels", ReactionWheels),
     Registration("disturbance", "environment.gravity_gradient", GravityGradient),

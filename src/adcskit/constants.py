@@ -18,3 +18,4 @@ SPEED_OF_LIGHT = 299_792_458.0  # m/s
 T_PER_NT = 1e-9
 RAD_S_PER_RPM = 2 * math.pi / 60
 RAD_S_PER_DEG_H = math.radians(1.0) / 3600.0
+RAD_PER_ARCSEC = math.radians(1.0) / 3600.0

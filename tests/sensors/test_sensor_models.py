@@ -118,11 +118,11 @@ def test_gyro_noise_and_bias_statistics():
     ts = 0.1
     arw = np.radians(0.15) / 60  # 0.15 deg/sqrt(h)
     g = Gyro(np.eye(3), arw, np.radians(3.0) / 3600, 1.0, jnp.zeros(3), ts)
-    w_meas, _ = jax.vmap(lambda k: g.reading(k, jnp.zeros(3), jnp.zeros(3)))(KEYS)
+    w_meas, *_ = jax.vmap(lambda k: g.reading(k, jnp.zeros(3), jnp.zeros(3), jnp.zeros(3)))(KEYS)
     np.testing.assert_allclose(np.asarray(w_meas).std(0), arw / np.sqrt(ts), rtol=0.02)
 
     def walk(bias, k):
-        _, b = g.reading(k, jnp.zeros(3), bias)
+        _, b, *_ = g.reading(k, jnp.zeros(3), bias, jnp.zeros(3))
         return b, b
 
     _, biases = jax.lax.scan(walk, jnp.zeros(3), KEYS)

@@ -108,6 +108,34 @@ class Gyro(Strict):
     bias_correlation_s: PositiveFloat = 3600.0
     initial_bias_deg_per_h: Vector3 = [0.0, 0.0, 0.0]
     misalignment_deg: Vector3 = [0.0, 0.0, 0.0]
+    rrw_deg_per_h_per_sqrt_h: NonNegative = Field(
+        0.0, description="rate random walk (bias drift) sigma_u; with it the noise follows "
+        "the discrete Farrenkopf model")
+    scale_factor: Vector3 = Field([0.0, 0.0, 0.0], description="per-axis scale-factor error")
+    quantisation_deg_s: NonNegative = Field(0.0, description="output resolution; 0: none")
+    range_deg_s: PositiveFloat | None = Field(None, description="output clipped to +-range")
+
+
+class StarTracker(Strict):
+    """Star tracker: body quaternion with datasheet noise, exclusions and latency."""
+
+    rate_hz: PositiveFloat | None = Field(None, description="default: the flight-software rate")
+    boresight: Vector3 = [0.0, 0.0, 1.0]
+    cross_boresight_sigma_arcsec: NonNegative = 10.0
+    about_boresight_sigma_arcsec: NonNegative = 70.0
+    misalignment_deg: Vector3 = [0.0, 0.0, 0.0]
+    sun_exclusion_deg: Annotated[float, Field(ge=0, le=180)] = 45.0
+    earth_exclusion_deg: Annotated[float, Field(ge=0, le=180)] = Field(
+        20.0, description="from the Earth's limb")
+    max_rate_deg_s: PositiveFloat = 1.0
+    latency_samples: Annotated[int, Field(ge=0, le=100)] = 0
+
+    @field_validator("boresight")
+    @classmethod
+    def _nonzero(cls, v):
+        if np.linalg.norm(v) < 1e-12:
+            raise ValueError("zero vector; expected the boresight direction (body axes)")
+        return v
 
 
 class Sensors(Strict):
@@ -115,6 +143,7 @@ class Sensors(Strict):
     sun: SunSensors | None = None
     horizon: HorizonSensor | None = None
     gyro: Gyro | None = None
+    star_tracker: StarTracker | None = None
 
 
 class MagnetorquerHardware(Strict):

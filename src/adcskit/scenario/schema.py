@@ -322,7 +322,7 @@ class Scenario(Strict):
             )
         step = self.simulation.step_s
         periods = {"fsw.period_s": self.fsw.period_s}
-        for name in ("magnetometer", "sun", "horizon", "gyro"):
+        for name in ("magnetometer", "sun", "horizon", "gyro", "star_tracker"):
             sensor = getattr(self.sensors, name)
             if sensor is not None and sensor.rate_hz is not None:
                 periods[f"sensors.{name}.rate_hz"] = 1.0 / sensor.rate_hz

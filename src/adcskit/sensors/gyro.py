@@ -1,11 +1,22 @@
-"""Rate gyro with angle random walk and a drifting bias.
+"""Rate gyro as datasheets give it: angle and rate random walk, bias instability, scale factor,
+misalignment, quantisation and range.
 
-    w_meas(k) = w(k) + b(k) + (ARW / sqrt(Ts)) nu(k)
-    b(k+1)    = exp(-Ts/tau) b(k) + sigma_b sqrt(1 - exp(-2 Ts/tau)) nu'(k)
+    w_meas(k) = clip(Q((1 + s) * (M w(k)) + g(k) + beta_avg(k) + sigma_w nu(k)), +-range)
+    g(k+1)    = exp(-Ts/tau) g(k) + sigma_b sqrt(1 - exp(-2 Ts/tau)) nu'(k)
 
-ARW in rad/sqrt(s) (datasheets: deg/sqrt(h), divide by 60 and convert), the bias a first-order
-Gauss-Markov process of steady-state standard deviation sigma_b (the bias instability) and
-correlation time tau, starting from the fixed bias b0.
+M the mounting misalignment, s the per-axis scale-factor error, Q the quantisation, g the
+bias instability as a first-order Gauss-Markov process of steady-state standard deviation
+sigma_b and correlation time tau starting from the fixed bias b0. The white part is the angle
+random walk sigma_v (ARW; datasheets give deg/sqrt(h): rad/sqrt(s) = deg/sqrt(h) * pi/180 / 60)
+and the rate random walk sigma_u (RRW, deg/h/sqrt(h): rad/s^1.5 = ... * pi/180 / 3600 / 60)
+drives the drift beta. Without RRW, beta = 0 and sigma_w = sigma_v / sqrt(Ts); with it the
+discrete noise is Farrenkopf's model of a gyro that averages the rate over the sample
+(Markley & Crassidis 2014, §6.4.2, eq. 6.93-6.94; the gyro model of the MEKF):
+
+    beta(k+1)  = beta(k) + sigma_u sqrt(Ts) nu_u(k),   beta_avg(k) = (beta(k) + beta(k+1)) / 2
+    sigma_w    = sqrt(sigma_v^2 / Ts + sigma_u^2 Ts / 12)
+
+so that the filter's sigma_v, sigma_u mean what the simulated gyro does.
 """
 
 import math
@@ -19,7 +30,7 @@ from adcskit._linalg import mv
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.component import Sensor, Signal
 from adcskit.constants import RAD_S_PER_DEG_H
-from adcskit.sensors.noise import misalignment_matrix
+from adcskit.sensors.noise import misalignment_matrix, quantise
 
 
 @pytree_dataclass
@@ -30,35 +41,65 @@ class Gyro(Sensor):
     bias_correlation_s: float
     initial_bias_rad_s: jnp.ndarray  # (3,)
     sample_time_s: float
+    rrw_rad_per_s_sqrt_s: float = 0.0
+    scale_factor: jnp.ndarray = 0.0  # (3,)
+    quantisation_rad_s: float = 0.0
+    range_rad_s: float = float("inf")
+    rate_random_walk: bool = static(False)  # the Farrenkopf drift is on (RRW > 0)
     period_steps: int = static(1)
     phase_steps: int = static(0)
 
     stream: ClassVar[str] = "gyro"
-    signals: ClassVar = (Signal("w_meas", "rad/s", "gyro measurement, body axes"),)
+    signals: ClassVar = (
+        Signal("w_meas", "rad/s", "gyro measurement, body axes"),
+        Signal("gyro_bias_true", "rad/s", "bias in the gyro's last measurement (instability "
+               "+ drift), body axes"),
+    )
 
     @classmethod
     def from_config(cls, table, clock, scenario):
-        """``[sensors.gyro]``: ARW deg/sqrt(h) -> rad/sqrt(s) (/ 60), bias in deg/h -> rad/s;
-        the rate defaults to the flight software's."""
-        rate = table.rate_hz or 1 / clock.fsw_period_s
+        """``[sensors.gyro]``: ARW deg/sqrt(h) -> rad/sqrt(s), RRW deg/h/sqrt(h) -> rad/s^1.5,
+        bias in deg/h -> rad/s; the rate defaults to the flight software's."""
+        rate = table.rate_hz or 1 / clock.fsw_period_s  # RRW: 1 / h^1.5 = 1 / (216000 s^1.5)
         return cls(misalignment_matrix(np.radians(table.misalignment_deg)),
                    math.radians(table.arw_deg_per_sqrt_h) / 60.0,
                    table.bias_instability_deg_per_h * RAD_S_PER_DEG_H, table.bias_correlation_s,
                    jnp.asarray(table.initial_bias_deg_per_h) * RAD_S_PER_DEG_H, 1 / rate,
+                   rrw_rad_per_s_sqrt_s=math.radians(table.rrw_deg_per_h_per_sqrt_h) / 216000.0,
+                   scale_factor=jnp.asarray(table.scale_factor),
+                   quantisation_rad_s=np.radians(table.quantisation_deg_s),
+                   range_rad_s=np.radians(table.range_deg_s) if table.range_deg_s else np.inf,
+                   rate_random_walk=table.rrw_deg_per_h_per_sqrt_h > 0,
                    period_steps=clock.steps(1 / rate))
 
     def init(self):
-        return {"w_meas": jnp.zeros(3), "gyro_bias": self.initial_bias_rad_s}
+        return {"w_meas": jnp.zeros(3), "gyro_bias": self.initial_bias_rad_s,
+                "gyro_drift": jnp.zeros(3), "gyro_bias_true": self.initial_bias_rad_s}
 
     def measure(self, state, key, truth):
-        w_meas, bias = self.reading(key, truth.w_bn_body, state["gyro_bias"])
-        return {"w_meas": w_meas, "gyro_bias": bias}
+        w_meas, bias, drift, applied = self.reading(key, truth.w_bn_body, state["gyro_bias"],
+                                                    state["gyro_drift"])
+        return {"w_meas": w_meas, "gyro_bias": bias, "gyro_drift": drift,
+                "gyro_bias_true": applied}
 
-    def reading(self, key, w_body, bias):
+    def reading(self, key, w_body, bias, drift):
+        """(w_meas, next instability g, next drift beta, the bias in this measurement)."""
         k1, k2 = jax.random.split(key)
-        sigma_w = self.arw_rad_per_sqrt_s / jnp.sqrt(self.sample_time_s)
-        w = mv(self.misalignment, w_body) + bias + sigma_w * jax.random.normal(k1, (3,))
-        a = jnp.exp(-self.sample_time_s / self.bias_correlation_s)
+        ts = self.sample_time_s
+        applied = bias
+        if self.rate_random_walk:
+            drift_next = drift + self.rrw_rad_per_s_sqrt_s * jnp.sqrt(ts) * jax.random.normal(
+                jax.random.fold_in(key, 2), (3,))
+            applied = bias + 0.5 * (drift + drift_next)
+            sigma_w = jnp.sqrt(self.arw_rad_per_sqrt_s**2 / ts
+                               + self.rrw_rad_per_s_sqrt_s**2 * ts / 12)
+        else:
+            drift_next = drift
+            sigma_w = self.arw_rad_per_sqrt_s / jnp.sqrt(ts)
+        w = (1.0 + self.scale_factor) * mv(self.misalignment, w_body) + applied \
+            + sigma_w * jax.random.normal(k1, (3,))
+        w = jnp.clip(quantise(w, self.quantisation_rad_s), -self.range_rad_s, self.range_rad_s)
+        a = jnp.exp(-ts / self.bias_correlation_s)
         bias_next = a * bias + self.bias_instability_rad_s * jnp.sqrt(1 - a * a) * \
             jax.random.normal(k2, (3,))
-        return w, bias_next
+        return w, bias_next, drift_next, applied
