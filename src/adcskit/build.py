@@ -28,11 +28,15 @@ from adcskit.ephemeris.table import (
 )
 from adcskit.fsw.bdot import BDotController, StateVariableFilter
 from adcskit.fsw.control import K_LQR_COMPASS1, K_LQR_REDUCED_YAW, normalised_bdot_gain
+from adcskit.fsw.estimation import MEKF, Estimated
 from adcskit.fsw.filters import butterworth
 from adcskit.fsw.modes import DetumbleTrack, MagneticLQR, VectorDetermination
 from adcskit.geometry import orbit_frame
 from adcskit.loop import LoopModel, LoopState
 from adcskit.scenario import Scenario
+from adcskit.sensors.magnetometer import Magnetometer
+from adcskit.sensors.star_tracker import StarTracker
+from adcskit.sensors.sun_sensor import SunSensorHeads
 
 
 def loop_clock(sc: Scenario) -> LoopClock:
@@ -53,6 +57,8 @@ def build_model(sc: Scenario, controller=None) -> LoopModel:
            if sc.spacecraft.inertia_deployed_kg_m2 is not None else I_s)
     inertia = jnp.asarray(np.stack([I_s, I_d]))
     fsw = build_controller(sc) if controller is None else loop_controller(controller)
+    if sc.fsw.estimator == "mekf":
+        fsw = Estimated(build_estimator(sc, clock), fsw, sc.fsw.mekf.feeds_controller)
     deploy = sc.spacecraft.deploy_time_s
     return LoopModel(
         inertia=inertia, inertia_inv=jnp.linalg.inv(inertia),
@@ -117,6 +123,45 @@ def build_controller(sc: Scenario):
         use_wheels=trk.allocation == "magnetorquers-wheels", rate_source=trk.rate_source,
         initial_mode=1 if fsw.initial_mode == "track" else 0, filters=trk.filters,
         reference_rate=trk.reference_rate)
+
+
+def build_estimator(sc: Scenario, clock: LoopClock) -> MEKF:
+    """The scenario's MEKF: the noise it assumes from the sensors' own models (the gyro's ARW
+    and RRW, a bias instability's drift 2 sigma_b^2 / tau added to sigma_u^2; the star
+    tracker's arcsec in its frame; the magnetometer's sigma, or peak / sqrt(3); the sun heads'
+    and horizon sensor's accuracy) unless ``[fsw.mekf]`` gives them."""
+    cfg, sensors = sc.fsw.mekf, sc.sensors
+    gyro = sensors.gyro
+    sigma_v = math.radians(cfg.sigma_v_deg_per_sqrt_h if cfg.sigma_v_deg_per_sqrt_h is not None
+                           else gyro.arw_deg_per_sqrt_h) / 60.0
+    if cfg.sigma_u_deg_per_h_per_sqrt_h is not None:
+        sigma_u = math.radians(cfg.sigma_u_deg_per_h_per_sqrt_h) / 216000.0
+    else:
+        sigma_b = math.radians(gyro.bias_instability_deg_per_h) / 3600.0
+        sigma_u = math.sqrt((math.radians(gyro.rrw_deg_per_h_per_sqrt_h) / 216000.0) ** 2
+                            + 2 * sigma_b**2 / gyro.bias_correlation_s)
+    P0 = (np.asarray(cfg.initial_covariance) if cfg.initial_covariance is not None else np.diag(
+        [math.radians(cfg.initial_attitude_sigma_deg) ** 2] * 3
+        + [(math.radians(cfg.initial_bias_sigma_deg_per_h) / 3600.0) ** 2] * 3))
+    present = {"star_tracker": sensors.star_tracker is not None, "magnetometer": True,
+               "sun": sensors.sun is not None, "horizon": sensors.horizon is not None}
+    R_st = np.zeros((3, 3))
+    if sensors.star_tracker is not None:
+        st = StarTracker.from_config(sensors.star_tracker, clock, sc)
+        R_st = st.frame @ np.diag(np.asarray(st.sigma_sensor_rad) ** 2) @ st.frame.T
+    mag = Magnetometer.from_config(sensors.magnetometer, clock, sc)
+    mag_sigma = {"gaussian": mag.noise_t, "uniform": mag.noise_t / math.sqrt(3)}.get(
+        mag.noise_kind, 0.0)
+    sun_sigma = (float(np.mean(SunSensorHeads.from_config(sensors.sun, clock, sc).sigma_rad))
+                 if sensors.sun is not None else 0.0)
+    return MEKF(
+        sample_time_s=clock.fsw_period_s, sigma_v=sigma_v, sigma_u=sigma_u, P0=jnp.asarray(P0),
+        R_star_tracker=jnp.asarray(R_st), magnetometer_sigma_t=mag_sigma,
+        field_model_sigma_rad=math.radians(cfg.field_model_sigma_deg), sun_sigma_rad=sun_sigma,
+        horizon_sigma_rad=math.radians(sensors.horizon.accuracy_deg) if sensors.horizon
+        else 0.0, vector_sigma_floor_rad=math.radians(cfg.vector_sigma_floor_deg),
+        reset_nis=cfg.reset_nis, reset_samples=cfg.reset_samples,
+        measurements=tuple(m for m in cfg.measurements if present[m]))
 
 
 def _orbit_frame_at_epoch(sc: Scenario):

@@ -4,6 +4,7 @@ import subprocess
 import sys
 import tomllib
 
+import numpy as np
 import pytest
 
 from adcskit.scenario import ScenarioError, load_scenario, scenario_from_dict, to_toml
@@ -37,6 +38,22 @@ CASES = {
     "star tracker rate off the step": (
         {"sensors": {"star_tracker": {"rate_hz": 3.0}}}, "sensors.star_tracker.rate_hz",
         "not a multiple of simulation.step_s"),
+    "initial covariance not positive definite": (
+        {"sensors": {"gyro": {}}, "fsw": {"estimator": "mekf", "mekf": {
+            "initial_covariance": (-1e-6 * np.eye(6)).tolist()}}},
+        "fsw.mekf.initial_covariance", "positive-definite"),
+    "initial covariance not 6x6": (
+        {"sensors": {"gyro": {}}, "fsw": {"estimator": "mekf", "mekf": {
+            "initial_covariance": np.eye(3).tolist()}}},
+        "fsw.mekf.initial_covariance", "expected a 6x6 matrix"),
+    "negative initial sigma": (
+        {"sensors": {"gyro": {}}, "fsw": {"estimator": "mekf", "mekf": {
+            "initial_attitude_sigma_deg": -1.0}}},
+        "fsw.mekf.initial_attitude_sigma_deg", "greater than 0"),
+    "mekf without a gyro": ({"fsw": {"estimator": "mekf"}}, "fsw.estimator", "[sensors.gyro]"),
+    "gyro slower than the filter": (
+        {"sensors": {"gyro": {"rate_hz": 0.5}}, "fsw": {"estimator": "mekf"}},
+        "sensors.gyro.rate_hz", "flight-software rate"),
 }
 
 

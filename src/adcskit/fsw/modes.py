@@ -51,6 +51,12 @@ def _unit(v):
     return v / jnp.where(n > 0, n, 1.0)
 
 
+def _knowledge_attitude(readings):
+    """(A_BN, valid) of an estimator's knowledge in the readings."""
+    k = readings["knowledge"]
+    return attitude_matrix(k["q_bn"]), k["valid"]
+
+
 @pytree_dataclass
 class VectorDetermination:
     """A_BN (on-board inertial frame) from [magnetometer, Sun, horizon] observations."""
@@ -129,7 +135,8 @@ class DetumbleTrack:
                          settled & (d_norm < self.exit_rate_per_s))
         mode = jnp.where((s["mode"] == 0) & done, 1, s["mode"])
         # tracking: determination, filters (started at rest on the first estimate), PD law
-        A_det, ok = self.determination.estimate(readings, refs)
+        A_det, ok = (_knowledge_attitude(readings) if "knowledge" in readings  # an estimator's
+                     else self.determination.estimate(readings, refs))
         start = s["tracking_samples"] == 0
         att_z = jnp.where(start, self.attitude_filter.init(A_det), s["att_z"])
         rate_z = jnp.where(start, self.rate_filter.init(A_det), s["rate_z"])
@@ -141,6 +148,8 @@ class DetumbleTrack:
             A_est = A_r = A_det
         w_att = jnp.where(start, 0.0, rate_from_attitude_matrices(s["A_rate_prev"], A_r, ts))
         w_est = readings["w_meas"] if self.rate_source == "gyro" else w_att
+        if "knowledge" in readings:  # the estimate is already filtered: no Butterworth
+            A_est, w_est = A_det, readings["knowledge"]["w_bn_body"]
         A_ln = orbit_frame(refs["r_eci"], refs["v_eci"], "nadir-x")
         A_bl = A_est @ A_ln.T
         if self.reference_rate == "orbit":
@@ -199,14 +208,19 @@ class MagneticLQR:
         A_on = orbit_frame(refs["r_eci"], refs["v_eci"])
         if self.ideal_attitude:
             A_bn, ok = attitude_matrix(readings["q_true"]), jnp.array(True)
+        elif "knowledge" in readings:  # an estimator's attitude (adcskit.fsw.estimation)
+            A_bn, ok = _knowledge_attitude(readings)
         else:
             A_bn, ok = self.determination.estimate(readings, refs)
         A_bo = A_bn @ A_on.T
         q_bo = quaternion_from_matrix(A_bo)
-        if self.ideal_attitude:  # q' = 1/2 Xi(q) w_bo from the true rate (continuous ideal case)
+        if self.ideal_attitude or "knowledge" in readings:
+            # q' = 1/2 Xi(q) w_bo from the true (or the estimated) rate
             rate = jnp.linalg.norm(jnp.cross(refs["r_eci"], refs["v_eci"])) / jnp.sum(
                 refs["r_eci"] ** 2)
-            w_bo = readings["w_true"] - A_bo @ jnp.array([0.0, -rate, 0.0])
+            w_bn = readings["w_true"] if self.ideal_attitude else \
+                readings["knowledge"]["w_bn_body"]
+            w_bo = w_bn - A_bo @ jnp.array([0.0, -rate, 0.0])
             q_dot = quaternion_derivative(q_bo, w_bo)
         else:  # numerical differentiation of successive estimates (§6.4)
             q_prev = s["q_prev"] * jnp.where(jnp.sum(q_bo * s["q_prev"]) < 0, -1.0, 1.0)

@@ -5,6 +5,7 @@ import json
 import numpy as np
 import xarray as xr
 
+from adcskit.results.knowledge import attitude_error_rad
 from adcskit.scenario import to_toml
 
 COMPONENTS = {3: ("axis", ["x", "y", "z"]), 4: ("q_index", ["q1", "q2", "q3", "q4"])}
@@ -14,6 +15,9 @@ def make_dataset(prep, logs: dict, compile_s: float, wall_s: float, seeds=None) 
     dt = prep.scenario.simulation.log_interval_s
     time = np.arange(prep.n_log) * dt
     lead = ("run", "time") if seeds is not None else ("time",)
+    if "sigma_att_deg" in logs and "q_est" in logs:  # an estimator's knowledge error
+        logs = {**logs, "att_error_est_deg": np.degrees(
+            attitude_error_rad(logs["q_bn"], logs["q_est"]))}
     data_vars = {}
     for name, arr in logs.items():
         signal, extra = prep.signals.get(name, (None, {}))
@@ -21,6 +25,8 @@ def make_dataset(prep, logs: dict, compile_s: float, wall_s: float, seeds=None) 
                  {"units": signal.unit, "long_name": signal.description, **extra})
         if arr.ndim == len(lead):
             dims = lead
+        elif arr.shape[-2:] == (6, 6):  # an error-state covariance
+            dims = lead + ("error_state", "error_state_col")
         elif name.startswith("wheel_"):
             dims = lead + ("wheel",)
         else:

@@ -10,7 +10,7 @@ import erfa
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from adcskit.scenario.common import PositiveFloat, Strict, Vector3, parse_epoch
+from adcskit.scenario.common import NonNegative, PositiveFloat, Strict, Vector3, parse_epoch
 from adcskit.scenario.common import is_multiple as _is_multiple
 from adcskit.scenario.dispersions import Distribution, check_paths
 from adcskit.scenario.hardware import Actuators, Geometry, Sensors
@@ -250,6 +250,53 @@ class LQR(Strict):
         return v
 
 
+class MEKF(Strict):
+    """Multiplicative EKF of attitude and gyro bias (Markley & Crassidis 2014, ch. 6; see
+    adcskit.fsw.estimation). The noise it assumes comes from the sensors' tables unless
+    given here."""
+
+    initial_attitude_sigma_deg: PositiveFloat = Field(
+        2.0, description="P0 attitude block: this 1 sigma per axis")
+    initial_bias_sigma_deg_per_h: PositiveFloat = Field(
+        10.0, description="P0 bias block: this 1 sigma per axis")
+    initial_covariance: list[list[float]] | None = Field(
+        None, description="6x6 P0 (rad^2, rad^2/s, rad^2/s^2) replacing the two sigmas")
+    measurements: list[Literal["star_tracker", "magnetometer", "sun", "horizon"]] = Field(
+        ["star_tracker", "magnetometer", "sun", "horizon"],
+        description="updates used where the spacecraft has the sensor")
+    sigma_v_deg_per_sqrt_h: NonNegative | None = Field(
+        None, description="assumed angle random walk; default the gyro's")
+    sigma_u_deg_per_h_per_sqrt_h: NonNegative | None = Field(
+        None, description="assumed rate random walk; default the gyro's, with its bias "
+        "instability's short-term drift 2 sigma_b^2 / tau added")
+    field_model_sigma_deg: NonNegative = Field(
+        0.5, description="error of the on-board field direction, added to the magnetometer's")
+    vector_sigma_floor_deg: PositiveFloat = Field(
+        0.05, description="least angular sigma of a unit-vector observation")
+    reset_nis: PositiveFloat = Field(
+        21.1, description="normalised innovation above which a step counts as diverging "
+        "(chi-square, 3 dof, 1 - 1e-4)")
+    reset_samples: Annotated[int, Field(ge=1)] = 5
+    feeds_controller: bool = Field(
+        True, description="the controller (magnetic-lqr, detumble-track) takes the estimate")
+
+    @field_validator("initial_covariance")
+    @classmethod
+    def _positive_definite(cls, v):
+        if v is None:
+            return v
+        P = np.asarray(v, float)
+        if P.shape != (6, 6):
+            raise ValueError(f"shape {P.shape}: expected a 6x6 matrix")
+        if not np.allclose(P, P.T, rtol=1e-12, atol=0):
+            raise ValueError("not symmetric; expected a symmetric positive-definite 6x6 matrix")
+        ev = np.linalg.eigvalsh(P)
+        if ev[0] <= 0:
+            raise ValueError(f"smallest eigenvalue {ev[0]:.3g}: expected a positive-definite "
+                             "6x6 matrix")
+        return v
+
+
 class FlightSoftware(Strict):
     period_s: PositiveFloat = 0.5
     controller: Literal["bdot", "none", "detumble-track", "magnetic-lqr"] = "bdot"
@@ -261,6 +308,9 @@ class FlightSoftware(Strict):
     tracking: Tracking = Tracking()
     lqr: LQR = LQR()
     onboard: OnboardModels = OnboardModels()
+    estimator: Literal["none", "mekf"] = Field(
+        "none", description="mekf: attitude and gyro-bias filter in front of the controller")
+    mekf: MEKF = MEKF()
 
 
 class Metrics(Strict):
@@ -350,6 +400,8 @@ class Scenario(Strict):
                 and self.sensors.sun is None:
             raise ValueError("fsw.lqr: outage and determined attitude need [sensors.sun]; "
                              "expected a sun-sensor table or outage = false, attitude = \"ideal\"")
+        if self.fsw.estimator == "mekf":
+            self._check_mekf()
         wheels = self.actuators.wheels
         if wheels is not None and wheels.initial_speed_rpm is not None and \
                 len(wheels.initial_speed_rpm) != len(wheels.axes):
@@ -357,6 +409,16 @@ class Scenario(Strict):
                 f"actuators.wheels.initial_speed_rpm has {len(wheels.initial_speed_rpm)} values; "
                 f"expected one per wheel ({len(wheels.axes)})")
         return self
+
+    def _check_mekf(self):
+        gyro = self.sensors.gyro
+        if gyro is None:
+            raise ValueError("fsw.estimator = \"mekf\" needs [sensors.gyro]; expected a gyro "
+                             "table or estimator = \"none\"")
+        if gyro.rate_hz is not None and abs(gyro.rate_hz * self.fsw.period_s - 1) > 1e-9:
+            raise ValueError(f"sensors.gyro.rate_hz = {gyro.rate_hz}: the MEKF propagates with "
+                             "each gyro sample; expected the flight-software rate "
+                             f"{1 / self.fsw.period_s:.6g} Hz (or no rate_hz)")
 
     @property
     def inertia(self) -> np.ndarray:
