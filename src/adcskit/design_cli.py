@@ -255,3 +255,26 @@ def sensor_accuracy_cmd(preset: str = typer.Option("microsat-sensor-accuracy", "
     except ScenarioError as exc:
         _fail(str(exc))
     _emit(sensor_accuracy(run(sc)), json_)
+
+
+@design_app.command("knowledge")
+def knowledge_cmd(preset: str = typer.Option(None, "--preset", help="a scenario preset"),
+                  file: Path = FileOpt, json_: bool = JsonOpt):
+    """Steady-state attitude knowledge of the scenario's gyro with its star tracker or its
+    magnetometer and Sun sensors (Farrenkopf's per-axis filter, as the MEKF assumes it)."""
+    from adcskit.design.knowledge import knowledge_budget
+    from adcskit.scenario import ScenarioError, load_scenario
+
+    if (preset is None) == (file is None):
+        _fail("give one of --preset and --file")
+    try:
+        sc = load_scenario(file or preset)
+    except ScenarioError as exc:
+        _fail(str(exc))
+    if sc.sensors.gyro is None:
+        _fail("sensors.gyro: missing; expected a gyro table (the knowledge budget propagates "
+              "with the gyro)")
+    if sc.sensors.star_tracker is None and sc.sensors.sun is None:
+        _fail("sensors.star_tracker, sensors.sun: both missing; expected a star tracker or sun "
+              "sensors beside the magnetometer")
+    _emit(knowledge_budget(sc), json_)

@@ -171,3 +171,34 @@ def plot_actuators(ds, path):
     axes[-1].set_xlabel(xlabel)
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def plot_knowledge(ds, path, expected_sigma_deg=None):
+    """The estimator's attitude error per axis (truth against estimate) inside its +-3 sigma
+    bounds from the filter's covariance; ``expected_sigma_deg`` (3,), the analytic steady
+    state (``adcskit design knowledge``), drawn as +-3 sigma lines beside them."""
+    t, xlabel = _time_axis(ds)
+    err, sigma = ds["att_error_est_deg"].values, ds["sigma_att_deg"].values
+    valid = ds["est_valid"].values.astype(bool)
+    settled = sigma[valid][len(sigma[valid]) // 2:] if valid.any() else sigma
+    scale, unit = (3600.0, "arcsec") if np.median(settled) < 0.05 else (1.0, "deg")
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True, constrained_layout=True)
+    for k, (ax, name) in enumerate(zip(axes, "xyz", strict=True)):
+        e = np.where(valid, err[:, k] * scale, np.nan)
+        s3 = np.where(valid, 3 * sigma[:, k] * scale, np.nan)
+        ax.plot(t, e, lw=0.6, color="tab:blue", label=f"error δθ_{name}")
+        ax.plot(t, s3, lw=1.0, color="k", label="±3σ (filter)")
+        ax.plot(t, -s3, lw=1.0, color="k")
+        if expected_sigma_deg is not None:
+            ax.axhline(3 * expected_sigma_deg[k] * scale, color="tab:red", ls="--", lw=0.9,
+                       label="±3σ (analytic steady state)")
+            ax.axhline(-3 * expected_sigma_deg[k] * scale, color="tab:red", ls="--", lw=0.9)
+        lim = np.nanmax(np.abs(s3[len(s3) // 10:])) if np.isfinite(s3).any() else 1.0
+        ax.set_ylim(-1.5 * lim, 1.5 * lim)
+        ax.set_ylabel(f"[{unit}]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    axes[0].set_title(f"{ds.attrs.get('scenario', '')}: attitude knowledge error and ±3σ")
+    axes[-1].set_xlabel(xlabel)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -7,6 +7,7 @@ from adcskit.report.plots import (
     plot_actuators,
     plot_attitude,
     plot_disturbances,
+    plot_knowledge,
     plot_rate_and_dipole,
 )
 from adcskit.results.dataset import write_json, write_netcdf
@@ -31,6 +32,9 @@ def write_run(ds, scenario, summary: dict, out: Path) -> list[str]:
         plots.append("disturbances.png")
     plot_actuators(ds, out / "actuators.png")
     plots.append("actuators.png")
+    if "sigma_att_deg" in ds:  # an estimator ran
+        plot_knowledge(ds, out / "knowledge.png")
+        plots.append("knowledge.png")
     write_report(out / "report.html", ds.attrs["scenario_toml"], summary,
                  [out / p for p in plots], title=f"adcskit run: {scenario.name}",
                  description=scenario.description)

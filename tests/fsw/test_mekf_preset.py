@@ -1,0 +1,74 @@
+"""cubesat-3u-mekf: the MEKF in the loop in front of the LVLH tracker; sun-safe knowledge
+(magnetometer + Sun) while the star tracker is blind, then the star tracker's steady state
+as ``adcskit design knowledge`` predicts it; the design command's exits."""
+
+import json
+import subprocess
+import sys
+import tomllib
+
+import numpy as np
+import pytest
+
+import adcskit
+from adcskit.design.knowledge import knowledge_budget
+from adcskit.scenario import load_scenario, scenario_from_dict, to_toml
+
+
+@pytest.fixture(scope="module")
+def preset_run():
+    data = tomllib.loads(to_toml(load_scenario("cubesat-3u-mekf")))
+    data["simulation"]["duration_s"] = 1200.0
+    sc = scenario_from_dict(data)
+    return sc, adcskit.run(sc)
+
+
+def test_sun_safe_then_star_tracker_knowledge(preset_run):
+    sc, ds = preset_run
+    st = ds["st_valid"].values.astype(bool)
+    est = ds["est_valid"].values.astype(bool)
+    assert est[0] and not st[0]  # initialised by QUEST of magnetometer and Sun
+    assert st[-300:].all()  # the tracker has acquired by the last five minutes
+    err, sigma = ds["att_error_est_deg"].values, ds["sigma_att_deg"].values
+    blind = ~st & est & (ds["time"].values > 60)
+    assert blind.sum() > 200
+    assert np.mean(np.abs(err[blind]) <= 3 * sigma[blind]) >= 0.95
+    # with the tracker: its analytic steady state in body axes (the magnetometer and Sun add
+    # ~1e-4 of its information: (10 arcsec / 0.5 deg)^2)
+    expected = knowledge_budget(sc)["star_tracker"]["sigma_att_body_deg"]
+    np.testing.assert_allclose(sigma[-1], expected, rtol=0.05)
+    assert np.mean(np.abs(err[-300:]) <= 3 * sigma[-300:]) >= 0.95
+
+
+def _design(*args):
+    return subprocess.run([sys.executable, "-m", "adcskit.cli", "design", "knowledge", *args],
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_design_knowledge_cli(tmp_path):
+    proc = _design("--preset", "cubesat-3u-mekf", "--json")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert set(out) == {"gyro", "star_tracker", "magnetometer_sun"}
+    # the tracker's cross-boresight axes see its 10 arcsec, the roll axis its 70
+    post = out["star_tracker"]["sigma_att_post_arcsec"]
+    assert post[0] == pytest.approx(post[1]) and post[2] > 2 * post[0]
+    proc = _design("--preset", "compass1-detumble-ideal")
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: sensors.gyro")
+
+
+def test_run_report_shows_knowledge_with_three_sigma(preset_run, tmp_path):
+    from adcskit.report.run_report import write_run
+    from adcskit.results.metrics import summary
+
+    sc, ds = preset_run
+    written = write_run(ds, sc, summary(ds, sc), tmp_path)
+    assert "knowledge.png" in written and (tmp_path / "knowledge.png").stat().st_size > 10_000
+    assert "alt='knowledge'" in (tmp_path / "report.html").read_text()  # embedded
+    import xarray as xr
+
+    back = xr.open_dataset(tmp_path / "results.nc")
+    assert back["P_est"].dims == ("time", "error_state", "error_state_col")
+    assert back["att_error_est_deg"].attrs["units"] == "deg"
