@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import adcskit
+from adcskit._pytree import pytree_dataclass
 from adcskit.dynamics.quaternion import quaternion_from_axis_angle
 from adcskit.fsw.estimation import MEKF, farrenkopf_continuous, farrenkopf_steady_state
 from adcskit.results.knowledge import attitude_error_rad, nees, nees_band
@@ -149,3 +150,37 @@ def test_transition_matrix_is_the_matrix_exponential(w):
     F = jnp.block([[-cross_matrix(w), -jnp.eye(3)], [jnp.zeros((3, 6))]])
     np.testing.assert_allclose(np.asarray(transition_matrix(w, DT)),
                                np.asarray(jax.scipy.linalg.expm(F * DT)), rtol=0, atol=1e-13)
+
+
+@pytree_dataclass
+class TruthKnowledge:
+    """An estimator that knows the truth: the knowledge interface's reference."""
+
+    def init(self):
+        return {}
+
+    def step(self, s, readings, refs):
+        return s, {"q_bn": readings["q_true"], "w_bn_body": readings["w_true"],
+                   "bias": jnp.zeros(3), "P": jnp.zeros((6, 6)), "valid": jnp.array(True)}
+
+
+def test_magnetic_lqr_on_perfect_knowledge_is_the_ideal_attitude_case():
+    """Second implementation: the LQR fed the truth as knowledge flies exactly as with its
+    own ideal attitude sensor (Giesselmann 2006, §7.3.2)."""
+    import dataclasses
+    import tomllib
+
+    from adcskit.build import build_controller
+    from adcskit.fsw.estimation import Estimated
+    from adcskit.scenario import load_scenario, to_toml
+
+    data = tomllib.loads(to_toml(load_scenario("compass1-lqr-ideal")))
+    data["simulation"].pop("duration_orbits", None)
+    data["simulation"]["duration_s"] = 120.0
+    sc = scenario_from_dict(data)
+    ideal = build_controller(sc)
+    assert ideal.ideal_attitude
+    fed = Estimated(TruthKnowledge(), dataclasses.replace(ideal, ideal_attitude=False))
+    a, b = adcskit.run(sc), adcskit.run(sc, controller=fed)
+    assert np.array_equal(a["q_bn"].values, b["q_bn"].values)
+    assert np.array_equal(a["m_cmd"].values, b["m_cmd"].values) and np.any(a["m_cmd"] != 0)

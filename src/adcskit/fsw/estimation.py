@@ -286,11 +286,12 @@ class Estimated:
     def ephemeris_needs(self):
         inner = () if self.controller is None else tuple(getattr(
             self.controller, "ephemeris_needs", ()))
-        return tuple(sorted(set(self.estimator.ephemeris_needs) | set(inner)))
+        return tuple(sorted(set(getattr(self.estimator, "ephemeris_needs", ())) | set(inner)))
 
     @property
     def signals(self):
-        return tuple(getattr(self.controller, "signals", ())) + self.estimator.signals
+        return tuple(getattr(self.controller, "signals", ())) + tuple(
+            getattr(self.estimator, "signals", ()))
 
     def init(self):
         return {"estimator": self.estimator.init(),
@@ -307,4 +308,6 @@ class Estimated:
     def estimates(self, s):
         inner = {} if self.controller is None or not hasattr(self.controller, "estimates") \
             else self.controller.estimates(s["controller"])
-        return {**inner, **self.estimator.estimates(s["estimator"])}
+        own = self.estimator.estimates(s["estimator"]) if hasattr(self.estimator, "estimates") \
+            else {}
+        return {**inner, **own}
