@@ -5,7 +5,13 @@
 
 from pathlib import Path
 
-from adcskit.report.plots import plot_actuators, plot_attitude, plot_rate_and_dipole
+from adcskit.design.knowledge import knowledge_budget
+from adcskit.report.plots import (
+    plot_actuators,
+    plot_attitude,
+    plot_knowledge,
+    plot_rate_and_dipole,
+)
 from adcskit.scenario import load_scenario
 from adcskit.validation import run_preset, summary_of
 
@@ -26,6 +32,9 @@ def main():
     plot_attitude(run_preset("microsat-mission"), OUT / "microsat-mission-attitude.png",
                   "nadir-x-orbit", [1.0, 0.0, 0.0])
     plot_actuators(run_preset("microsat-mission"), OUT / "microsat-mission-actuators.png")
+    budget = knowledge_budget(load_scenario("cubesat-3u-mekf"))["star_tracker"]
+    plot_knowledge(run_preset("cubesat-3u-mekf"), OUT / "cubesat-3u-mekf-knowledge.png",
+                   budget["sigma_att_body_deg"])
 
 
 if __name__ == "__main__":
