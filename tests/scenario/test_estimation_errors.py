@@ -51,6 +51,9 @@ CASES = {
             "initial_attitude_sigma_deg": -1.0}}},
         "fsw.mekf.initial_attitude_sigma_deg", "greater than 0"),
     "mekf without a gyro": ({"fsw": {"estimator": "mekf"}}, "fsw.estimator", "[sensors.gyro]"),
+    "nothing to start from": (
+        {"sensors": {"gyro": {}}, "fsw": {"estimator": "mekf"}}, "fsw.mekf.measurements",
+        "expected the star tracker or two unit-vector sensors"),
     "gyro slower than the filter": (
         {"sensors": {"gyro": {"rate_hz": 0.5}}, "fsw": {"estimator": "mekf"}},
         "sensors.gyro.rate_hz", "flight-software rate"),

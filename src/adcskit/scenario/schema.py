@@ -419,6 +419,13 @@ class Scenario(Strict):
             raise ValueError(f"sensors.gyro.rate_hz = {gyro.rate_hz}: the MEKF propagates with "
                              "each gyro sample; expected the flight-software rate "
                              f"{1 / self.fsw.period_s:.6g} Hz (or no rate_hz)")
+        present = {"star_tracker": self.sensors.star_tracker, "magnetometer": True,
+                   "sun": self.sensors.sun, "horizon": self.sensors.horizon}
+        used = [m for m in self.fsw.mekf.measurements if present[m] is not None]
+        if "star_tracker" not in used and len(used) < 2:
+            raise ValueError(f"fsw.mekf.measurements = {used} on this spacecraft: the filter "
+                             "starts from one frame; expected the star tracker or two "
+                             "unit-vector sensors (magnetometer with sun or horizon)")
 
     @property
     def inertia(self) -> np.ndarray:
