@@ -184,3 +184,34 @@ def test_magnetic_lqr_on_perfect_knowledge_is_the_ideal_attitude_case():
     a, b = adcskit.run(sc), adcskit.run(sc, controller=fed)
     assert np.array_equal(a["q_bn"].values, b["q_bn"].values)
     assert np.array_equal(a["m_cmd"].values, b["m_cmd"].values) and np.any(a["m_cmd"] != 0)
+
+
+def test_unit_vector_updates_pull_the_estimate_to_the_truth():
+    """Magnetometer and horizon observations (noise-free) from a start 1 deg off: the error
+    falls with the covariance; with one vector only, the rotation about it stays unobserved
+    (its sigma does not fall)."""
+    q_true = quaternion_from_axis_angle(jnp.array([1.0, -1.0, 2.0]), 0.7)
+    A = adcskit.fsw.estimation.attitude_matrix(q_true)
+    b_ref, r_eci = jnp.array([0.0, 0.6, 0.8]), jnp.array([7000e3, 0.0, 0.0])
+    readings = {"w_meas": jnp.zeros(3), "b_meas": A @ b_ref * 3e-5,
+                "nadir_meas": A @ jnp.array([-1.0, 0.0, 0.0]), "nadir_valid": jnp.array(True)}
+    refs = {"b_eci": b_ref, "r_eci": r_eci, "sun_eci": jnp.array([0.0, 0.0, 1.0])}
+    off = quaternion_from_axis_angle(jnp.array([0.3, 0.5, -0.2]), math.radians(1.0))
+    start = adcskit.fsw.estimation.quaternion_multiply(off, q_true)
+
+    def run(measurements, steps=40):
+        f = mekf(measurements=measurements, magnetometer_sigma_t=3e-5 * math.radians(0.1),
+                 horizon_sigma_rad=math.radians(0.1))
+        s = {**f.init(), "q": start, "ready": jnp.array(True)}
+        step = jax.jit(f.step)
+        for _ in range(steps):
+            s, k = step(s, readings, refs)
+        return attitude_error_rad(np.asarray(q_true), np.asarray(k["q_bn"])), np.asarray(k["P"])
+
+    err, P = run(("magnetometer", "horizon"))
+    assert np.linalg.norm(err) < 0.01 * math.radians(1.0)
+    assert np.all(np.sqrt(np.diag(P)[:3]) < math.radians(0.1))
+    err, P = run(("magnetometer",))
+    axis = np.asarray(A @ b_ref)  # the field line in body axes
+    assert abs(err @ axis) > 0.1 * math.radians(1.0)  # about the field: unobserved
+    assert axis @ P[:3, :3] @ axis > 0.5 * 1e-4  # its variance stays near P0 (1e-4 rad^2)

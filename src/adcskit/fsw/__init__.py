@@ -19,6 +19,7 @@ from adcskit.fsw.control import (
     pd_tracking_torque,
 )
 from adcskit.fsw.determination import q_method, quest, svd_method, triad
+from adcskit.fsw.estimation import MEKF, Estimated, farrenkopf_steady_state
 from adcskit.fsw.filters import (
     Butterworth,
     butterworth,
@@ -36,5 +37,5 @@ __all__ = [
     "svd_method", "triad", "Butterworth", "butterworth", "orthonormalise",
     "rate_from_attitude_matrices", "rate_from_quaternions", "DetumbleTrack", "MagneticLQR",
     "VectorDetermination", "FieldMap", "build_field_map", "in_cylindrical_shadow", "gast",
-    "gmst", "low_precision_sun", "orbit_frame",
+    "gmst", "low_precision_sun", "orbit_frame", "MEKF", "Estimated", "farrenkopf_steady_state",
 ]
