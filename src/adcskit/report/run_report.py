@@ -11,6 +11,7 @@ from adcskit.report.plots import (  # noqa: E402
     plot_attitude,
     plot_disturbances,
     plot_ground_track,
+    plot_knowledge,
     plot_rate_and_dipole,
 )
 from adcskit.results.dataset import (  # noqa: E402
@@ -46,6 +47,9 @@ def write_run(ds, scenario, summary: dict, out: Path) -> list[str]:
     if "latitude" in ds:
         plot_ground_track(ds, out / "ground_track.png")
         plots.append("ground_track.png")
+    if "sigma_att_deg" in ds:  # an estimator ran
+        plot_knowledge(ds, out / "knowledge.png")
+        plots.append("knowledge.png")
     table = {k if unit_from_name(k) == "1" else label_from_name(k): v for k, v in summary.items()}
     write_report(out / "report.html", ds.attrs["scenario_toml"], table,
                  [out / p for p in plots], title=f"adcskit run: {scenario.name}",
