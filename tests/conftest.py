@@ -27,3 +27,37 @@ def chromium_dom():
         return proc.stdout, [line for line in proc.stderr.splitlines() if "CONSOLE" in line]
 
     return open_page
+
+
+def _set_path(table: dict, path: str, value) -> None:
+    *parents, key = path.split(".")
+    for p in parents:
+        table = table.setdefault(p, {})
+    table[key] = value
+
+
+@pytest.fixture
+def wheel_sat():
+    """wheel_sat(**{"dotted.path": value}) -> Scenario: a 3U CubeSat (I = diag(0.033, 0.034,
+    0.007) kg m^2) on a 520 km circular sun-synchronous Kepler orbit, three orthogonal wheels,
+    no disturbance, no flight software; dotted paths replace its values."""
+    from adcskit.scenario import scenario_from_dict
+
+    def build(**over):
+        d = {
+            "epoch_utc": "2025-03-21T00:00:00Z",
+            "spacecraft": {"inertia_kg_m2": [0.033, 0.034, 0.007]},
+            "orbit": {"model": "kepler", "semi_major_axis_km": 6898.137, "eccentricity": 0.0,
+                      "inclination_deg": 97.5, "raan_deg": 0.0, "arg_perigee_deg": 0.0,
+                      "true_anomaly_deg": 0.0},
+            "environment": {"gravity_gradient": False},
+            "simulation": {"step_s": 0.1, "duration_s": 60.0, "log_interval_s": 1.0},
+            "fsw": {"controller": "none", "period_s": 0.1},
+            "actuators": {"wheels": {"layout": "orthogonal", "rotor_inertia_kg_m2": 1e-5,
+                                     "max_speed_rpm": 6000.0, "max_torque_nm": 0.002}},
+        }
+        for path, value in over.items():
+            _set_path(d, path, value)
+        return scenario_from_dict(d)
+
+    return build

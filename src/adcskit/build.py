@@ -14,6 +14,7 @@ import numpy as np
 
 from adcskit.component import LoopClock
 from adcskit.components import build_components
+from adcskit.constants import RAD_S_PER_RPM
 from adcskit.controller import controller_needs, loop_controller
 from adcskit.dynamics import euler
 from adcskit.dynamics.quaternion import (
@@ -26,13 +27,22 @@ from adcskit.ephemeris.table import (
     magnetic_equator_inclination,
     orbital_period_s,
 )
+from adcskit.ephemeris.time import gcrs_to_itrs_matrix, time_scales
 from adcskit.fsw.bdot import BDotController, StateVariableFilter
 from adcskit.fsw.control import K_LQR_COMPASS1, K_LQR_REDUCED_YAW, normalised_bdot_gain
 from adcskit.fsw.filters import butterworth
+from adcskit.fsw.guidance import Guidance, geodetic_to_ecef, inertial_frame
 from adcskit.fsw.modes import DetumbleTrack, MagneticLQR, VectorDetermination
+from adcskit.fsw.pointing import (
+    IdealKnowledge,
+    MomentumDumping,
+    PointingController,
+    WheelAllocation,
+)
 from adcskit.geometry import orbit_frame
 from adcskit.loop import LoopModel, LoopState
 from adcskit.scenario import Scenario
+from adcskit.scenario.common import parse_epoch
 
 
 def loop_clock(sc: Scenario) -> LoopClock:
@@ -75,6 +85,8 @@ def build_controller(sc: Scenario):
     ts = fsw.period_s
     if fsw.controller == "none":
         return None
+    if fsw.controller == "pointing":
+        return pointing_controller(sc)
     if fsw.controller == "bdot":
         b = fsw.bdot
         return BDotController(
@@ -117,6 +129,65 @@ def build_controller(sc: Scenario):
         use_wheels=trk.allocation == "magnetorquers-wheels", rate_source=trk.rate_source,
         initial_mode=1 if fsw.initial_mode == "track" else 0, filters=trk.filters,
         reference_rate=trk.reference_rate)
+
+
+def pointing_gains(inertia, pointing):
+    """(Kp, Kd, Ki) 3x3: Kp = 2 wn^2 I, Kd = 2 zeta wn I from the modal form, or the diagonal
+    gains given."""
+    if pointing.natural_frequency_rad_s is not None:
+        wn, zeta = pointing.natural_frequency_rad_s, pointing.damping_ratio
+        kp, kd = 2 * wn**2 * inertia, 2 * zeta * wn * inertia
+    else:
+        kp = np.diag(np.broadcast_to(pointing.kp_nm, 3)).astype(float)
+        kd = np.diag(np.broadcast_to(pointing.kd_nm_s, 3)).astype(float)
+    return kp, kd, np.diag(np.broadcast_to(pointing.ki_nm_per_s, 3)).astype(float)
+
+
+def _unit(v):
+    v = np.asarray(v, float)
+    return v / np.linalg.norm(v)
+
+
+def pointing_guidance(sc: Scenario) -> Guidance:
+    """The ``[fsw.pointing.guidance]`` target (its ground point rotated from the GCRS -> ITRS
+    matrix at epoch, see ``adcskit.fsw.guidance``)."""
+    g = sc.fsw.pointing.guidance
+    C0 = gcrs_to_itrs_matrix(time_scales(parse_epoch(sc.epoch_utc), np.zeros(1)))[0]
+    return Guidance(jnp.asarray(_unit(g.boresight_body)), jnp.asarray(_unit(g.secondary_body)),
+                    inertial_frame(g.q_target),
+                    jnp.asarray(geodetic_to_ecef(g.latitude_deg, g.longitude_deg, g.altitude_m)),
+                    jnp.asarray(C0), target=g.target, secondary_target=g.secondary_target)
+
+
+def pointing_controller(sc: Scenario, knowledge=None) -> PointingController:
+    """The ``[fsw.pointing]`` controller; ``knowledge`` (an estimator with init/step) replaces
+    the ideal attitude knowledge."""
+    p, wheels = sc.fsw.pointing, sc.actuators.wheels
+    n = len(wheels.axes)
+    axes = np.asarray(wheels.axes, float)
+    axes = axes / np.linalg.norm(axes, axis=1, keepdims=True)
+    inertia = np.asarray(sc.spacecraft.inertia_deployed_kg_m2 or sc.spacecraft.inertia_kg_m2,
+                         float)
+    inertia = np.diag(inertia) if inertia.ndim == 1 else inertia
+    kp, kd, ki = pointing_gains(inertia, p)
+    bias = None if p.null_space_speed_rpm is None else p.null_space_speed_rpm * RAD_S_PER_RPM
+    axes[wheels.failed] = 0.0  # the flight software allocates to the working wheels only
+    allocation = WheelAllocation.of(
+        axes, np.broadcast_to(wheels.rotor_inertia_kg_m2, n).astype(float),
+        np.broadcast_to(wheels.max_torque_nm, n).astype(float), bias, p.null_space_gain_per_s)
+    d = p.dumping
+    dumping = MomentumDumping(d.gain_per_s, jnp.asarray(d.target_momentum_nms), d.start_nms,
+                              d.stop_nms, sc.actuators.magnetorquer.max_dipole_am2) \
+        if d.enabled else None
+    clock = loop_clock(sc)
+    start = clock.fsw_phase_steps * clock.step_s
+    return PointingController(
+        guidance=pointing_guidance(sc), allocation=allocation,
+        knowledge=IdealKnowledge() if knowledge is None else knowledge,
+        inertia=jnp.asarray(inertia), kp=jnp.asarray(kp), kd=jnp.asarray(kd),
+        ki=jnp.asarray(ki), rate_limit_rad_s=p.rate_limit_rad_s or float("inf"),
+        sample_time_s=sc.fsw.period_s, start_time_s=start, dumping=dumping,
+        gyroscopic_compensation=p.gyroscopic_compensation, feed_forward=p.feed_forward)
 
 
 def _orbit_frame_at_epoch(sc: Scenario):

@@ -5,8 +5,18 @@ Each wheel i spins about the body unit axis a_i with rotor inertia J_i; its mome
 h_w = sum_i J_i Omega_i a_i. The motor torque tau_i (on the rotor) gives Omega_i' = tau_i / J_i
 and the reaction -tau_i a_i on the body (I w' = ... - h_w'). The applied torque is the command
 after a rate limiter (held per command) and saturation at tau_max, and it is zero in the
-direction that would push a wheel past its maximum speed; white noise may be added. The wheel
+direction that would push a wheel past its maximum speed (always, for a failed wheel); white
+noise may be added. The wheel
 speeds are part of the dynamics' state (a momentum-exchange device, ``spins = True``).
+
+Bearing friction acts on each rotor as well (Coulomb and viscous, the usual reaction-wheel
+friction model, e.g. Basilisk's ``ReactionWheelStateEffector``):
+
+    J_i Omega_i' = tau_i - c_i sgn(Omega_i) - c_v,i Omega_i
+
+evaluated at the speed at the start of each integration step and held over it. Friction is
+internal: the body feels -h_w' of the net rotor torque, so the total angular momentum stays
+whatever the friction.
 """
 
 from typing import ClassVar
@@ -29,6 +39,9 @@ class ReactionWheels(Actuator):
     torque_rate_limit_nm_s: float  # 0: none
     torque_noise_nm: float
     initial_speed_rad_s: jnp.ndarray  # (W,)
+    coulomb_friction_nm: jnp.ndarray = 0.0  # (W,)
+    viscous_friction_nm_s_per_rad: jnp.ndarray = 0.0  # (W,)
+    working: jnp.ndarray = True  # (W,) bool: False for a failed wheel (no motor torque)
 
     stream: ClassVar[str] = "wheels"
     command_key: ClassVar[str] = "wheel_torque"
@@ -47,12 +60,17 @@ class ReactionWheels(Actuator):
         n = len(axes)
         speed = (np.zeros(n) if table.initial_speed_rpm is None
                  else np.asarray(table.initial_speed_rpm, float) * RAD_S_PER_RPM)
+        def per_wheel(value, scale=1.0):
+            return jnp.asarray(np.broadcast_to(np.asarray(value, float) * scale, (n,)))
+
         return cls(
             jnp.asarray(axes / np.linalg.norm(axes, axis=1, keepdims=True)),
-            jnp.full(n, table.rotor_inertia_kg_m2),
-            jnp.full(n, table.max_speed_rpm * RAD_S_PER_RPM),
-            jnp.full(n, table.max_torque_nm), table.torque_rate_limit_nm_s, table.torque_noise_nm,
-            jnp.asarray(speed))
+            per_wheel(table.rotor_inertia_kg_m2),
+            per_wheel(table.max_speed_rpm, RAD_S_PER_RPM),
+            per_wheel(table.max_torque_nm), table.torque_rate_limit_nm_s, table.torque_noise_nm,
+            jnp.asarray(speed), per_wheel(table.coulomb_friction_nm),
+            per_wheel(table.viscous_friction_nm_s_per_rad),
+            jnp.asarray(~np.isin(np.arange(n), table.failed)))
 
     def init(self):
         return {"wheel_cmd": jnp.zeros(self.axes_body.shape[0])}
@@ -61,7 +79,7 @@ class ReactionWheels(Actuator):
         return {"wheel_cmd": self.torque_command(key, request, state["wheel_cmd"], dt)}
 
     def advance(self, state, spin, step, h):
-        return state, self.applied_torque(state["wheel_cmd"], spin)
+        return state, self.rotor_torque(state["wheel_cmd"], spin)
 
     def momentum_rate_body(self, effective):
         """h_w' in body axes from the motor torques."""
@@ -72,7 +90,8 @@ class ReactionWheels(Actuator):
 
     def log(self, state, truth, spin=None):
         tau = self.applied_torque(state["wheel_cmd"], spin)
-        return {"wheel_speed": spin, "wheel_torque": tau, "torque_wheels": -(tau @ self.axes_body)}
+        net = self.rotor_torque(state["wheel_cmd"], spin)
+        return {"wheel_speed": spin, "wheel_torque": tau, "torque_wheels": -(net @ self.axes_body)}
 
     def torque_command(self, key, torque_cmd, previous_cmd, dt):
         """Rate-limited, saturated, noisy torque command, held until the next command."""
@@ -86,8 +105,17 @@ class ReactionWheels(Actuator):
     def applied_torque(self, torque_cmd, speed):
         """No further torque in the saturating direction at maximum speed."""
         blocked = ((speed >= self.max_speed_rad_s) & (torque_cmd > 0)) | (
-            (speed <= -self.max_speed_rad_s) & (torque_cmd < 0))
+            (speed <= -self.max_speed_rad_s) & (torque_cmd < 0)) | ~self.working
         return jnp.where(blocked, 0.0, torque_cmd)
+
+    def friction_torque(self, speed):
+        """-c sgn(Omega) - c_v Omega on each rotor [N m]."""
+        return -self.coulomb_friction_nm * jnp.sign(speed) \
+            - self.viscous_friction_nm_s_per_rad * speed
+
+    def rotor_torque(self, torque_cmd, speed):
+        """The net torque on each rotor: the motor's after the speed limit, and friction."""
+        return self.applied_torque(torque_cmd, speed) + self.friction_torque(speed)
 
     def momentum_body(self, speed):
         return jnp.sum((self.rotor_inertia_kg_m2 * speed)[..., None] * self.axes_body, -2)

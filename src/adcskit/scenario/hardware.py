@@ -130,15 +130,35 @@ class MagnetorquerHardware(Strict):
         "each flight-software period while the magnetometer samples (0: off)")
 
 
+PerWheel = PositiveFloat | list[PositiveFloat]
+PerWheelNonNegative = NonNegative | list[NonNegative]
+
+
 class Wheels(Strict):
+    """Reaction wheels: spin axes given (``layout = "custom"``) or from a layout; each
+    per-wheel value is one number for all wheels or a list of one per wheel."""
+
+    layout: Literal["custom", "orthogonal", "pyramid"] = Field(
+        "custom", description="custom: the axes list; orthogonal: x, y, z; pyramid: four wheels "
+        "about +z at azimuths 45, 135, 225, 315 deg, canted cant_deg from the x-y plane")
+    cant_deg: Annotated[float, Field(gt=0, lt=90)] = Field(
+        35.26438968275466, description="pyramid: elevation of each axis above the x-y plane "
+        "(default asin(1/sqrt 3): equal torque capacity about x, y and z)")
     axes: list[Vector3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
-    rotor_inertia_kg_m2: PositiveFloat = 1.6e-3
-    max_speed_rpm: PositiveFloat = 6000.0
-    max_torque_nm: PositiveFloat = 0.1
+    rotor_inertia_kg_m2: PerWheel = 1.6e-3
+    max_speed_rpm: PerWheel = 6000.0
+    max_torque_nm: PerWheel = 0.1
     torque_rate_limit_nm_s: NonNegative = 0.0
     torque_noise_nm: NonNegative = 0.0
     speed_noise_rpm: NonNegative = 0.0
+    coulomb_friction_nm: PerWheelNonNegative = Field(
+        0.0, description="bearing friction -c sgn(Omega) on each rotor")
+    viscous_friction_nm_s_per_rad: PerWheelNonNegative = Field(
+        0.0, description="viscous friction -c_v Omega on each rotor")
     initial_speed_rpm: list[float] | None = None
+    failed: list[Annotated[int, Field(ge=0)]] = Field(
+        [], description="indices (from 0) of failed wheels: no motor torque, friction only; "
+        "the flight software allocates to the others")
 
     @field_validator("axes")
     @classmethod
@@ -146,6 +166,38 @@ class Wheels(Strict):
         if not v or any(np.linalg.norm(a) < 1e-12 for a in v):
             raise ValueError("expected one or more non-zero spin axes (body axes)")
         return v
+
+    @model_validator(mode="after")
+    def _layout(self):
+        if self.layout != "custom":
+            axes = layout_axes(self.layout, self.cant_deg)
+            if "axes" in self.model_fields_set and not np.allclose(
+                    np.asarray(self.axes) / np.linalg.norm(self.axes, axis=1, keepdims=True),
+                    axes, atol=1e-12):
+                raise ValueError(f"layout {self.layout!r} and a different axes list both given; "
+                                 "expected one of them (layout = \"custom\" for axes)")
+            self.axes = axes.tolist()
+        n = len(self.axes)
+        if any(i >= n for i in self.failed):
+            raise ValueError(f"failed = {self.failed}: expected wheel indices 0 to {n - 1}")
+        for key in ("rotor_inertia_kg_m2", "max_speed_rpm", "max_torque_nm",
+                    "coulomb_friction_nm", "viscous_friction_nm_s_per_rad"):
+            value = getattr(self, key)
+            if isinstance(value, list) and len(value) != n:
+                raise ValueError(f"{key} has {len(value)} values; expected one number or one "
+                                 f"per wheel ({n})")
+        return self
+
+
+def layout_axes(layout: str, cant_deg: float) -> np.ndarray:
+    """(W, 3) unit spin axes of a standard layout. The four-wheel pyramid about +z:
+    a_i = (cos c cos az_i, cos c sin az_i, sin c), az_i = 45 + 90 i deg, so that
+    sum a_i a_i^T = diag(2 cos^2 c, 2 cos^2 c, 4 sin^2 c), (4/3) I for sin c = 1/sqrt 3."""
+    if layout == "orthogonal":
+        return np.eye(3)
+    c = np.radians(cant_deg)
+    az = np.radians(45.0 + 90.0 * np.arange(4))
+    return np.stack([np.cos(c) * np.cos(az), np.cos(c) * np.sin(az), np.full(4, np.sin(c))], 1)
 
 
 class Actuators(Strict):

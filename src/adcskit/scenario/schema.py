@@ -14,6 +14,7 @@ from adcskit.scenario.common import PositiveFloat, Strict, Vector3, parse_epoch
 from adcskit.scenario.common import is_multiple as _is_multiple
 from adcskit.scenario.dispersions import Distribution, check_paths
 from adcskit.scenario.hardware import Actuators, Geometry, Sensors
+from adcskit.scenario.pointing import Pointing
 from adcskit.scenario.tle import check_tle_line, parse_tle, require_tle
 
 
@@ -252,7 +253,7 @@ class LQR(Strict):
 
 class FlightSoftware(Strict):
     period_s: PositiveFloat = 0.5
-    controller: Literal["bdot", "none", "detumble-track", "magnetic-lqr"] = "bdot"
+    controller: Literal["bdot", "none", "detumble-track", "magnetic-lqr", "pointing"] = "bdot"
     initial_mode: Literal["detumble", "track"] = Field(
         "detumble", description="detumble-track: start in this mode")
     bdot: BDot = BDot()
@@ -260,6 +261,7 @@ class FlightSoftware(Strict):
     detumble: Detumble = Detumble()
     tracking: Tracking = Tracking()
     lqr: LQR = LQR()
+    pointing: Pointing = Pointing()
     onboard: OnboardModels = OnboardModels()
 
 
@@ -356,6 +358,25 @@ class Scenario(Strict):
             raise ValueError(
                 f"actuators.wheels.initial_speed_rpm has {len(wheels.initial_speed_rpm)} values; "
                 f"expected one per wheel ({len(wheels.axes)})")
+        return self
+
+    @model_validator(mode="after")
+    def _pointing(self):
+        if self.fsw.controller != "pointing":
+            return self
+        if not self.fsw.pointing.has_gains():
+            raise ValueError("fsw.pointing: no gains; expected natural_frequency_rad_s and "
+                             "damping_ratio, or kp_nm and kd_nm_s")
+        wheels = self.actuators.wheels
+        if wheels is None:
+            raise ValueError("fsw.controller = \"pointing\" needs [actuators.wheels]")
+        working = [a for i, a in enumerate(wheels.axes) if i not in wheels.failed]
+        unit = [np.asarray(a, float) / np.linalg.norm(a) for a in working]
+        rank = np.linalg.matrix_rank(np.asarray(unit), tol=1e-6) if working else 0
+        if rank < 3:
+            raise ValueError(f"actuators.wheels.axes = {wheels.axes}: the {len(working)} working "
+                             f"axes span {rank} dimension(s); expected axes spanning all three "
+                             "for three-axis pointing")
         return self
 
     @property

@@ -1,0 +1,121 @@
+"""Guidance: the reference attitude A_RN, its rate and its acceleration, on board.
+
+A reference frame R is built from two directions by the TRIAD construction (Shuster & Oh 1981):
+the body boresight b1 on the primary direction p1 (ECI) and the body axis b2 as close as it
+can be to the secondary direction p2,
+
+    A_RN = [b1, b1 x b2 / |.|, b1 x (b1 x b2) / |.|] [p1, p1 x p2 / |.|, ...]^T,
+
+so that A_RN^T b1 = p1 exactly. The directions come from the on-board references
+(``adcskit.controller``): nadir -r, velocity v, orbit normal r x v, the Sun, or a ground point
+p - r with p(t) = C0^T Rz(w_E t) p_ITRS (C0 the GCRS -> ITRS matrix at the start, its slow
+precession, nutation and polar motion held over the run: under 0.1 arcsec per day).
+
+Rate and acceleration are exact derivatives of A_RN along the references' motion x' = g(x):
+r' = v, v' = -mu r / |r|^3 (two-body), p' = w_E k x p (k the Earth's axis in GCRS), the Sun
+fixed. With A_RN' = -[w_RN x] A_RN, w_RN = (-A_RN' A_RN^T)^V in R axes, and w_RN' is the
+derivative of that function along g, both by forward-mode differentiation (``jax.jvp``).
+Neglecting J2 in v' costs ~1e-3 of w_RN' in LEO.
+"""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from adcskit._pytree import pytree_dataclass, static
+from adcskit.constants import MU_EARTH, OMEGA_EARTH
+from adcskit.dynamics.quaternion import attitude_matrix
+
+#: WGS-84 ellipsoid
+WGS84_A_M = 6378137.0
+WGS84_F = 1.0 / 298.257223563
+
+
+def geodetic_to_ecef(latitude_deg, longitude_deg, altitude_m):
+    """ITRS position [m] of a geodetic point on the WGS-84 ellipsoid."""
+    lat, lon = np.radians(latitude_deg), np.radians(longitude_deg)
+    e2 = WGS84_F * (2 - WGS84_F)
+    n = WGS84_A_M / np.sqrt(1 - e2 * np.sin(lat) ** 2)
+    return np.array([(n + altitude_m) * np.cos(lat) * np.cos(lon),
+                     (n + altitude_m) * np.cos(lat) * np.sin(lon),
+                     (n * (1 - e2) + altitude_m) * np.sin(lat)])
+
+
+def _unit(v):
+    n = jnp.linalg.norm(v, axis=-1, keepdims=True)
+    return v / jnp.where(n > 0, n, 1.0)
+
+
+def triad(v1, v2):
+    """(3, 3) with columns v1, v1 x v2, v1 x (v1 x v2), normalised."""
+    t1 = _unit(v1)
+    t2 = _unit(jnp.cross(t1, v2))
+    return jnp.stack([t1, t2, jnp.cross(t1, t2)], -1)
+
+
+def vee(W):
+    """[.]^V: the vector of a skew-symmetric matrix."""
+    return jnp.stack([W[2, 1], W[0, 2], W[1, 0]])
+
+
+@pytree_dataclass
+class Guidance:
+    """A pointing target: ``reference(refs, t)`` -> (A_RN, w_RN in R axes, w_RN' in R axes)."""
+
+    boresight_body: jnp.ndarray  # (3,) unit
+    secondary_body: jnp.ndarray  # (3,) unit
+    A_rn_inertial: jnp.ndarray  # (3, 3): the inertial target
+    target_itrs_m: jnp.ndarray  # (3,) ground point
+    gcrs_to_itrs_start: jnp.ndarray  # (3, 3) C0
+    target: str = static("nadir")
+    secondary_target: str = static("velocity")
+
+    def target_eci(self, t):
+        """The ground point in GCRS at t [s from the start]: C0^T Rz(w_E t) p_ITRS."""
+        a = OMEGA_EARTH * t
+        c, s = jnp.cos(a), jnp.sin(a)
+        rz = jnp.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        return self.gcrs_to_itrs_start.T @ (rz @ self.target_itrs_m)
+
+    def direction(self, name, x):
+        r, v, sun, p = x
+        return {"nadir": -r, "velocity": v, "orbit-normal": jnp.cross(r, v), "sun": sun,
+                "target": p - r}[name]
+
+    def frame(self, x):
+        """A_RN of the references x = (r, v, sun, p)."""
+        if self.target == "inertial":
+            return self.A_rn_inertial
+        body = triad(self.boresight_body, self.secondary_body)
+        ref = triad(self.direction(self.target, x), self.direction(self.secondary_target, x))
+        return body @ ref.T
+
+    def flow(self, x):
+        """x' along the references' motion (see the module docstring)."""
+        r, v, sun, p = x
+        k = self.gcrs_to_itrs_start[2]
+        return (v, -MU_EARTH * r / jnp.linalg.norm(r) ** 3, jnp.zeros(3),
+                OMEGA_EARTH * jnp.cross(k, p))
+
+    def rate(self, x):
+        A, A_dot = jax.jvp(self.frame, (x,), (self.flow(x),))
+        return vee(-A_dot @ A.T)
+
+    def reference(self, refs, t):
+        x = (refs["r_eci"], refs["v_eci"], refs["sun_eci"], self.target_eci(t))
+        w, w_dot = jax.jvp(self.rate, (x,), (self.flow(x),))
+        return self.frame(x), w, w_dot
+
+    def boresight_error_deg(self, A_bn, refs, t):
+        """Angle [deg] between the boresight and its target direction (the inertial target:
+        the boresight's reference direction A_RN^T b1)."""
+        x = (refs["r_eci"], refs["v_eci"], refs["sun_eci"], self.target_eci(t))
+        goal = (self.A_rn_inertial.T @ self.boresight_body if self.target == "inertial"
+                else _unit(self.direction(self.target, x)))
+        b = A_bn.T @ self.boresight_body
+        return jnp.degrees(jnp.arctan2(jnp.linalg.norm(jnp.cross(b, goal)), jnp.dot(b, goal)))
+
+
+def inertial_frame(q_target):
+    """A_RN of a fixed quaternion (scalar last)."""
+    return attitude_matrix(jnp.asarray(q_target, float))

@@ -1,0 +1,194 @@
+"""Three-axis pointing on reaction wheels: quaternion feedback, eigenaxis slews, wheel
+allocation and magnetic momentum dumping.
+
+- Control law (quaternion feedback, Wie, Weiss & Arapostathis 1989, JGCD 12(3)):
+  with A_E = A_BN A_RN^T, q_E its quaternion (q_E4 >= 0, i.e. sgn(q_E4) folded in),
+  w_R = A_E w_RN and w_R' = A_E w_RN' - w x w_R in body axes,
+
+      L = -Kd (w - w_R + sat(Kd^-1 (Kp q_E,1:3 + Ki int q_E,1:3)))
+          + w x (I w + h_w) + I w_R'
+
+  For Kp = 2 wn^2 I and Kd = 2 zeta wn I a small error about a principal axis, q_E,i = theta/2,
+  obeys theta'' + 2 zeta wn theta' + wn^2 theta = 0. sat() limits the rate command
+  Kd^-1 Kp q_E to |.| <= w_max preserving its direction: the saturation-limited eigenaxis slew
+  of Wie, Bailey & Heiberg (2002, JGCD 25(1)), whose body rate about the eigenaxis levels off
+  at w_max (no limit: sat = identity, the plain PD).
+- Wheel allocation (minimum norm): the wheels' torque on the body is -G tau with G = [a_1..a_N]
+  (3 x N), so tau = -G^+ L, G^+ = G^T (G G^T)^-1; with N > 3 the null-space motion
+  (1 - G^+ G) tau_n, tau_n = -k J (Omega - Omega_bias), leaves L untouched and pulls the speeds
+  towards a common bias. The vector tau is then scaled (direction kept) so that no wheel
+  exceeds its torque limit.
+- Momentum dumping, the cross-product law (Camillo & Markley 1980, JGCD 3(6)):
+  m = k (h_w - h_target) x B / |B|^2, scaled (direction kept) to the coils' maximum dipole.
+  Its torque m x B = -k (h_w - h_t)_perp is fed forward to the wheels (L_wheels = L - m x B),
+  so the wheels absorb it and h_w decays towards h_target. Continuous, or switched on above
+  |h_w - h_t| > start and off below stop.
+- Attitude knowledge is pluggable: any object with ``init()`` and
+  ``step(state, readings, refs) -> (state, {"q_bn", "w_bn_body", ...})``; ``IdealKnowledge``
+  passes the true attitude and rate through (an estimator such as a MEKF plugs in the same).
+"""
+
+from typing import ClassVar
+
+import jax.numpy as jnp
+import numpy as np
+
+from adcskit._pytree import pytree_dataclass, static
+from adcskit.component import Signal
+from adcskit.dynamics.quaternion import attitude_matrix, quaternion_from_matrix
+from adcskit.fsw.guidance import Guidance
+
+
+@pytree_dataclass
+class IdealKnowledge:
+    """The true attitude and rate (the ideal sensor of ``readings``)."""
+
+    def init(self):
+        return {}
+
+    def step(self, state, readings, refs):
+        return state, {"q_bn": readings["q_true"], "w_bn_body": readings["w_true"]}
+
+
+def _scale_to_limits(x, limits):
+    """x scaled by one factor (direction kept) so that |x_i| <= limits_i."""
+    ratio = jnp.max(jnp.abs(x) / limits)
+    return x / jnp.where(ratio > 1.0, ratio, 1.0)
+
+
+def _clip_norm(x, limit):
+    n = jnp.linalg.norm(x)
+    return x * jnp.where(n > limit, limit / jnp.where(n > 0, n, 1.0), 1.0)
+
+
+@pytree_dataclass
+class WheelAllocation:
+    """tau = -G^+ L + (1 - G^+ G) tau_n, scaled to the torque limits (module docstring)."""
+
+    axes_body: jnp.ndarray  # (N, 3): rows a_i
+    pseudo_inverse: jnp.ndarray  # (N, 3): G^+
+    rotor_inertia_kg_m2: jnp.ndarray  # (N,)
+    max_torque_nm: jnp.ndarray  # (N,)
+    bias_speed_rad_s: float
+    null_gain_per_s: float
+    null_space: bool = static(False)
+
+    @classmethod
+    def of(cls, axes, rotor_inertia, max_torque, bias_speed_rad_s=None, null_gain_per_s=0.0):
+        axes = np.asarray(axes, float)
+        return cls(jnp.asarray(axes), jnp.asarray(np.linalg.pinv(axes.T)),
+                   jnp.asarray(rotor_inertia), jnp.asarray(max_torque),
+                   0.0 if bias_speed_rad_s is None else float(bias_speed_rad_s),
+                   float(null_gain_per_s),
+                   null_space=bias_speed_rad_s is not None and len(axes) > 3)
+
+    def momentum(self, speed):
+        return (self.rotor_inertia_kg_m2 * speed) @ self.axes_body
+
+    def torques(self, torque_body, speed):
+        tau = -self.pseudo_inverse @ torque_body
+        if self.null_space:
+            tau_n = -self.null_gain_per_s * self.rotor_inertia_kg_m2 * (
+                speed - self.bias_speed_rad_s)
+            tau = tau + tau_n - self.pseudo_inverse @ (self.axes_body.T @ tau_n)
+        return _scale_to_limits(tau, self.max_torque_nm)
+
+
+@pytree_dataclass
+class MomentumDumping:
+    """m = k (h_w - h_t) x B / |B|^2 within the coils' dipole limit (module docstring)."""
+
+    gain_per_s: float
+    target_nms: jnp.ndarray  # (3,) body axes
+    start_nms: float
+    stop_nms: float
+    max_dipole_am2: float
+
+    def dipole(self, active, h_w, b_body):
+        """(still active, dipole [A m^2])."""
+        excess = jnp.linalg.norm(h_w - self.target_nms)
+        active = jnp.where(active, excess > self.stop_nms, excess > self.start_nms)
+        b2 = jnp.sum(b_body**2)
+        m = self.gain_per_s * jnp.cross(h_w - self.target_nms, b_body) / jnp.where(
+            b2 > 0, b2, 1.0)
+        return active, jnp.where(active & (b2 > 0), _clip_norm(m, self.max_dipole_am2), 0.0)
+
+
+@pytree_dataclass
+class PointingController:
+    """Guidance, quaternion-feedback PD (with slew limit) and wheel allocation; optional
+    dumping. ``mode`` logs 3 (pointing)."""
+
+    guidance: Guidance
+    allocation: WheelAllocation
+    knowledge: object  # IdealKnowledge or an estimator
+    inertia: jnp.ndarray  # (3, 3)
+    kp: jnp.ndarray  # (3, 3)
+    kd: jnp.ndarray  # (3, 3)
+    ki: jnp.ndarray  # (3, 3)
+    rate_limit_rad_s: float  # inf: no limit
+    sample_time_s: float
+    start_time_s: float  # time of the first call [s from the start]
+    dumping: MomentumDumping | None = None
+    gyroscopic_compensation: bool = static(True)
+    feed_forward: bool = static(True)
+
+    ephemeris_needs = ("onboard_r_eci", "onboard_v_eci", "onboard_sun_eci", "onboard_b_eci")
+    signals: ClassVar = (
+        Signal("pointing_error_deg", "deg", "angle between the boresight and its target"),
+        Signal("attitude_error_deg", "deg", "three-axis attitude error angle 2 acos|q_E4|"),
+        Signal("q_ref", "1", "reference attitude A_RN, scalar last"),
+        Signal("dipole_dumping", "A m^2", "momentum-dumping dipole command, body axes"),
+    )
+
+    def init(self):
+        z = jnp.zeros(3)
+        return {"t": jnp.asarray(self.start_time_s, float), "integral": z,
+                "dumping": jnp.zeros((), bool), "knowledge": self.knowledge.init(),
+                "pointing_error_deg": jnp.zeros(()), "attitude_error_deg": jnp.zeros(()),
+                "q_ref": jnp.array([0.0, 0.0, 0.0, 1.0]), "dipole_dumping": z,
+                "mode": jnp.full((), 3, jnp.int64)}
+
+    def control_torque(self, A_bn, w, A_rn, w_rn, w_rn_dot, h_w, integral):
+        """(L body torque, q_E) of the law in the module docstring."""
+        A_e = A_bn @ A_rn.T
+        q_e = quaternion_from_matrix(A_e)
+        w_r = A_e @ w_rn
+        rate_cmd = jnp.linalg.solve(self.kd, self.kp @ q_e[:3] + self.ki @ integral)
+        L = -self.kd @ (w - w_r + _clip_norm(rate_cmd, self.rate_limit_rad_s))
+        if self.gyroscopic_compensation:
+            L = L + jnp.cross(w, self.inertia @ w + h_w)
+        if self.feed_forward:
+            L = L + self.inertia @ (A_e @ w_rn_dot - jnp.cross(w, w_r))
+        return L, q_e
+
+    def step(self, s, readings, refs):
+        t = s["t"]
+        kstate, know = self.knowledge.step(s["knowledge"], readings, refs)
+        A_bn = attitude_matrix(know["q_bn"])
+        w = know["w_bn_body"]
+        speed = readings["wheel_speed_meas"]
+        h_w = self.allocation.momentum(speed)
+        A_rn, w_rn, w_rn_dot = self.guidance.reference(refs, t)
+        L, q_e = self.control_torque(A_bn, w, A_rn, w_rn, w_rn_dot, h_w, s["integral"])
+        cmd = {}
+        dumping, m = s["dumping"], jnp.zeros(3)
+        if self.dumping is not None:
+            dumping, m = self.dumping.dipole(s["dumping"], h_w, readings["b_meas"])
+            L = L - jnp.cross(m, readings["b_meas"])
+            cmd["m_req"] = m
+        cmd["wheel_torque"] = self.allocation.torques(L, speed)
+        A_true = attitude_matrix(readings["q_true"])
+        q_true_e = quaternion_from_matrix(A_true @ A_rn.T)
+        s_new = {"t": t + self.sample_time_s,
+                 "integral": s["integral"] + self.sample_time_s * q_e[:3],
+                 "dumping": dumping, "knowledge": kstate,
+                 "pointing_error_deg": self.guidance.boresight_error_deg(A_true, refs, t),
+                 "attitude_error_deg": jnp.degrees(2 * jnp.arctan2(
+                     jnp.linalg.norm(q_true_e[:3]), jnp.abs(q_true_e[3]))),
+                 "q_ref": quaternion_from_matrix(A_rn), "dipole_dumping": m, "mode": s["mode"]}
+        return s_new, cmd
+
+    def estimates(self, s):
+        return {k: s[k] for k in ("pointing_error_deg", "attitude_error_deg", "q_ref",
+                                  "dipole_dumping", "mode")}

@@ -1,0 +1,117 @@
+"""Scenario tables of three-axis pointing with reaction wheels (``fsw.controller = "pointing"``):
+the guidance target, the quaternion-feedback gains, the slew limit and momentum dumping."""
+
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import Field, field_validator, model_validator
+
+from adcskit.scenario.common import NonNegative, PositiveFloat, Strict, Vector3
+
+GainVector = NonNegative | Vector3
+
+
+def _nonzero(v, what):
+    if v is not None and np.linalg.norm(v) < 1e-12:
+        raise ValueError(f"zero vector; expected {what}")
+    return v
+
+
+class Guidance(Strict):
+    """What the boresight points at, and which way the second body axis turns."""
+
+    target: Literal["inertial", "nadir", "sun", "target", "velocity"] = Field(
+        "nadir", description="inertial: q_target; nadir: -r; sun: the Sun; target: a ground "
+        "point (latitude, longitude, altitude); velocity: along v")
+    q_target: Annotated[list[float], Field(min_length=4, max_length=4)] = Field(
+        [0.0, 0.0, 0.0, 1.0], description="inertial: the reference A_RN, scalar last")
+    boresight_body: Vector3 = Field([0.0, 0.0, 1.0], description="body axis on the target")
+    secondary_body: Vector3 = Field([1.0, 0.0, 0.0], description="body axis turned as close "
+                                    "as it can to secondary_target")
+    secondary_target: Literal["velocity", "orbit-normal", "sun", "nadir"] = Field(
+        "velocity", description="direction the secondary body axis is constrained towards")
+    latitude_deg: Annotated[float, Field(ge=-90, le=90)] = 0.0
+    longitude_deg: Annotated[float, Field(ge=-180, le=360)] = 0.0
+    altitude_m: Annotated[float, Field(ge=-500, le=10000)] = 0.0
+
+    @field_validator("boresight_body", "secondary_body")
+    @classmethod
+    def _axes(cls, v):
+        return _nonzero(v, "a body axis")
+
+    @field_validator("q_target")
+    @classmethod
+    def _unit(cls, v):
+        n = float(np.linalg.norm(v))
+        if abs(n - 1) > 1e-6:
+            raise ValueError(f"norm {n:.9g}: expected a unit quaternion [q1, q2, q3, q4]")
+        return v
+
+    @model_validator(mode="after")
+    def _independent(self):
+        b1, b2 = np.asarray(self.boresight_body), np.asarray(self.secondary_body)
+        if np.linalg.norm(np.cross(b1, b2)) < 1e-6 * np.linalg.norm(b1) * np.linalg.norm(b2):
+            raise ValueError("boresight_body and secondary_body are parallel; expected two "
+                             "independent body axes")
+        if self.target == self.secondary_target or (
+                self.target == "velocity" and self.secondary_target == "velocity"):
+            raise ValueError(f"target {self.target!r} and secondary_target "
+                             f"{self.secondary_target!r} are one direction; expected two")
+        return self
+
+
+class Dumping(Strict):
+    """Magnetic momentum dumping m = k (h_w - h_target) x B / |B|^2, saturated; active above
+    ``start_nms`` of |h_w - h_target| until it falls below ``stop_nms`` (both 0: always)."""
+
+    enabled: bool = False
+    gain_per_s: PositiveFloat = 0.005
+    target_momentum_nms: Vector3 = [0.0, 0.0, 0.0]
+    start_nms: NonNegative = 0.0
+    stop_nms: NonNegative = 0.0
+
+    @model_validator(mode="after")
+    def _hysteresis(self):
+        if self.stop_nms > self.start_nms:
+            raise ValueError(f"stop_nms = {self.stop_nms} > start_nms = {self.start_nms}; "
+                             "expected stop_nms <= start_nms")
+        return self
+
+
+class Pointing(Strict):
+    """Quaternion-feedback PD on reaction wheels (Wie, Weiss & Arapostathis 1989): gains from
+    natural_frequency_rad_s and damping_ratio (Kp = 2 wn^2 I, Kd = 2 zeta wn I) or given."""
+
+    guidance: Guidance = Guidance()
+    natural_frequency_rad_s: PositiveFloat | None = None
+    damping_ratio: PositiveFloat | None = None
+    kp_nm: GainVector | None = Field(None, description="Kp (diagonal), N m per unit quaternion")
+    kd_nm_s: GainVector | None = Field(None, description="Kd (diagonal), N m per rad/s")
+    ki_nm_per_s: GainVector = Field(0.0, description="integral gain on the quaternion error")
+    rate_limit_rad_s: PositiveFloat | None = Field(
+        None, description="eigenaxis slew rate limit (Wie's saturation-limited slew); none: off")
+    gyroscopic_compensation: bool = True
+    feed_forward: bool = True
+    knowledge: Literal["ideal"] = Field(
+        "ideal", description="attitude knowledge: the true q and w (an estimator object can be "
+        "passed from Python, see adcskit.fsw.pointing)")
+    null_space_speed_rpm: float | None = Field(
+        None, description="four or more wheels: drive the null-space motion towards this "
+        "common speed bias (keeps speeds away from zero); none: off")
+    null_space_gain_per_s: PositiveFloat = 0.01
+    dumping: Dumping = Dumping()
+
+    @model_validator(mode="after")
+    def _one_gain_form(self):
+        modal = (self.natural_frequency_rad_s, self.damping_ratio)
+        explicit = (self.kp_nm, self.kd_nm_s)
+        if any(v is not None for v in modal) and any(v is not None for v in explicit):
+            raise ValueError("give natural_frequency_rad_s and damping_ratio, or kp_nm and "
+                             "kd_nm_s, not both")
+        if sum(v is not None for v in modal) == 1 or sum(v is not None for v in explicit) == 1:
+            raise ValueError("expected natural_frequency_rad_s with damping_ratio, or kp_nm with "
+                             "kd_nm_s (both of a pair)")
+        return self
+
+    def has_gains(self) -> bool:
+        return self.natural_frequency_rad_s is not None or self.kp_nm is not None
