@@ -194,6 +194,30 @@ def bdot_gain_cmd(preset: str = PresetOpt, file: Path = FileOpt, json_: bool = J
                     min(c.inertia_body)), json_)
 
 
+@design_app.command("pd-gains")
+def pd_gains_cmd(preset: str = PresetOpt, file: Path = FileOpt,
+                 wn: float = typer.Option(..., "--wn", help="natural frequency [rad/s]"),
+                 zeta: float = typer.Option(..., "--zeta", help="damping ratio"),
+                 json_: bool = JsonOpt):
+    """Quaternion-feedback PD gains Kp = 2 wn^2 I, Kd = 2 zeta wn I and the settle time."""
+    from adcskit.design.pointing_gains import pd_gains
+    from adcskit.scenario import ScenarioError, load_scenario
+
+    if (preset is None) == (file is None):
+        _fail("--preset/--file: expected exactly one scenario")
+    for name, value in (("--wn", wn), ("--zeta", zeta)):
+        if not (math.isfinite(value) and value > 0):
+            _fail(f"{name} = {value}: expected a positive number")
+    try:
+        sc = load_scenario(preset if file is None else file)
+    except ScenarioError as exc:
+        _fail(str(exc))
+    inertia = sc.spacecraft.inertia_deployed_kg_m2 or sc.spacecraft.inertia_kg_m2
+    wheels = sc.actuators.wheels
+    tau = None if wheels is None else float(np.min(wheels.max_torque_nm))
+    _emit(pd_gains(inertia, wn, zeta, tau), json_)
+
+
 @design_app.command("magnetorquer")
 def magnetorquer_cmd(json_: bool = JsonOpt):
     """Air-coil figures per temperature (Table 4.3), time constants (4.5), resolution (4.6)."""
