@@ -39,6 +39,7 @@ from adcskit.fsw.pointing import (
     PointingController,
     WheelAllocation,
 )
+from adcskit.fsw.sequence import Idle, SequenceController, TransitionRule
 from adcskit.geometry import orbit_frame
 from adcskit.loop import LoopModel, LoopState
 from adcskit.scenario import Scenario
@@ -87,11 +88,10 @@ def build_controller(sc: Scenario):
         return None
     if fsw.controller == "pointing":
         return pointing_controller(sc)
+    if fsw.controller == "sequence":
+        return sequence_controller(sc)
     if fsw.controller == "bdot":
-        b = fsw.bdot
-        return BDotController(
-            gain=b.gain, filter=StateVariableFilter(b.cutoff_rad_s, ts, b.discretisation),
-            engage_delay_samples=math.ceil(b.engage_delay_s / ts - 1e-9))
+        return bdot_controller(sc)
     d = fsw.determination
     determination = VectorDetermination(jnp.asarray(d.weights), jnp.asarray(d.weights_no_horizon),
                                         d.method)
@@ -131,6 +131,36 @@ def build_controller(sc: Scenario):
         reference_rate=trk.reference_rate)
 
 
+def bdot_controller(sc: Scenario) -> BDotController:
+    """The ``[fsw.bdot]`` controller."""
+    b, ts = sc.fsw.bdot, sc.fsw.period_s
+    return BDotController(
+        gain=b.gain, filter=StateVariableFilter(b.cutoff_rad_s, ts, b.discretisation),
+        engage_delay_samples=math.ceil(b.engage_delay_s / ts - 1e-9))
+
+
+def sequence_controller(sc: Scenario) -> SequenceController:
+    """The ``[fsw.sequence]`` modes, each law built from its table (``adcskit.fsw.sequence``)."""
+    seq, ts = sc.fsw.sequence, sc.fsw.period_s
+    laws = tuple(bdot_controller(sc) if m.law == "bdot" else
+                 pointing_controller(sc, guidance=m.guidance, dumping=m.dumping)
+                 if m.law == "pointing" else Idle() for m in seq.modes)
+    rules = tuple(
+        TransitionRule(i, seq.index(tr.to), (tr.threshold_rad_s if tr.when == "rate-below"
+                                             else tr.threshold_deg or 0.0),
+                       round(tr.for_s / ts), condition=tr.when)
+        for i, m in enumerate(seq.modes) for tr in m.transitions)
+    clock = loop_clock(sc)
+    return SequenceController(
+        laws=laws, rules=rules,
+        command_modes=jnp.asarray([seq.index(c.mode) for c in seq.commands], jnp.int64),
+        command_windows_s=jnp.asarray([[c.start_s, c.end_s] for c in seq.commands],
+                                      float).reshape(-1, 2),
+        initial_mode=seq.index(seq.initial_mode), sample_time_s=ts,
+        start_time_s=clock.fsw_phase_steps * clock.step_s,
+        mode_names=tuple(m.name for m in seq.modes))
+
+
 def pointing_gains(inertia, pointing):
     """(Kp, Kd, Ki) 3x3: Kp = 2 wn^2 I, Kd = 2 zeta wn I from the modal form, or the diagonal
     gains given."""
@@ -148,10 +178,10 @@ def _unit(v):
     return v / np.linalg.norm(v)
 
 
-def pointing_guidance(sc: Scenario) -> Guidance:
-    """The ``[fsw.pointing.guidance]`` target (its ground point rotated from the GCRS -> ITRS
-    matrix at epoch, see ``adcskit.fsw.guidance``)."""
-    g = sc.fsw.pointing.guidance
+def pointing_guidance(sc: Scenario, table=None) -> Guidance:
+    """The ``[fsw.pointing.guidance]`` target, or that of ``table`` (its ground point rotated
+    from the GCRS -> ITRS matrix at epoch, see ``adcskit.fsw.guidance``)."""
+    g = sc.fsw.pointing.guidance if table is None else table
     C0 = gcrs_to_itrs_matrix(time_scales(parse_epoch(sc.epoch_utc), np.zeros(1)))[0]
     return Guidance(jnp.asarray(_unit(g.boresight_body)), jnp.asarray(_unit(g.secondary_body)),
                     inertial_frame(g.q_target),
@@ -159,9 +189,11 @@ def pointing_guidance(sc: Scenario) -> Guidance:
                     jnp.asarray(C0), target=g.target, secondary_target=g.secondary_target)
 
 
-def pointing_controller(sc: Scenario, knowledge=None) -> PointingController:
+def pointing_controller(sc: Scenario, knowledge=None, guidance=None,
+                        dumping: bool | None = None) -> PointingController:
     """The ``[fsw.pointing]`` controller; ``knowledge`` (an estimator with init/step) replaces
-    the ideal attitude knowledge."""
+    the ideal attitude knowledge, ``guidance`` (a guidance table) and ``dumping`` (on/off)
+    those of ``[fsw.pointing]``."""
     p, wheels = sc.fsw.pointing, sc.actuators.wheels
     n = len(wheels.axes)
     axes = np.asarray(wheels.axes, float)
@@ -174,15 +206,17 @@ def pointing_controller(sc: Scenario, knowledge=None) -> PointingController:
     axes[wheels.failed] = 0.0  # the flight software allocates to the working wheels only
     allocation = WheelAllocation.of(
         axes, np.broadcast_to(wheels.rotor_inertia_kg_m2, n).astype(float),
-        np.broadcast_to(wheels.max_torque_nm, n).astype(float), bias, p.null_space_gain_per_s)
+        np.broadcast_to(wheels.max_torque_nm, n).astype(float), bias, p.null_space_gain_per_s,
+        *(np.broadcast_to(f, n).astype(float) * p.friction_compensation
+          for f in (wheels.coulomb_friction_nm, wheels.viscous_friction_nm_s_per_rad)))
     d = p.dumping
     dumping = MomentumDumping(d.gain_per_s, jnp.asarray(d.target_momentum_nms), d.start_nms,
                               d.stop_nms, sc.actuators.magnetorquer.max_dipole_am2) \
-        if d.enabled else None
+        if (d.enabled if dumping is None else dumping) else None
     clock = loop_clock(sc)
     start = clock.fsw_phase_steps * clock.step_s
     return PointingController(
-        guidance=pointing_guidance(sc), allocation=allocation,
+        guidance=pointing_guidance(sc, guidance), allocation=allocation,
         knowledge=IdealKnowledge() if knowledge is None else knowledge,
         inertia=jnp.asarray(inertia), kp=jnp.asarray(kp), kd=jnp.asarray(kd),
         ki=jnp.asarray(ki), rate_limit_rad_s=p.rate_limit_rad_s or float("inf"),

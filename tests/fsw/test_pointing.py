@@ -151,3 +151,58 @@ def test_four_wheel_pyramid_with_one_failed_still_points(wheel_sat):
     logs = run(sc)
     assert np.all(logs["wheel_torque"][:, 2] == 0.0)
     assert logs["pointing_error_deg"][0] > 100 and logs["pointing_error_deg"][-1] < 0.01
+
+
+def sequence(**over):
+    modes = [
+        {"name": "hold", "law": "pointing", "guidance": {"target": "inertial"},
+         "transitions": [{"to": "nadir", "when": "timer", "for_s": 20.0}]},
+        {"name": "nadir", "law": "pointing", "guidance": {"target": "nadir"}},
+        {"name": "target", "law": "pointing",
+         "guidance": {"target": "target", "latitude_deg": 40.0, "longitude_deg": 0.0}},
+    ]
+    return {"fsw.controller": "sequence", "fsw.pointing.natural_frequency_rad_s": 0.1,
+            "fsw.pointing.damping_ratio": 0.7, "fsw.sequence.modes": modes,
+            "fsw.sequence.commands": [{"mode": "target", "start_s": 40.0, "end_s": 50.0}],
+            **over}
+
+
+def test_mode_sequence_follows_its_timer_and_a_time_tagged_command(wheel_sat):
+    logs = run(wheel_sat(**sequence(), **{"fsw.period_s": 0.5, "simulation.step_s": 0.1}))
+    t = np.arange(len(logs["mode"])) * 1.0
+    expected = np.where(t < 20.0, 0, np.where((t >= 40.0) & (t < 50.0), 2, 1))
+    np.testing.assert_array_equal(logs["mode"], expected)
+    # the logged error is the active mode's: nadir is 90 deg from the inertial hold's +z_b
+    assert logs["pointing_error_deg"][19] < 1.0 and logs["pointing_error_deg"][20] > 30.0
+
+
+def test_detumble_hands_over_when_the_rate_has_stayed_below_its_threshold(wheel_sat):
+    modes = [{"name": "detumble", "law": "bdot", "transitions": [
+        {"to": "idle", "when": "rate-below", "threshold_rad_s": 0.02, "for_s": 5.0}]},
+        {"name": "idle", "law": "none"}]
+    sc = wheel_sat(**{"fsw.controller": "sequence", "fsw.sequence.modes": modes,
+                      "fsw.bdot.gain": -1e6, "actuators.magnetorquer.max_dipole_am2": 0.2,
+                      "initial.w_bn_body_rad_s": [0.02, -0.015, 0.02], "fsw.period_s": 0.5,
+                      "simulation.duration_s": 600.0})
+    logs = run(sc)
+    rate = np.linalg.norm(logs["w_bn_body"], axis=1)
+    k = int(np.argmax(logs["mode"] == 1))
+    assert k > 0 and np.all(logs["mode"][k:] == 1)
+    # below the threshold for the 5 s before the switch (1 s log), above before that
+    assert np.all(rate[k - 5:k + 1] < 0.02) and rate[k - 7] >= 0.02
+
+
+@pytest.mark.parametrize("over, field", [
+    ({"fsw.sequence.commands": [{"mode": "tarrget", "start_s": 1.0, "end_s": 2.0}]},
+     "fsw.sequence: commands[0].mode = 'tarrget': unknown mode"),
+    ({"fsw.sequence.initial_mode": "safe"}, "fsw.sequence: initial_mode = 'safe'"),
+    ({"fsw.pointing.rate_limit_rad_s": 0.0}, "fsw.pointing.rate_limit_rad_s = 0.0"),
+    ({"fsw.pointing.ki_nm_per_s": -1.0}, "fsw.pointing.ki_nm_per_s"),
+    ({"fsw.pointing.natural_frequency_rad_s": -0.1}, "fsw.pointing.natural_frequency_rad_s"),
+])
+def test_bad_sequences_and_gains_are_refused_in_one_line(wheel_sat, over, field):
+    from adcskit.scenario import ScenarioError
+
+    with pytest.raises(ScenarioError) as err:
+        wheel_sat(**sequence(**over))
+    assert "\n" not in str(err.value) and str(err.value).startswith(field), str(err.value)

@@ -16,8 +16,9 @@ allocation and magnetic momentum dumping.
 - Wheel allocation (minimum norm): the wheels' torque on the body is -G tau with G = [a_1..a_N]
   (3 x N), so tau = -G^+ L, G^+ = G^T (G G^T)^-1; with N > 3 the null-space motion
   (1 - G^+ G) tau_n, tau_n = -k J (Omega - Omega_bias), leaves L untouched and pulls the speeds
-  towards a common bias. The vector tau is then scaled (direction kept) so that no wheel
-  exceeds its torque limit.
+  towards a common bias. The known bearing friction is added back, tau += c sgn(Omega) +
+  c_v Omega from the tachometer speeds (``adcskit.actuators.reaction_wheel``), and the vector
+  is then scaled (direction kept) so that no wheel exceeds its torque limit.
 - Momentum dumping, the cross-product law (Camillo & Markley 1980, JGCD 3(6)):
   m = k (h_w - h_target) x B / |B|^2, scaled (direction kept) to the coils' maximum dipole.
   Its torque m x B = -k (h_w - h_t)_perp is fed forward to the wheels (L_wheels = L - m x B),
@@ -71,15 +72,19 @@ class WheelAllocation:
     max_torque_nm: jnp.ndarray  # (N,)
     bias_speed_rad_s: float
     null_gain_per_s: float
+    coulomb_friction_nm: jnp.ndarray = 0.0  # (N,) the friction the software compensates
+    viscous_friction_nm_s_per_rad: jnp.ndarray = 0.0
     null_space: bool = static(False)
 
     @classmethod
-    def of(cls, axes, rotor_inertia, max_torque, bias_speed_rad_s=None, null_gain_per_s=0.0):
+    def of(cls, axes, rotor_inertia, max_torque, bias_speed_rad_s=None, null_gain_per_s=0.0,
+           coulomb_friction_nm=0.0, viscous_friction_nm_s_per_rad=0.0):
         axes = np.asarray(axes, float)
         return cls(jnp.asarray(axes), jnp.asarray(np.linalg.pinv(axes.T)),
                    jnp.asarray(rotor_inertia), jnp.asarray(max_torque),
                    0.0 if bias_speed_rad_s is None else float(bias_speed_rad_s),
-                   float(null_gain_per_s),
+                   float(null_gain_per_s), jnp.asarray(coulomb_friction_nm),
+                   jnp.asarray(viscous_friction_nm_s_per_rad),
                    null_space=bias_speed_rad_s is not None and len(axes) > 3)
 
     def momentum(self, speed):
@@ -91,6 +96,8 @@ class WheelAllocation:
             tau_n = -self.null_gain_per_s * self.rotor_inertia_kg_m2 * (
                 speed - self.bias_speed_rad_s)
             tau = tau + tau_n - self.pseudo_inverse @ (self.axes_body.T @ tau_n)
+        tau = tau + self.coulomb_friction_nm * jnp.sign(speed) \
+            + self.viscous_friction_nm_s_per_rad * speed
         return _scale_to_limits(tau, self.max_torque_nm)
 
 

@@ -92,6 +92,9 @@ class Pointing(Strict):
         None, description="eigenaxis slew rate limit (Wie's saturation-limited slew); none: off")
     gyroscopic_compensation: bool = True
     feed_forward: bool = True
+    friction_compensation: bool = Field(
+        True, description="add the wheels' friction model ([actuators.wheels]) to the torque "
+        "commands, from the tachometer speeds")
     knowledge: Literal["ideal"] = Field(
         "ideal", description="attitude knowledge: the true q and w (an estimator object can be "
         "passed from Python, see adcskit.fsw.pointing)")
@@ -115,3 +118,76 @@ class Pointing(Strict):
 
     def has_gains(self) -> bool:
         return self.natural_frequency_rad_s is not None or self.kp_nm is not None
+
+
+class Transition(Strict):
+    """Leave the mode for ``to`` once ``when`` has held for ``for_s``: rate-below (|w| from the
+    gyro, else the true rate, below threshold_rad_s), sun-visible (a sun sensor sees the Sun,
+    else the on-board Sun is out of eclipse), eclipse, timer (for_s in the mode),
+    error-below (the attitude error below threshold_deg)."""
+
+    to: str
+    when: Literal["rate-below", "sun-visible", "eclipse", "timer", "error-below"]
+    threshold_rad_s: PositiveFloat | None = None
+    threshold_deg: PositiveFloat | None = None
+    for_s: NonNegative = 0.0
+
+    @model_validator(mode="after")
+    def _threshold(self):
+        need = {"rate-below": "threshold_rad_s", "error-below": "threshold_deg"}.get(self.when)
+        if need is not None and getattr(self, need) is None:
+            raise ValueError(f"when = {self.when!r} needs {need}")
+        return self
+
+
+class Mode(Strict):
+    """One mode: its law (bdot: [fsw.bdot]; pointing: [fsw.pointing] with this mode's
+    guidance and dumping; none: no command) and its transitions, tried in order."""
+
+    name: str
+    law: Literal["bdot", "pointing", "none"]
+    guidance: Guidance | None = Field(None, description="pointing: default fsw.pointing's")
+    dumping: bool = Field(False, description="pointing: dump momentum ([fsw.pointing.dumping])")
+    transitions: list[Transition] = []
+
+
+class Command(Strict):
+    """A time-tagged command: ``mode`` from start_s to end_s [s from epoch], then back to the
+    mode the sequence was in."""
+
+    mode: str
+    start_s: NonNegative
+    end_s: PositiveFloat
+
+    @model_validator(mode="after")
+    def _order(self):
+        if self.end_s <= self.start_s:
+            raise ValueError(f"end_s = {self.end_s} <= start_s = {self.start_s}; expected a "
+                             "window that ends after it starts")
+        return self
+
+
+class Sequence(Strict):
+    """``fsw.controller = "sequence"``: modes with transitions and time-tagged commands."""
+
+    modes: list[Mode] = []
+    initial_mode: str | None = Field(None, description="default: the first mode")
+    commands: list[Command] = []
+
+    @model_validator(mode="after")
+    def _names(self):
+        names = [m.name for m in self.modes]
+        if len(set(names)) != len(names):
+            raise ValueError(f"modes {names}: expected distinct mode names")
+        refs = [(f"modes[{i}].transitions[{j}].to", tr.to) for i, m in enumerate(self.modes)
+                for j, tr in enumerate(m.transitions)]
+        refs += [(f"commands[{i}].mode", c.mode) for i, c in enumerate(self.commands)]
+        if self.initial_mode is not None:
+            refs.append(("initial_mode", self.initial_mode))
+        for where, name in refs:
+            if name not in names:
+                raise ValueError(f"{where} = {name!r}: unknown mode; expected one of {names}")
+        return self
+
+    def index(self, name: str | None) -> int:
+        return 0 if name is None else [m.name for m in self.modes].index(name)

@@ -14,7 +14,7 @@ from adcskit.scenario.common import PositiveFloat, Strict, Vector3, parse_epoch
 from adcskit.scenario.common import is_multiple as _is_multiple
 from adcskit.scenario.dispersions import Distribution, check_paths
 from adcskit.scenario.hardware import Actuators, Geometry, Sensors
-from adcskit.scenario.pointing import Pointing
+from adcskit.scenario.pointing import Pointing, Sequence
 from adcskit.scenario.tle import check_tle_line, parse_tle, require_tle
 
 
@@ -253,7 +253,8 @@ class LQR(Strict):
 
 class FlightSoftware(Strict):
     period_s: PositiveFloat = 0.5
-    controller: Literal["bdot", "none", "detumble-track", "magnetic-lqr", "pointing"] = "bdot"
+    controller: Literal["bdot", "none", "detumble-track", "magnetic-lqr", "pointing",
+                        "sequence"] = "bdot"
     initial_mode: Literal["detumble", "track"] = Field(
         "detumble", description="detumble-track: start in this mode")
     bdot: BDot = BDot()
@@ -262,6 +263,7 @@ class FlightSoftware(Strict):
     tracking: Tracking = Tracking()
     lqr: LQR = LQR()
     pointing: Pointing = Pointing()
+    sequence: Sequence = Sequence()
     onboard: OnboardModels = OnboardModels()
 
 
@@ -362,7 +364,12 @@ class Scenario(Strict):
 
     @model_validator(mode="after")
     def _pointing(self):
-        if self.fsw.controller != "pointing":
+        fsw = self.fsw
+        if fsw.controller == "sequence" and not fsw.sequence.modes:
+            raise ValueError("fsw.controller = \"sequence\" needs fsw.sequence.modes")
+        uses_pointing = fsw.controller == "pointing" or (
+            fsw.controller == "sequence" and any(m.law == "pointing" for m in fsw.sequence.modes))
+        if not uses_pointing:
             return self
         if not self.fsw.pointing.has_gains():
             raise ValueError("fsw.pointing: no gains; expected natural_frequency_rad_s and "
