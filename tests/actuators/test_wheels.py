@@ -149,9 +149,12 @@ def test_minimum_norm_allocation_and_the_null_space_of_four_wheels():
     speed = jnp.array([0.0, 50.0, -30.0, 10.0])
     tau_b = np.asarray(biased.torques(jnp.asarray(L), speed))
     np.testing.assert_allclose(-axes.T @ tau_b, L, rtol=1e-12)  # still L
-    # the null-space part moves the speeds along n towards the bias: d/dt (n . Omega) has the
-    # sign of n . (Omega_bias - Omega)
-    assert np.sign((tau_b - tau) @ null) == np.sign(null @ (1000 * RAD_S_PER_RPM - speed))
+    # the bias is +-1000 rpm along n, with no net momentum, and the null-space part moves the
+    # speeds along n towards it: d/dt (n . Omega) has the sign of n . (Omega_bias - Omega)
+    bias = np.asarray(biased.bias_speed_rad_s)
+    np.testing.assert_allclose(np.abs(bias), 1000 * RAD_S_PER_RPM, rtol=1e-12)
+    np.testing.assert_allclose(axes.T @ bias, 0.0, atol=1e-12)
+    assert np.sign((tau_b - tau) @ null) == np.sign(null @ (bias - speed)) != 0
     # torque limits: scaled as a whole, direction kept
     small = WheelAllocation.of(axes, J, np.full(4, 1e-4))
     tau_s = np.asarray(small.torques(jnp.asarray(L), jnp.zeros(4)))

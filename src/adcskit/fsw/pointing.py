@@ -14,11 +14,13 @@ allocation and magnetic momentum dumping.
   of Wie, Bailey & Heiberg (2002, JGCD 25(1)), whose body rate about the eigenaxis levels off
   at w_max (no limit: sat = identity, the plain PD).
 - Wheel allocation (minimum norm): the wheels' torque on the body is -G tau with G = [a_1..a_N]
-  (3 x N), so tau = -G^+ L, G^+ = G^T (G G^T)^-1; with N > 3 the null-space motion
+  (3 x N), so tau = -G^+ L, G^+ = G^T (G G^T)^-1. With N > 3 the null-space motion
   (1 - G^+ G) tau_n, tau_n = -k J (Omega - Omega_bias), leaves L untouched and pulls the speeds
-  towards a common bias. The known bearing friction is added back, tau += c sgn(Omega) +
-  c_v Omega from the tachometer speeds (``adcskit.actuators.reaction_wheel``), and the vector
-  is then scaled (direction kept) so that no wheel exceeds its torque limit.
+  towards Omega_bias = b n / max|n_i|, n the null vector of G whose first entry is positive
+  (for the pyramid (1, -1, 1, -1) / 2: speeds of +-b, no net momentum, away from zero). The
+  known bearing friction is added back, tau += c sgn(Omega) + c_v Omega from the tachometer
+  speeds (``adcskit.actuators.reaction_wheel``), and the vector is then scaled (direction
+  kept) so that no wheel exceeds its torque limit.
 - Momentum dumping, the cross-product law (Camillo & Markley 1980, JGCD 3(6)):
   m = k (h_w - h_target) x B / |B|^2, scaled (direction kept) to the coils' maximum dipole.
   Its torque m x B = -k (h_w - h_t)_perp is fed forward to the wheels (L_wheels = L - m x B),
@@ -70,7 +72,7 @@ class WheelAllocation:
     pseudo_inverse: jnp.ndarray  # (N, 3): G^+
     rotor_inertia_kg_m2: jnp.ndarray  # (N,)
     max_torque_nm: jnp.ndarray  # (N,)
-    bias_speed_rad_s: float
+    bias_speed_rad_s: jnp.ndarray  # (N,) Omega_bias
     null_gain_per_s: float
     coulomb_friction_nm: jnp.ndarray = 0.0  # (N,) the friction the software compensates
     viscous_friction_nm_s_per_rad: jnp.ndarray = 0.0
@@ -80,9 +82,12 @@ class WheelAllocation:
     def of(cls, axes, rotor_inertia, max_torque, bias_speed_rad_s=None, null_gain_per_s=0.0,
            coulomb_friction_nm=0.0, viscous_friction_nm_s_per_rad=0.0):
         axes = np.asarray(axes, float)
+        null = np.linalg.svd(axes.T)[2][-1] if len(axes) > 3 else np.zeros(len(axes))
+        null = null * np.sign(null[np.argmax(np.abs(null) > 1e-12)] or 1.0)  # first entry > 0
+        bias = (0.0 if bias_speed_rad_s is None else bias_speed_rad_s) * null / max(
+            np.abs(null).max(), 1e-300)
         return cls(jnp.asarray(axes), jnp.asarray(np.linalg.pinv(axes.T)),
-                   jnp.asarray(rotor_inertia), jnp.asarray(max_torque),
-                   0.0 if bias_speed_rad_s is None else float(bias_speed_rad_s),
+                   jnp.asarray(rotor_inertia), jnp.asarray(max_torque), jnp.asarray(bias),
                    float(null_gain_per_s), jnp.asarray(coulomb_friction_nm),
                    jnp.asarray(viscous_friction_nm_s_per_rad),
                    null_space=bias_speed_rad_s is not None and len(axes) > 3)

@@ -99,8 +99,9 @@ class Pointing(Strict):
         "ideal", description="attitude knowledge: the true q and w (an estimator object can be "
         "passed from Python, see adcskit.fsw.pointing)")
     null_space_speed_rpm: float | None = Field(
-        None, description="four or more wheels: drive the null-space motion towards this "
-        "common speed bias (keeps speeds away from zero); none: off")
+        None, description="four or more wheels: drive the null-space motion towards speeds of "
+        "this magnitude along the null vector (+-b for a pyramid: no net momentum, away from "
+        "zero); none: off")
     null_space_gain_per_s: PositiveFloat = 0.01
     dumping: Dumping = Dumping()
 
