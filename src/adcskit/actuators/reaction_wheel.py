@@ -51,6 +51,7 @@ class ReactionWheels(Actuator):
         Signal("wheel_torque", "N m", "applied wheel motor torques"),
         Signal("torque_wheels", "N m",
                "reaction of the wheel motors on the body, -h_w', body axes"),
+        Signal("h_wheels", "N m s", "wheels' angular momentum h_w, body axes"),
     )
 
     @classmethod
@@ -91,7 +92,8 @@ class ReactionWheels(Actuator):
     def log(self, state, truth, spin=None):
         tau = self.applied_torque(state["wheel_cmd"], spin)
         net = self.rotor_torque(state["wheel_cmd"], spin)
-        return {"wheel_speed": spin, "wheel_torque": tau, "torque_wheels": -(net @ self.axes_body)}
+        return {"wheel_speed": spin, "wheel_torque": tau, "torque_wheels": -(net @ self.axes_body),
+                "h_wheels": self.momentum_body(spin)}
 
     def torque_command(self, key, torque_cmd, previous_cmd, dt):
         """Rate-limited, saturated, noisy torque command, held until the next command."""

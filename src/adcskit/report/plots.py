@@ -171,3 +171,55 @@ def plot_actuators(ds, path):
     axes[-1].set_xlabel(xlabel)
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def plot_pointing(ds, path, requirement_deg, max_speed_rpm=None, mode_names=()):
+    """Pointing error with its requirement, wheel speeds with their limits, wheel momentum,
+    dipole and the mode timeline; eclipse shaded."""
+    t, xlabel = _time_axis(ds)
+    panels = ["error"] + (["speed", "momentum"] if "wheel_speed" in ds else []) + ["dipole"] + (
+        ["mode"] if "mode" in ds else [])
+    fig, axes = plt.subplots(len(panels), 1, figsize=(9, 2.1 * len(panels) + 1), sharex=True,
+                             constrained_layout=True)
+    eclipse = ds["illumination"].values < 0.5 if "illumination" in ds else None
+    for ax, panel in zip(axes, panels, strict=True):
+        if panel == "error":
+            err = np.maximum(ds["pointing_error_deg"].values, 1e-6)
+            ax.semilogy(t, err, color="k", lw=0.8, label="boresight error")
+            ax.axhline(requirement_deg, color="tab:red", ls="--", lw=1,
+                       label=f"requirement {requirement_deg} deg")
+            ax.set_ylabel("pointing error [deg]")
+            ax.set_title(f"{ds.attrs.get('scenario', '')}: pointing")
+        elif panel == "speed":
+            speed = ds["wheel_speed"].values * 60 / (2 * np.pi)
+            for k in range(speed.shape[1]):
+                ax.plot(t, speed[:, k], lw=0.8, label=f"wheel {k + 1}")
+            if max_speed_rpm is not None:
+                for sign in (1, -1):
+                    ax.axhline(sign * max_speed_rpm, color="tab:red", ls="--", lw=1,
+                               label="limit" if sign > 0 else None)
+            ax.set_ylabel("wheel speed [rpm]")
+        elif panel == "momentum":
+            h = ds["h_wheels"].values * 1e3
+            for k, name in enumerate("xyz"):
+                ax.plot(t, h[:, k], lw=0.7, label=f"h_{name}")
+            ax.plot(t, np.linalg.norm(h, axis=1), color="k", lw=0.9, label="|h_w|")
+            ax.set_ylabel("wheel momentum [mN m s]")
+        elif panel == "dipole":
+            for k, name in enumerate("xyz"):
+                ax.plot(t, ds["m_act"].values[:, k], lw=0.7, label=f"m_{name}")
+            ax.set_ylabel("dipole [A m²]")
+        else:
+            ax.step(t, ds["mode"].values, where="post", color="k", lw=0.9, label="mode")
+            if mode_names:
+                ax.set_yticks(range(len(mode_names)), mode_names)
+            ax.set_ylabel("mode")
+        if eclipse is not None and eclipse.any():
+            ax.fill_between(t, 0, 1, where=eclipse, transform=ax.get_xaxis_transform(),
+                            color="0.5", alpha=0.2, lw=0,
+                            label="eclipse" if panel == "error" else None)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right", fontsize=7, ncol=2)
+    axes[-1].set_xlabel(xlabel)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

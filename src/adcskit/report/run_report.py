@@ -2,11 +2,14 @@
 
 from pathlib import Path
 
+import numpy as np
+
 from adcskit.report.html import write_report
 from adcskit.report.plots import (
     plot_actuators,
     plot_attitude,
     plot_disturbances,
+    plot_pointing,
     plot_rate_and_dipole,
 )
 from adcskit.results.dataset import write_json, write_netcdf
@@ -31,6 +34,12 @@ def write_run(ds, scenario, summary: dict, out: Path) -> list[str]:
         plots.append("disturbances.png")
     plot_actuators(ds, out / "actuators.png")
     plots.append("actuators.png")
+    if "pointing_error_deg" in ds:
+        wheels = scenario.actuators.wheels
+        plot_pointing(ds, out / "pointing.png", scenario.metrics.pointing_requirement_deg,
+                      None if wheels is None else float(np.max(wheels.max_speed_rpm)),
+                      tuple(m.name for m in scenario.fsw.sequence.modes))
+        plots.append("pointing.png")
     write_report(out / "report.html", ds.attrs["scenario_toml"], summary,
                  [out / p for p in plots], title=f"adcskit run: {scenario.name}",
                  description=scenario.description)

@@ -10,6 +10,7 @@
 - ``mode_switch_times_s``: [{time_s, from, to}] of the flight-software mode flag.
 - ``wheel_speed_max_rpm``, ``dipole_max_am2`` (per axis, applied), ``charge_consumed_c``
   (Gießelmann eq. 7.5), ``disturbance_max_nm`` per source.
+- ``pointing``: with a pointing controller, the metrics of ``adcskit.results.pointing_metrics``.
 """
 
 import numpy as np
@@ -113,6 +114,10 @@ def summary(ds: xr.Dataset, scenario) -> dict:
     if "wheel_speed" in ds:
         out["wheel_speed_max_rpm"] = (np.abs(ds["wheel_speed"].values).max(0)
                                       * 60 / (2 * np.pi)).tolist()
+    if "pointing_error_deg" in ds:
+        from adcskit.results.pointing_metrics import pointing_summary
+
+        out["pointing"] = pointing_summary(ds, scenario)
     out["dipole_max_am2"] = np.abs(ds["m_act"].values).max(0).tolist()
     out["charge_consumed_c"] = float(ds["charge_c"].values[-1])
     out["disturbance_max_nm"] = {

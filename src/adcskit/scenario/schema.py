@@ -279,6 +279,9 @@ class Metrics(Strict):
         "compass1-orbit, +x_b for nadir-x-orbit")
     settled_from_s: Annotated[float, Field(ge=0)] | None = Field(
         None, description="start of the settled window; default: the last half of the run")
+    pointing_requirement_deg: PositiveFloat = Field(
+        1.0, description="pointing controllers: the boresight error a slew must reach and the "
+        "requirement line of the pointing plot")
 
 
 class Scenario(Strict):
