@@ -179,3 +179,15 @@ def test_wheel_tables_that_cannot_work_are_refused_in_one_line(wheel_sat, over, 
         wheel_sat(**pointing, **over)
     message = str(err.value)
     assert "\n" not in message and message.startswith(field), message
+
+
+def test_the_microsat_hybrid_allocation_refuses_three_wheels_and_torquers_alone_run(wheel_sat):
+    # the first report: three wheels with detumble-track crashed inside JAX
+    with pytest.raises(ScenarioError) as err:
+        wheel_sat(**{"fsw.controller": "detumble-track"})
+    assert str(err.value).startswith("actuators.wheels.axes = ") and "\n" not in str(err.value)
+    sc = wheel_sat(**{"fsw.controller": "detumble-track", "simulation.duration_s": 5.0,
+                      "fsw.tracking.allocation": "magnetorquers", "fsw.period_s": 0.5})
+    prep = prepare(sc)
+    _, logs, _, _ = execute(prep, prep.initial_state(0))
+    assert logs["wheel_torque"].shape[1] == 3 and np.all(logs["wheel_torque"] == 0.0)

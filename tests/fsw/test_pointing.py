@@ -206,3 +206,32 @@ def test_bad_sequences_and_gains_are_refused_in_one_line(wheel_sat, over, field)
     with pytest.raises(ScenarioError) as err:
         wheel_sat(**sequence(**over))
     assert "\n" not in str(err.value) and str(err.value).startswith(field), str(err.value)
+
+
+def test_the_attitude_knowledge_is_pluggable(wheel_sat):
+    # An estimator that reports the attitude 2 deg off about x_b: the controller zeroes the
+    # error it sees, so the true error settles at those 2 deg, within the second-order
+    # envelope 2 deg e^(-zeta wn t) / sqrt(1 - zeta^2) = 6e-4 deg at t = 120 s.
+    from adcskit._pytree import pytree_dataclass
+    from adcskit.build import pointing_controller
+    from adcskit.dynamics.quaternion import quaternion_multiply
+
+    @pytree_dataclass
+    class OffsetEstimator:
+        offset: jnp.ndarray  # q of the error, body axes
+
+        def init(self):
+            return {"calls": jnp.zeros((), jnp.int64)}
+
+        def step(self, state, readings, refs):
+            q = quaternion_multiply(self.offset, readings["q_true"])
+            return {"calls": state["calls"] + 1}, {"q_bn": q, "w_bn_body": readings["w_true"]}
+
+    sc = wheel_sat(**pointing(0.1, 0.7, target="inertial"), **{"simulation.duration_s": 120.0})
+    offset = quaternion_from_axis_angle(np.array([1.0, 0.0, 0.0]), np.radians(2.0))
+    prep = prepare(sc, pointing_controller(sc, knowledge=OffsetEstimator(offset)))
+    final, logs, _, _ = execute(prep, prep.initial_state(0))
+    envelope = 2.0 * np.exp(-0.07 * 120.0) / np.sqrt(1 - 0.7**2)
+    assert logs["attitude_error_deg"][-1] == pytest.approx(2.0, abs=envelope)
+    # called at every 0.1 s sample: once per integration step the loop took
+    assert int(final.fsw["knowledge"]["calls"]) == int(final.step) > 1000

@@ -157,7 +157,7 @@ class DetumbleTrack:
         if self.use_wheels:
             m_track, h_dot = allocate_magnetorquers_and_wheels(torque, b, self.wheel_threshold_t)
         else:
-            m_track, h_dot = allocate_magnetorquers(torque, b), jnp.zeros(2)
+            m_track, h_dot = allocate_magnetorquers(torque, b), jnp.zeros(len(self.wheel_axes))
         tracking = mode == 1
         track_ok = tracking & ok
         s_new = {

@@ -284,6 +284,13 @@ class Metrics(Strict):
         "requirement line of the pointing plot")
 
 
+def _is_xy_pair(axes) -> bool:
+    """Two wheels along +x and +y (the hybrid allocation of Pareschi eq. 45-48)."""
+    a = np.asarray(axes, float)
+    return a.shape == (2, 3) and np.allclose(a / np.linalg.norm(a, axis=1, keepdims=True),
+                                             np.eye(3)[:2])
+
+
 class Scenario(Strict):
     """A complete, validated scenario (SI units inside)."""
 
@@ -368,6 +375,15 @@ class Scenario(Strict):
     @model_validator(mode="after")
     def _pointing(self):
         fsw = self.fsw
+        wheels = self.actuators.wheels
+        hybrid = fsw.controller == "detumble-track" and wheels is not None and \
+            fsw.tracking.allocation == "magnetorquers-wheels"
+        if hybrid and not _is_xy_pair(wheels.axes):
+            raise ValueError(
+                f"actuators.wheels.axes = {wheels.axes}: fsw.tracking.allocation = "
+                "\"magnetorquers-wheels\" (Pareschi eq. 45-48) drives one x and one y wheel; "
+                "expected axes [[1, 0, 0], [0, 1, 0]], allocation = \"magnetorquers\" or "
+                "fsw.controller = \"pointing\"")
         if fsw.controller == "sequence" and not fsw.sequence.modes:
             raise ValueError("fsw.controller = \"sequence\" needs fsw.sequence.modes")
         uses_pointing = fsw.controller == "pointing" or (
