@@ -3,6 +3,7 @@
 from datetime import UTC, datetime
 from typing import Annotated
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 
@@ -14,6 +15,15 @@ Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 PositiveFloat = Annotated[float, Field(gt=0)]
 NonNegative = Annotated[float, Field(ge=0)]
 FOV = Annotated[float, Field(gt=0, le=180, description="full cone angle [deg], at most 180")]
+
+
+def unit_quaternion(v: list) -> list:
+    """A quaternion given to 1e-6 of unit norm, normalised (one already unit to the last bits
+    is left as is, so that scenarios round-trip); ValueError otherwise."""
+    n = float(np.linalg.norm(v))
+    if abs(n - 1) > 1e-6:
+        raise ValueError(f"norm {n:.9g}: expected a unit quaternion [q1, q2, q3, q4]")
+    return [x / n for x in v] if abs(n - 1) > 1e-12 else list(v)
 
 
 def is_multiple(x: float, step: float) -> bool:

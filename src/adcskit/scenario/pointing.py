@@ -6,7 +6,13 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from adcskit.scenario.common import NonNegative, PositiveFloat, Strict, Vector3
+from adcskit.scenario.common import (
+    NonNegative,
+    PositiveFloat,
+    Strict,
+    Vector3,
+    unit_quaternion,
+)
 
 GainVector = NonNegative | Vector3
 
@@ -42,10 +48,7 @@ class Guidance(Strict):
     @field_validator("q_target")
     @classmethod
     def _unit(cls, v):
-        n = float(np.linalg.norm(v))
-        if abs(n - 1) > 1e-6:
-            raise ValueError(f"norm {n:.9g}: expected a unit quaternion [q1, q2, q3, q4]")
-        return v
+        return unit_quaternion(v)
 
     @model_validator(mode="after")
     def _independent(self):

@@ -10,7 +10,7 @@ import erfa
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from adcskit.scenario.common import PositiveFloat, Strict, Vector3, parse_epoch
+from adcskit.scenario.common import PositiveFloat, Strict, Vector3, parse_epoch, unit_quaternion
 from adcskit.scenario.common import is_multiple as _is_multiple
 from adcskit.scenario.dispersions import Distribution, check_paths
 from adcskit.scenario.hardware import Actuators, Geometry, Sensors
@@ -133,11 +133,7 @@ class Initial(Strict):
     @field_validator("q_bn")
     @classmethod
     def _unit(cls, v):
-        n = float(np.linalg.norm(v))
-        if abs(n - 1) > 1e-6:
-            raise ValueError(f"norm {n:.9g}: expected a unit quaternion [q1, q2, q3, q4]")
-        # normalise printed values; leave ones already unit to the last bits (round trips)
-        return [x / n for x in v] if abs(n - 1) > 1e-12 else list(v)
+        return unit_quaternion(v)
 
 
 class Simulation(Strict):
