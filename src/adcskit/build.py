@@ -14,6 +14,7 @@ import numpy as np
 
 from adcskit.component import LoopClock
 from adcskit.components import build_components
+from adcskit.constants import RAD_S_PER_RPM
 from adcskit.controller import controller_needs, loop_controller
 from adcskit.design.default_gains import bdot_gain, lqr_gain_for
 from adcskit.dynamics import euler
@@ -30,14 +31,24 @@ from adcskit.ephemeris.table import (
     perigee_radius_m,
     semi_major_axis_m,
 )
+from adcskit.ephemeris.time import gcrs_to_itrs_matrix, time_scales
 from adcskit.fsw.bdot import BDotController, StateVariableFilter
 from adcskit.fsw.control import K_LQR_COMPASS1, K_LQR_REDUCED_YAW, normalised_bdot_gain
 from adcskit.fsw.estimation import MEKF, Estimated
 from adcskit.fsw.filters import butterworth
+from adcskit.fsw.guidance import Guidance, geodetic_to_ecef, inertial_frame
 from adcskit.fsw.modes import DetumbleTrack, MagneticLQR, VectorDetermination
+from adcskit.fsw.pointing import (
+    IdealKnowledge,
+    MomentumDumping,
+    PointingController,
+    WheelAllocation,
+)
+from adcskit.fsw.sequence import Idle, SequenceController, TransitionRule
 from adcskit.geometry import orbit_frame
 from adcskit.loop import LoopModel, LoopState
 from adcskit.scenario import Scenario
+from adcskit.scenario.common import parse_epoch
 from adcskit.sensors.magnetometer import Magnetometer
 from adcskit.sensors.star_tracker import StarTracker
 from adcskit.sensors.sun_sensor import SunSensorHeads
@@ -112,12 +123,12 @@ def build_controller(sc: Scenario):
     ts = fsw.period_s
     if fsw.controller == "none":
         return None
+    if fsw.controller == "pointing":
+        return pointing_controller(sc)
+    if fsw.controller == "sequence":
+        return sequence_controller(sc)
     if fsw.controller == "bdot":
-        b = fsw.bdot
-        return BDotController(
-            gain=b.gain if b.gain is not None else default_bdot_gain(sc),
-            filter=StateVariableFilter(b.cutoff_rad_s, ts, b.discretisation),
-            engage_delay_samples=math.ceil(b.engage_delay_s / ts - 1e-9))
+        return bdot_controller(sc)
     d = fsw.determination
     determination = VectorDetermination(jnp.asarray(d.weights), jnp.asarray(d.weights_no_horizon),
                                         d.method)
@@ -196,6 +207,100 @@ def build_estimator(sc: Scenario, clock: LoopClock) -> MEKF:
         else 0.0, vector_sigma_floor_rad=math.radians(cfg.vector_sigma_floor_deg),
         reset_nis=cfg.reset_nis, reset_samples=cfg.reset_samples,
         measurements=tuple(m for m in cfg.measurements if present[m]))
+
+
+def bdot_controller(sc: Scenario) -> BDotController:
+    """The ``[fsw.bdot]`` controller."""
+    b, ts = sc.fsw.bdot, sc.fsw.period_s
+    return BDotController(
+        gain=b.gain if b.gain is not None else default_bdot_gain(sc),
+        filter=StateVariableFilter(b.cutoff_rad_s, ts, b.discretisation),
+        engage_delay_samples=math.ceil(b.engage_delay_s / ts - 1e-9))
+
+
+def sequence_controller(sc: Scenario) -> SequenceController:
+    """The ``[fsw.sequence]`` modes, each law built from its table (``adcskit.fsw.sequence``)."""
+    seq, ts = sc.fsw.sequence, sc.fsw.period_s
+    laws = tuple(bdot_controller(sc) if m.law == "bdot" else
+                 pointing_controller(sc, guidance=m.guidance, dumping=m.dumping)
+                 if m.law == "pointing" else Idle() for m in seq.modes)
+    rules = tuple(
+        TransitionRule(i, seq.index(tr.to), (tr.threshold_rad_s if tr.when == "rate-below"
+                                             else tr.threshold_deg or 0.0),
+                       round(tr.for_s / ts), condition=tr.when)
+        for i, m in enumerate(seq.modes) for tr in m.transitions)
+    clock = loop_clock(sc)
+    return SequenceController(
+        laws=laws, rules=rules,
+        command_modes=jnp.asarray([seq.index(c.mode) for c in seq.commands], jnp.int64),
+        command_windows_s=jnp.asarray([[c.start_s, c.end_s] for c in seq.commands],
+                                      float).reshape(-1, 2),
+        initial_mode=seq.index(seq.initial_mode), sample_time_s=ts,
+        start_time_s=clock.fsw_phase_steps * clock.step_s,
+        mode_names=tuple(m.name for m in seq.modes))
+
+
+def pointing_gains(inertia, pointing):
+    """(Kp, Kd, Ki) 3x3: Kp = 2 wn^2 I, Kd = 2 zeta wn I from the modal form, or the diagonal
+    gains given."""
+    if pointing.natural_frequency_rad_s is not None:
+        wn, zeta = pointing.natural_frequency_rad_s, pointing.damping_ratio
+        kp, kd = 2 * wn**2 * inertia, 2 * zeta * wn * inertia
+    else:
+        kp = np.diag(np.broadcast_to(pointing.kp_nm, 3)).astype(float)
+        kd = np.diag(np.broadcast_to(pointing.kd_nm_s, 3)).astype(float)
+    return kp, kd, np.diag(np.broadcast_to(pointing.ki_nm_per_s, 3)).astype(float)
+
+
+def _unit(v):
+    v = np.asarray(v, float)
+    return v / np.linalg.norm(v)
+
+
+def pointing_guidance(sc: Scenario, table=None) -> Guidance:
+    """The ``[fsw.pointing.guidance]`` target, or that of ``table`` (its ground point rotated
+    from the GCRS -> ITRS matrix at epoch, see ``adcskit.fsw.guidance``)."""
+    g = sc.fsw.pointing.guidance if table is None else table
+    C0 = gcrs_to_itrs_matrix(time_scales(parse_epoch(sc.epoch_utc), np.zeros(1)))[0]
+    return Guidance(jnp.asarray(_unit(g.boresight_body)), jnp.asarray(_unit(g.secondary_body)),
+                    inertial_frame(g.q_target),
+                    jnp.asarray(geodetic_to_ecef(g.latitude_deg, g.longitude_deg, g.altitude_m)),
+                    jnp.asarray(C0), target=g.target, secondary_target=g.secondary_target)
+
+
+def pointing_controller(sc: Scenario, knowledge=None, guidance=None,
+                        dumping: bool | None = None) -> PointingController:
+    """The ``[fsw.pointing]`` controller; ``knowledge`` (an estimator with init/step) replaces
+    the ideal attitude knowledge, ``guidance`` (a guidance table) and ``dumping`` (on/off)
+    those of ``[fsw.pointing]``."""
+    p, wheels = sc.fsw.pointing, sc.actuators.wheels
+    n = len(wheels.axes)
+    axes = np.asarray(wheels.axes, float)
+    axes = axes / np.linalg.norm(axes, axis=1, keepdims=True)
+    inertia = np.asarray(sc.spacecraft.inertia_deployed_kg_m2 or sc.spacecraft.inertia_kg_m2,
+                         float)
+    inertia = np.diag(inertia) if inertia.ndim == 1 else inertia
+    kp, kd, ki = pointing_gains(inertia, p)
+    bias = None if p.null_space_speed_rpm is None else p.null_space_speed_rpm * RAD_S_PER_RPM
+    axes[wheels.failed] = 0.0  # the flight software allocates to the working wheels only
+    allocation = WheelAllocation.of(
+        axes, np.broadcast_to(wheels.rotor_inertia_kg_m2, n).astype(float),
+        np.broadcast_to(wheels.max_torque_nm, n).astype(float), bias, p.null_space_gain_per_s,
+        *(np.broadcast_to(f, n).astype(float) * p.friction_compensation
+          for f in (wheels.coulomb_friction_nm, wheels.viscous_friction_nm_s_per_rad)))
+    d = p.dumping
+    dumping = MomentumDumping(d.gain_per_s, jnp.asarray(d.target_momentum_nms), d.start_nms,
+                              d.stop_nms, sc.actuators.magnetorquer.max_dipole_am2) \
+        if (d.enabled if dumping is None else dumping) else None
+    clock = loop_clock(sc)
+    start = clock.fsw_phase_steps * clock.step_s
+    return PointingController(
+        guidance=pointing_guidance(sc, guidance), allocation=allocation,
+        knowledge=IdealKnowledge() if knowledge is None else knowledge,
+        inertia=jnp.asarray(inertia), kp=jnp.asarray(kp), kd=jnp.asarray(kd),
+        ki=jnp.asarray(ki), rate_limit_rad_s=p.rate_limit_rad_s or float("inf"),
+        sample_time_s=sc.fsw.period_s, start_time_s=start, dumping=dumping,
+        gyroscopic_compensation=p.gyroscopic_compensation, feed_forward=p.feed_forward)
 
 
 def _orbit_frame_at_epoch(sc: Scenario):

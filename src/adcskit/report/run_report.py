@@ -3,6 +3,7 @@
 from pathlib import Path
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")  # files only: no display needed
 from adcskit.report.html import write_report  # noqa: E402
@@ -12,6 +13,7 @@ from adcskit.report.plots import (  # noqa: E402
     plot_disturbances,
     plot_ground_track,
     plot_knowledge,
+    plot_pointing,
     plot_rate_and_dipole,
 )
 from adcskit.results.dataset import (  # noqa: E402
@@ -50,6 +52,12 @@ def write_run(ds, scenario, summary: dict, out: Path) -> list[str]:
     if "sigma_att_deg" in ds:  # an estimator ran
         plot_knowledge(ds, out / "knowledge.png")
         plots.append("knowledge.png")
+    if "pointing_error_deg" in ds:
+        wheels = scenario.actuators.wheels
+        plot_pointing(ds, out / "pointing.png", scenario.metrics.pointing_requirement_deg,
+                      None if wheels is None else float(np.max(wheels.max_speed_rpm)),
+                      tuple(m.name for m in scenario.fsw.sequence.modes))
+        plots.append("pointing.png")
     table = {k if unit_from_name(k) == "1" else label_from_name(k): v for k, v in summary.items()}
     write_report(out / "report.html", ds.attrs["scenario_toml"], table,
                  [out / p for p in plots], title=f"adcskit run: {scenario.name}",

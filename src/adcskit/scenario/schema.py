@@ -17,10 +17,12 @@ from adcskit.scenario.common import (
     TimeRangeError,
     Vector3,
     parse_epoch,
+    unit_quaternion,
 )
 from adcskit.scenario.common import is_multiple as _is_multiple
 from adcskit.scenario.dispersions import Distribution, check_paths
 from adcskit.scenario.hardware import Actuators, Geometry, Sensors
+from adcskit.scenario.pointing import Pointing, Sequence
 from adcskit.scenario.tle import check_tle_line, parse_tle, require_tle
 
 
@@ -170,11 +172,7 @@ class Initial(Strict):
     @field_validator("q_bn")
     @classmethod
     def _unit(cls, v):
-        n = float(np.linalg.norm(v))
-        if abs(n - 1) > 1e-6:
-            raise ValueError(f"norm {n:.9g}: expected a unit quaternion [q1, q2, q3, q4]")
-        # normalise printed values; leave ones already unit to the last bits (round trips)
-        return [x / n for x in v] if abs(n - 1) > 1e-12 else list(v)
+        return unit_quaternion(v)
 
 
 class Simulation(Strict):
@@ -378,8 +376,10 @@ class MEKF(Strict):
 class FlightSoftware(Strict):
     period_s: PositiveFloat = 0.5
     """flight-software period [s], a multiple of simulation.step_s"""
-    controller: Literal["bdot", "none", "detumble-track", "magnetic-lqr"] = "bdot"
-    """bdot (Gießelmann §5.1), detumble-track (Pareschi §7), magnetic-lqr (§5.2), none"""
+    controller: Literal["bdot", "none", "detumble-track", "magnetic-lqr", "pointing",
+                        "sequence"] = "bdot"
+    """bdot (Gießelmann §5.1), detumble-track (Pareschi §7), magnetic-lqr (§5.2), pointing
+    (quaternion feedback on reaction wheels), sequence (modes with transitions), none"""
     initial_mode: Literal["detumble", "track"] = Field(
         "detumble", description="detumble-track: start in this mode")
     bdot: BDot = BDot()
@@ -392,6 +392,8 @@ class FlightSoftware(Strict):
     """detumble-track: the nonlinear PD tracking phase"""
     lqr: LQR = LQR()
     """magnetic-lqr: gains, parasitic dipole, outage"""
+    pointing: Pointing = Pointing()
+    sequence: Sequence = Sequence()
     onboard: OnboardModels = OnboardModels()
     """the reference models the flight computer uses"""
     estimator: Literal["none", "mekf"] = Field(
@@ -412,6 +414,16 @@ class Metrics(Strict):
         "compass1-orbit, +x_b for nadir-x-orbit")
     settled_from_s: Annotated[float, Field(ge=0)] | None = Field(
         None, description="start of the settled window; default: the last half of the run")
+    pointing_requirement_deg: PositiveFloat = Field(
+        1.0, description="pointing controllers: the boresight error a slew must reach and the "
+        "requirement line of the pointing plot")
+
+
+def _is_xy_pair(axes) -> bool:
+    """Two wheels along +x and +y (the hybrid allocation of Pareschi eq. 45-48)."""
+    a = np.asarray(axes, float)
+    return a.shape == (2, 3) and np.allclose(a / np.linalg.norm(a, axis=1, keepdims=True),
+                                             np.eye(3)[:2])
 
 
 class Scenario(Strict):
@@ -531,6 +543,39 @@ class Scenario(Strict):
             raise ValueError(f"fsw.mekf.measurements = {used} on this spacecraft: the filter "
                              "starts from one frame; expected the star tracker or two "
                              "unit-vector sensors (magnetometer with sun or horizon)")
+
+    @model_validator(mode="after")
+    def _pointing(self):
+        fsw = self.fsw
+        wheels = self.actuators.wheels
+        hybrid = fsw.controller == "detumble-track" and wheels is not None and \
+            fsw.tracking.allocation == "magnetorquers-wheels"
+        if hybrid and not _is_xy_pair(wheels.axes):
+            raise ValueError(
+                f"actuators.wheels.axes = {wheels.axes}: fsw.tracking.allocation = "
+                "\"magnetorquers-wheels\" (Pareschi eq. 45-48) drives one x and one y wheel; "
+                "expected axes [[1, 0, 0], [0, 1, 0]], allocation = \"magnetorquers\" or "
+                "fsw.controller = \"pointing\"")
+        if fsw.controller == "sequence" and not fsw.sequence.modes:
+            raise ValueError("fsw.controller = \"sequence\" needs fsw.sequence.modes")
+        uses_pointing = fsw.controller == "pointing" or (
+            fsw.controller == "sequence" and any(m.law == "pointing" for m in fsw.sequence.modes))
+        if not uses_pointing:
+            return self
+        if not self.fsw.pointing.has_gains():
+            raise ValueError("fsw.pointing: no gains; expected natural_frequency_rad_s and "
+                             "damping_ratio, or kp_nm and kd_nm_s")
+        wheels = self.actuators.wheels
+        if wheels is None:
+            raise ValueError("fsw.controller = \"pointing\" needs [actuators.wheels]")
+        working = [a for i, a in enumerate(wheels.axes) if i not in wheels.failed]
+        unit = [np.asarray(a, float) / np.linalg.norm(a) for a in working]
+        rank = np.linalg.matrix_rank(np.asarray(unit), tol=1e-6) if working else 0
+        if rank < 3:
+            raise ValueError(f"actuators.wheels.axes = {wheels.axes}: the {len(working)} working "
+                             f"axes span {rank} dimension(s); expected axes spanning all three "
+                             "for three-axis pointing")
+        return self
 
     @property
     def inertia(self) -> np.ndarray:
