@@ -391,9 +391,12 @@ ROWS += [
         "component and the document does not say when it calls the spacecraft recovered",
         detail=lambda: f"below 10 deg from {orbits_to_recover('compass1-lqr-fast-rates', 10):.2f}"
         " orbits; " + _per_orbit_text("compass1-lqr-fast-rates")),
-    Row("lqr-discrete-drift", f"{G} §7.3.9", "max nadir error, 1 Hz + hardware, orbits 6-8 "
-        "(the three after the five settled ones)", "deg", "increases to 15", about(15.0),
-        lambda: settled_max("compass1-lqr-discrete", first=5, last=8),
+    Row("lqr-discrete-drift", f"{G} §7.3.9", "max nadir error, 1 Hz + hardware, after the "
+        "five settled orbits (orbits 6-10, the end of the run)", "deg", "increases to 15",
+        about(15.0), lambda: settled_max("compass1-lqr-discrete", first=5),
+        expected=(18.0, 27.0), reason="the thesis says the error 'increases to 15 deg' after "
+        "five orbits but not over how long it looked; adcskit's keeps growing (per orbit in the "
+        "detail), so the window is everything after the fifth orbit to the run's end",
         detail=lambda: _per_orbit_text("compass1-lqr-discrete")),
     Row("microsat-wheel-speed", f"{P} §11.3, Fig. 16", "max wheel speed / 6000 rpm "
         "(Table 9)", "-", "saturation much bigger than the speeds reached",
