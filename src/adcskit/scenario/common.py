@@ -1,12 +1,116 @@
-"""Shared pieces of the scenario schema."""
+"""Shared pieces of the scenario schema, and its one-line errors.
+
+Every table is ``Strict``: an unknown key is an error, numbers must be finite (NaN and inf are
+refused by name), a string is never coerced to a number (``duration_s = "300"`` is refused),
+and an assignment to a loaded scenario (``sc.simulation.step_s = -0.1``) is validated exactly as
+the same value in a TOML file would be, raising the same one-line ``ScenarioError``.
+"""
 
 from typing import Annotated
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
+
+ECHO_CHARS = 60  # an echoed value is cut to this many characters
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be used; the message names field, value and expectation."""
+
+
+class _Owner:
+    """The scenario a table belongs to: a link, not part of the table's value (any two are
+    equal, so that equal scenarios compare equal)."""
+
+    __slots__ = ("scenario",)
+
+    def __init__(self, scenario):
+        self.scenario = scenario
+
+    def __eq__(self, other):
+        return isinstance(other, _Owner)
+
+    __hash__ = None
 
 
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False,
+                              validate_assignment=True)
+    _path: str = PrivateAttr("")  # where this table sits in its scenario, e.g. "simulation"
+    _owner: _Owner | None = PrivateAttr(None)  # the scenario it belongs to
+
+    def __setattr__(self, name, value):
+        if name not in type(self).model_fields:
+            return super().__setattr__(name, value)
+        before = self.__dict__.get(name)
+        root = self._owner.scenario if self._owner is not None else None
+        try:
+            super().__setattr__(name, value)
+            if root is not None:  # the checks across tables, as at load
+                type(root).model_validate(root.model_dump())
+        except ValidationError as exc:
+            self.__dict__[name] = before  # a failed check across fields keeps the old value
+            root_error = root is not None and exc.title == type(root).__name__
+            raise ScenarioError(one_line(exc, type(root)) if root_error else
+                                one_line(exc, type(self), self._path)) from None
+
+    def label_tables(self, path: str = "", owner: _Owner | None = None) -> None:
+        """Record in every nested table its dotted path and its scenario (for assignments)."""
+        self._path, self._owner = path, owner
+        owner = owner or _Owner(self)
+        for name in type(self).model_fields:
+            value = getattr(self, name)
+            children = value.items() if isinstance(value, dict) else enumerate(value) \
+                if isinstance(value, list) else [(None, value)]
+            for key, child in children:
+                if isinstance(child, Strict):
+                    sub = name if key is None else f"{name}.{key}"
+                    child.label_tables(f"{path}.{sub}" if path else sub, owner)
+
+
+def echo(value) -> str:
+    """``repr(value)``, cut to ``ECHO_CHARS`` characters."""
+    text = repr(value)
+    return text if len(text) <= ECHO_CHARS else text[: ECHO_CHARS - 3] + "..."
+
+
+def one_line(exc: ValidationError, model: type[BaseModel], prefix: str = "") -> str:
+    """The first error of ``exc`` as one line: field, value, expectation."""
+    errors = exc.errors()
+    mismatch = [e for e in errors if e["type"].endswith("_type") or e["type"] == "literal_error"]
+    err = next((e for e in errors if e["type"] == "extra_forbidden"), None) or \
+        next((e for e in errors if e not in mismatch), errors[0])  # a union: the closest member
+    loc = [str(x) for x in err["loc"] if not _is_type_tag(x)]
+    field = ".".join(([prefix] if prefix else []) + loc) or "scenario"
+    value = err.get("input")
+    msg = err["msg"].removeprefix("Value error, ").replace("\n", " ")
+    if err["type"] == "extra_forbidden":
+        allowed = _allowed_keys(model, loc[:-1])
+        return f"{field}: unknown key; expected one of: " + ", ".join(allowed)
+    if err["type"] == "missing":
+        return f"{field}: missing; expected a value"
+    if not loc:  # a check across fields: its message names them
+        return f"{prefix}: {msg}" if prefix else msg
+    if isinstance(value, dict):  # a whole table failed a cross-field check
+        return f"{field}: {msg}"
+    return f"{field} = {echo(value)}: {msg}"
+
+
+_TYPE_NAMES = {"float", "int", "str", "bool", "list", "dict", "none", "tuple"}
+
+
+def _is_type_tag(part) -> bool:
+    """A union member's name in an error's location (``list[float]``), not a field."""
+    return isinstance(part, str) and (part in _TYPE_NAMES or any(c in part for c in "[]() ,'"))
+
+
+def _allowed_keys(model: type[BaseModel], path: list[str]) -> list[str]:
+    for key in path:
+        field = model.model_fields.get(key)
+        ann = getattr(field, "annotation", None)
+        if not (isinstance(ann, type) and issubclass(ann, BaseModel)):
+            return []
+        model = ann
+    return list(model.model_fields)
 
 
 Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]

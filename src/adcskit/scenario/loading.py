@@ -11,13 +11,12 @@ import tomllib
 from importlib import resources
 from pathlib import Path
 
-from pydantic import BaseModel, ValidationError
+from pydantic import ValidationError
 
+from adcskit.scenario.common import ScenarioError, one_line
 from adcskit.scenario.schema import Scenario
 
-
-class ScenarioError(ValueError):
-    """A scenario that cannot be used; the message names field, value and expectation."""
+MAX_FILE_BYTES = 1 << 20  # a scenario file is a few kB; larger is not a scenario
 
 
 def preset_names() -> list[str]:
@@ -38,11 +37,7 @@ def load_scenario(source: "str | Path | Scenario") -> Scenario:
     if text_source in preset_names():
         text, origin = _preset_text(text_source), f"preset {text_source}"
     elif path.suffix == ".toml" or path.exists():
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise ScenarioError(f"scenario file {text_source!r}: {exc.strerror}") from None
-        origin = text_source
+        text, origin = read_text_file(path, "scenario file"), text_source
     else:
         raise ScenarioError(
             f"scenario {text_source!r}: unknown preset; expected a TOML file or one of: "
@@ -51,11 +46,31 @@ def load_scenario(source: "str | Path | Scenario") -> Scenario:
     return scenario_from_dict(_parse(text, origin))
 
 
+def read_text_file(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES) -> str:
+    """The UTF-8 text of ``path``, at most ``max_bytes`` read; a ScenarioError otherwise."""
+    try:
+        with open(path, "rb") as f:
+            raw = f.read(max_bytes + 1)
+    except OSError as exc:
+        raise ScenarioError(f"{what} {str(path)!r}: {exc.strerror}") from None
+    if len(raw) > max_bytes:
+        raise ScenarioError(f"{what} {str(path)!r}: larger than {max_bytes} bytes; expected a "
+                            "TOML scenario of a few kB")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ScenarioError(f"{what} {str(path)!r}: not UTF-8 text; expected a TOML "
+                            "file") from None
+
+
 def _parse(text: str, origin: str) -> dict:
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{origin}: invalid TOML: {exc}") from None
+        raise ScenarioError(f"{origin}: invalid TOML: {str(exc).splitlines()[0]}") from None
+    except RecursionError:
+        raise ScenarioError(f"{origin}: arrays or tables nested too deeply; expected at most "
+                            "a 3x6 matrix") from None
 
 
 def _resolve_base(data: dict, chain: tuple[str, ...] = ()) -> dict:
@@ -99,37 +114,7 @@ def scenario_from_dict(data: dict) -> Scenario:
     try:
         return Scenario.model_validate(_resolve_base(data))
     except ValidationError as exc:
-        raise ScenarioError(_one_line(exc)) from None
-
-
-def _one_line(exc: ValidationError) -> str:
-    errors = exc.errors()
-    err = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
-    loc = [str(x) for x in err["loc"]]
-    field = ".".join(loc) or "scenario"
-    value = err.get("input")
-    msg = err["msg"].removeprefix("Value error, ")
-    if err["type"] == "extra_forbidden":
-        allowed = _allowed_keys(Scenario, loc[:-1])
-        msg = "unknown key; expected one of: " + ", ".join(allowed)
-        return f"{field}: {msg}"
-    if err["type"] == "missing":
-        return f"{field}: missing; expected a value"
-    if not loc:  # a check across tables: its message names the fields
-        return msg
-    if isinstance(value, dict):  # a whole table failed a cross-field check
-        return f"{field}: {msg}"
-    return f"{field} = {value!r}: {msg}"
-
-
-def _allowed_keys(model: type[BaseModel], path: list[str]) -> list[str]:
-    for key in path:
-        field = model.model_fields.get(key)
-        ann = getattr(field, "annotation", None)
-        if not (isinstance(ann, type) and issubclass(ann, BaseModel)):
-            return []
-        model = ann
-    return list(model.model_fields)
+        raise ScenarioError(one_line(exc, Scenario)) from None
 
 
 def to_toml(scenario: Scenario) -> str:
@@ -184,6 +169,6 @@ def realise(scenario: Scenario, seed: int | None = None) -> Scenario:
     try:
         return draw_scenario(data, dispersions, seed, Scenario.model_validate)
     except ValidationError as exc:
-        raise ScenarioError("dispersions: " + _one_line(exc)) from None
+        raise ScenarioError("dispersions: " + one_line(exc, Scenario)) from None
     except ValueError as exc:
         raise ScenarioError(str(exc)) from None

@@ -9,6 +9,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
+from adcskit.scenario.budget import check_budget
 from adcskit.scenario.common import PositiveFloat, Strict, Vector3
 from adcskit.scenario.common import is_multiple as _is_multiple
 from adcskit.scenario.dispersions import Distribution, check_paths
@@ -143,13 +144,17 @@ class Initial(Strict):
         return [x / n for x in v] if abs(n - 1) > 1e-12 else list(v)
 
 
+MAX_SEED = 2**63 - 1  # the loop's random keys take a signed 64-bit seed
+
+
 class Simulation(Strict):
     step_s: PositiveFloat = 0.1
     duration_s: PositiveFloat | None = None
     duration_orbits: PositiveFloat | None = None
     log_interval_s: PositiveFloat = 1.0
     ephemeris_step_s: PositiveFloat = 1.0
-    seed: Annotated[int, Field(ge=0)] = Field(0, description="seed of the run's random numbers")
+    seed: Annotated[int, Field(ge=0, le=MAX_SEED)] = Field(
+        0, description="seed of the run's random numbers")
 
     @model_validator(mode="after")
     def _duration(self):
@@ -288,8 +293,8 @@ class Metrics(Strict):
 class Scenario(Strict):
     """A complete, validated scenario (SI units inside)."""
 
-    name: str = "scenario"
-    description: str = ""
+    name: Annotated[str, Field(min_length=1, max_length=200)] = "scenario"
+    description: Annotated[str, Field(max_length=10_000)] = ""
     epoch_utc: str | None = Field(
         None, description="ISO-8601 UTC; defaults to the TLE epoch for sgp4 orbits")
     spacecraft: Spacecraft
@@ -305,6 +310,15 @@ class Scenario(Strict):
     dispersions: dict[str, Distribution] = Field(
         {}, description="field path -> distribution, drawn per run from its seed "
         "(see adcskit.scenario.dispersions)")
+
+    @field_validator("name", "description")
+    @classmethod
+    def _printable(cls, v, info):
+        allowed = "\n\t" if info.field_name == "description" else ""
+        bad = next((c for c in v if not c.isprintable() and c not in allowed), None)
+        if bad is not None:
+            raise ValueError(f"contains the control character {bad!r}; expected printable text")
+        return v
 
     @field_validator("epoch_utc")
     @classmethod
@@ -330,7 +344,7 @@ class Scenario(Strict):
             import erfa
 
             y, mo, d, hmsf = erfa.d2dtf("UTC", 6, sat.jdsatepoch, sat.jdsatepochF)
-            self.epoch_utc = (
+            self.__dict__["epoch_utc"] = (  # not an assignment: nothing to validate again
                 f"{y:04d}-{mo:02d}-{d:02d}T{hmsf[0]:02d}:{hmsf[1]:02d}:{hmsf[2]:02d}."
                 f"{hmsf[3]:06d}Z"
             )
@@ -370,6 +384,8 @@ class Scenario(Strict):
             raise ValueError(
                 f"actuators.wheels.initial_speed_rpm has {len(wheels.initial_speed_rpm)} values; "
                 f"expected one per wheel ({len(wheels.axes)})")
+        check_budget(self)
+        self.label_tables()
         return self
 
     @property

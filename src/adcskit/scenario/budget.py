@@ -1,0 +1,90 @@
+"""Numerics and resources of a scenario, checked when it loads, before any work starts.
+
+- Rotation per step: the loop integrates the attitude with classical RK4, whose error per step
+  grows as (|w| h)^5 and whose stability interval on the imaginary axis, where the rotation's
+  eigenvalues +-i|w|/2 lie, ends at |w| h / 2 = 2 sqrt(2). A 200 rad/s tumble at h = 0.1 s
+  (20 rad per step) drifted |H| by 63 % in 600 s (issue 17). The initial rate may turn the
+  body by at most ``MAX_ROTATION_PER_STEP_RAD`` per integration step (the presets: 0.033 rad).
+- The forward-Euler state-variable filter of B-dot goes unstable for w_c Ts > 2
+  (Gießelmann 2006, eq. 5.13; pole 1 - w_c Ts).
+- Ephemeris grid: the loop interpolates the ephemeris linearly, whose error on an orbit is the
+  chord's sag r (n dt)^2 / 8; the orbit may turn by at most
+  ``MAX_ORBIT_ANGLE_PER_EPHEMERIS_STEP_RAD`` per grid step (relative error 1.25e-5; a coarse
+  grid changed a microsat result from 0.267 to 0.240 rad/s, issue 17).
+- Resources: the integration steps, and the memory of the ephemeris build (measured peak 853
+  float64 per grid sample, IGRF degree 13) plus the logs, are estimated and refused beyond
+  ``MAX_INTEGRATION_STEPS`` and half the machine's memory.
+"""
+
+import math
+import os
+
+MAX_ROTATION_PER_STEP_RAD = 0.2
+MAX_ORBIT_ANGLE_PER_EPHEMERIS_STEP_RAD = 0.01
+MAX_INTEGRATION_STEPS = 10**9  # about half an hour at 1.7 us per step
+EPHEMERIS_BYTES_PER_SAMPLE = 900 * 8  # measured peak: 853 float64
+LOG_BYTES_PER_SAMPLE = 3 * 100 * 8  # ~100 logged float64, held about three times over
+SEGMENT_S = 600.0  # the loop's segment: the ephemeris is padded up to one more segment
+
+
+def memory_limit_bytes() -> int:
+    """Half of the machine's physical memory."""
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") // 2
+    except (ValueError, OSError, AttributeError):
+        return 8 << 30
+
+
+def orbital_period_s(orbit) -> float:
+    """Period of the scenario's orbit: 2 pi / n of the TLE, or 2 pi sqrt(a^3 / mu)."""
+    if orbit.model == "sgp4":
+        from adcskit.ephemeris.orbit import parse_tle
+
+        return 2 * math.pi / (parse_tle(orbit.tle_line1, orbit.tle_line2).no_kozai / 60.0)
+    from adcskit.ephemeris.table import kepler_elements
+
+    return kepler_elements(orbit).period_s
+
+
+def check_budget(sc) -> None:
+    """Raise ValueError (naming the field and the estimate) when ``sc`` cannot run well."""
+    sim = sc.simulation
+    period = orbital_period_s(sc.orbit)
+    duration = sim.duration_s if sim.duration_s is not None else sim.duration_orbits * period
+    duration_key = "duration_s" if sim.duration_s is not None else "duration_orbits"
+    if sim.log_interval_s > duration:
+        raise ValueError(f"simulation.log_interval_s = {sim.log_interval_s:g} is longer than the "
+                         f"run ({duration:g} s); expected at most simulation.{duration_key}")
+    padded = duration + max(SEGMENT_S, sim.log_interval_s)
+    steps = padded / sim.step_s
+    if steps > MAX_INTEGRATION_STEPS:
+        raise ValueError(f"simulation.{duration_key} / step_s: {steps:.3g} integration steps; "
+                         f"expected at most {MAX_INTEGRATION_STEPS:.0e}")
+    need = (padded / sim.ephemeris_step_s * EPHEMERIS_BYTES_PER_SAMPLE
+            + duration / sim.log_interval_s * LOG_BYTES_PER_SAMPLE)
+    limit = memory_limit_bytes()
+    if need > limit:
+        raise ValueError(
+            f"simulation: {duration_key}, ephemeris_step_s = {sim.ephemeris_step_s:g} and "
+            f"log_interval_s = {sim.log_interval_s:g} need about {need / 2**30:.3g} GiB; "
+            f"expected at most {limit / 2**30:.3g} GiB (half this machine's memory)")
+    angle = 2 * math.pi / period * sim.ephemeris_step_s
+    if angle > MAX_ORBIT_ANGLE_PER_EPHEMERIS_STEP_RAD:
+        longest = MAX_ORBIT_ANGLE_PER_EPHEMERIS_STEP_RAD * period / (2 * math.pi)
+        raise ValueError(
+            f"simulation.ephemeris_step_s = {sim.ephemeris_step_s:g}: the orbit turns "
+            f"{angle:.3g} rad per step; expected at most {longest:.3g} s for this orbit "
+            f"({MAX_ORBIT_ANGLE_PER_EPHEMERIS_STEP_RAD} rad)")
+    rate = math.sqrt(sum(w * w for w in sc.initial.w_bn_body_rad_s))
+    if rate * sim.step_s > MAX_ROTATION_PER_STEP_RAD:
+        raise ValueError(
+            f"simulation.step_s = {sim.step_s:g}: the initial rate {rate:.4g} rad/s turns the "
+            f"body {rate * sim.step_s:.3g} rad per step; expected step_s at most "
+            f"{MAX_ROTATION_PER_STEP_RAD / rate:.3g} s ({MAX_ROTATION_PER_STEP_RAD} rad per step)")
+    bdot = sc.fsw.bdot
+    if sc.fsw.controller == "bdot" and bdot.discretisation == "forward-euler" and \
+            bdot.cutoff_rad_s * sc.fsw.period_s >= 2:
+        raise ValueError(
+            f"fsw.bdot.cutoff_rad_s = {bdot.cutoff_rad_s:g}: w_c Ts = "
+            f"{bdot.cutoff_rad_s * sc.fsw.period_s:.3g} makes the forward-Euler filter unstable; "
+            "expected w_c fsw.period_s < 2 or discretisation = \"exact\"")

@@ -1,0 +1,159 @@
+"""Non-finite, mistyped and absurd values are refused at load (and on assignment), in one line
+naming the field; resources and numerics are checked before any work starts."""
+
+import math
+import tomllib
+
+import pytest
+
+from adcskit.scenario import ScenarioError, load_scenario, scenario_from_dict, to_toml
+from adcskit.scenario.budget import MAX_ORBIT_ANGLE_PER_EPHEMERIS_STEP_RAD, orbital_period_s
+
+MU_EARTH = 3.986004418e14  # m^3/s^2 (IERS 2010 conventions, Table 1.1)
+
+
+def data(preset="compass1-detumble-ideal"):
+    return tomllib.loads(to_toml(load_scenario(preset)))
+
+
+def edited(path, value, preset="compass1-detumble-ideal"):
+    d = data(preset)
+    *parents, key = path.split(".")
+    table = d
+    for p in parents:
+        table = table[p]
+    table[key] = value
+    return d
+
+
+def refused(d) -> str:
+    with pytest.raises(ScenarioError) as err:
+        scenario_from_dict(d)
+    message = str(err.value)
+    assert "\n" not in message
+    return message
+
+
+NAN, INF = math.nan, math.inf
+NON_FINITE = {
+    "initial.w_bn_body_rad_s": [NAN, 0.0, 0.0],
+    "initial.q_bn": [NAN, 0.0, 0.0, 1.0],
+    "spacecraft.inertia_kg_m2": [1e-3, INF, 1e-3],
+    "sensors.magnetometer.noise_sigma_nt": INF,
+    "fsw.bdot.gain": -INF,
+    "simulation.duration_s": INF,
+    "fsw.period_s": INF,
+    "simulation.step_s": NAN,
+}
+
+
+@pytest.mark.parametrize("path", NON_FINITE)
+def test_non_finite_values_are_refused_by_name(path):
+    message = refused(edited(path, NON_FINITE[path]))
+    assert message.startswith(path) and "finite number" in message
+
+
+def test_strings_are_not_numbers():
+    message = refused(edited("simulation.duration_s", "300"))
+    assert message.startswith("simulation.duration_s = '300'") and "valid number" in message
+
+
+def test_echoed_values_are_cut():
+    message = refused(edited("spacecraft.inertia_kg_m2", [[1.0] * 1000] * 3))
+    assert message.startswith("spacecraft.inertia_kg_m2") and len(message) < 300
+
+
+def test_control_characters_in_the_name_are_refused():
+    assert refused(edited("name", "a\u0000b")).startswith("name = 'a\\x00b'")
+
+
+@pytest.mark.parametrize("seed, ok", [(-1, False), (2**63 - 1, True), (2**63, False)])
+def test_seed_fits_the_random_keys(seed, ok):
+    d = edited("simulation.seed", seed)
+    if ok:
+        assert scenario_from_dict(d).simulation.seed == seed
+    else:
+        assert refused(d).startswith("simulation.seed")
+
+
+@pytest.mark.parametrize("path, value", [("simulation.step_s", -0.1), ("fsw.bdot.gain", 5.0),
+                                         ("simulation.duration_s", "300"),
+                                         ("initial.w_bn_body_rad_s", [NAN, 0.0, 0.0]),
+                                         ("fsw.period_s", 0.25)])
+def test_assignment_is_refused_exactly_as_the_toml(path, value):
+    sc = load_scenario("compass1-detumble-ideal")
+    *parents, key = path.split(".")
+    table = sc
+    for p in parents:
+        table = getattr(table, p)
+    before = getattr(table, key)
+    with pytest.raises(ScenarioError) as err:
+        setattr(table, key, value)
+    assert str(err.value) == refused(edited(path, value))
+    assert getattr(table, key) == before  # the scenario is left as it was
+
+
+def test_a_valid_assignment_is_kept():
+    sc = load_scenario("compass1-detumble-ideal")
+    sc.fsw.bdot.gain = -100.0
+    assert sc.fsw.bdot.gain == -100.0
+
+
+def test_files_that_are_not_scenarios(tmp_path):
+    big = tmp_path / "big.toml"
+    big.write_text("# " + "x" * (2 << 20))
+    binary = tmp_path / "binary.toml"
+    binary.write_bytes(bytes(range(256)))
+    deep = tmp_path / "deep.toml"
+    deep.write_text("a = " + "[" * 5000 + "]" * 5000)
+    for path, expected in [(big, "larger than"), (binary, "not UTF-8"), (deep, "nested")]:
+        with pytest.raises(ScenarioError, match=expected):
+            load_scenario(path)
+
+
+KEPLER = {"epoch_utc": "2023-12-16T12:00:00Z",
+          "spacecraft": {"inertia_kg_m2": [22.97, 7.78, 23.19]},
+          "orbit": {"model": "kepler", "semi_major_axis_km": 7000.0, "eccentricity": 0.0,
+                    "inclination_deg": 97.4, "raan_deg": 0.0, "arg_perigee_deg": 0.0,
+                    "true_anomaly_deg": 0.0},
+          "simulation": {"duration_s": 1000.0, "step_s": 0.5, "log_interval_s": 10.0},
+          "fsw": {"controller": "none"}}
+
+
+def kepler(**simulation):
+    d = tomllib.loads(to_toml(scenario_from_dict(KEPLER)))
+    d["simulation"].update(simulation)
+    return d
+
+
+def test_ephemeris_grid_limit_is_the_orbit_angle():
+    period = 2 * math.pi * math.sqrt(7000e3**3 / MU_EARTH)  # 5828.5 s
+    assert orbital_period_s(scenario_from_dict(KEPLER).orbit) == pytest.approx(period, rel=1e-9)
+    longest = MAX_ORBIT_ANGLE_PER_EPHEMERIS_STEP_RAD * period / (2 * math.pi)  # 9.28 s
+    assert scenario_from_dict(kepler(ephemeris_step_s=0.99 * longest))
+    message = refused(kepler(ephemeris_step_s=1.01 * longest))
+    assert message.startswith("simulation.ephemeris_step_s") and f"{longest:.3g} s" in message
+
+
+@pytest.mark.parametrize("simulation, field, expected", [
+    ({"duration_s": 1e12}, "simulation.duration_s", "integration steps"),
+    ({"log_interval_s": 1e9}, "simulation.log_interval_s", "longer than the run"),
+    ({"ephemeris_step_s": 1e-6, "duration_s": 1e5},
+     "simulation: duration_s, ephemeris_step_s", "GiB"),
+])
+def test_resources_are_estimated_before_work(simulation, field, expected):
+    message = refused(kepler(**simulation))
+    assert message.startswith(field) and expected in message
+
+
+def test_step_too_large_for_the_body_rate():
+    d = kepler(step_s=0.1, log_interval_s=1.0)
+    d["initial"]["w_bn_body_rad_s"] = [200.0, 0.0, 0.0]
+    message = refused(d)
+    assert message.startswith("simulation.step_s = 0.1") and "0.001 s" in message  # 0.2 / 200
+
+
+def test_unstable_bdot_filter_is_refused():
+    # forward Euler of the state-variable filter: pole 1 - w_c Ts, unstable for w_c Ts > 2
+    message = refused(edited("fsw.bdot.cutoff_rad_s", 4.0))  # Ts = 0.5 s
+    assert message.startswith("fsw.bdot.cutoff_rad_s = 4") and "unstable" in message
