@@ -157,3 +157,53 @@ def test_unstable_bdot_filter_is_refused():
     # forward Euler of the state-variable filter: pole 1 - w_c Ts, unstable for w_c Ts > 2
     message = refused(edited("fsw.bdot.cutoff_rad_s", 4.0))  # Ts = 0.5 s
     assert message.startswith("fsw.bdot.cutoff_rad_s = 4") and "unstable" in message
+
+
+def dispersed(entry: dict, path="initial.w_bn_body_rad_s"):
+    d = data()
+    d["dispersions"] = {path: entry}
+    return d
+
+
+@pytest.mark.parametrize("path", ["simulation.duration_s", "simulation.step_s", "fsw.period_s",
+                                  "sensors.horizon.rate_hz"])
+def test_dispersions_that_change_the_run_shape_are_refused(path):
+    d = dispersed({"distribution": "normal", "sigma": 0.1}, path)
+    if path.startswith("sensors.horizon"):
+        d["sensors"]["horizon"] = {"rate_hz": 2.0}
+    assert refused(d).startswith(f"dispersions.{path}: sets the shape of the run")
+
+
+def test_dispersion_of_an_integer_field_is_refused():
+    d = dispersed({"distribution": "normal", "sigma": 1.0}, "environment.igrf_degree")
+    assert "integer field" in refused(d)
+
+
+def test_wrong_length_sigma_names_the_field():
+    message = refused(dispersed({"distribution": "normal", "sigma": [0.1, 0.2]}))
+    assert message.startswith("dispersions.initial.w_bn_body_rad_s.sigma = [0.1, 0.2]")
+
+
+def test_truncation_that_would_loop_forever_is_refused():
+    message = refused(dispersed({"distribution": "normal", "sigma": 0.1,
+                                 "truncate_sigma": 1e-12}))
+    assert "truncate_sigma" in message and "greater than or equal to 0.5" in message
+
+
+def test_impossible_draws_give_one_line():
+    from adcskit.scenario import realise
+
+    d = dispersed({"distribution": "normal", "mean": -10.0, "sigma": 0.0, "apply": "set"},
+                  "sensors.magnetometer.resolution_nt")
+    with pytest.raises(ScenarioError) as err:
+        realise(scenario_from_dict(d), 3)
+    message = str(err.value)
+    assert "\n" not in message and "seed 3" in message and "resolution_nt" in message
+
+
+@pytest.mark.parametrize("seed", [-1, 2**63, "abc"])
+def test_a_run_seed_outside_the_keys_names_the_field(seed):
+    from adcskit.scenario import realise
+
+    with pytest.raises(ScenarioError, match=r"^simulation\.seed = "):
+        realise(load_scenario("compass1-detumble-ideal"), seed)

@@ -73,7 +73,7 @@ def echo(value) -> str:
     return text if len(text) <= ECHO_CHARS else text[: ECHO_CHARS - 3] + "..."
 
 
-def one_line(exc: ValidationError, model: type[BaseModel], prefix: str = "") -> str:
+def one_line(exc: ValidationError, model: type[BaseModel] | None = None, prefix: str = "") -> str:
     """The first error of ``exc`` as one line: field, value, expectation."""
     errors = exc.errors()
     mismatch = [e for e in errors if e["type"].endswith("_type") or e["type"] == "literal_error"]
@@ -84,7 +84,7 @@ def one_line(exc: ValidationError, model: type[BaseModel], prefix: str = "") -> 
     value = err.get("input")
     msg = err["msg"].removeprefix("Value error, ").replace("\n", " ")
     if err["type"] == "extra_forbidden":
-        allowed = _allowed_keys(model, loc[:-1])
+        allowed = _allowed_keys(model, loc[:-1]) if model is not None else []
         return f"{field}: unknown key; expected one of: " + ", ".join(allowed)
     if err["type"] == "missing":
         return f"{field}: missing; expected a value"

@@ -15,6 +15,11 @@ Each entry names a numeric field of the scenario by its dotted path and a distri
   in the example the drawn rates are added to the scenario's).
 - Besides the schema's own fields: ``orbit.raan_deg`` of an SGP4 orbit rewrites the TLE's RAAN
   (and its checksum); ``epoch_offset_s`` moves the epoch.
+- Refused when the scenario loads: fields that set the shape of a run (every
+  ``simulation.*`` key, ``fsw.period_s``, the sensors' ``rate_hz``, the coils'
+  ``measurement_window_s``), integer fields (sizes and orders), parameters whose length is
+  neither 1 nor the field's, and ``truncate_sigma`` below 0.5 (each redraw then keeps only
+  38 % of the draws or fewer).
 
 A run's draws come from ``numpy.random.Generator(PCG64(seed))`` alone, so run ``seed`` of a
 campaign is the single run ``adcskit run SCENARIO --seed seed``. A draw that makes the
@@ -28,17 +33,19 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from adcskit.scenario.common import Strict
+from adcskit.scenario.common import Strict, echo, one_line
 
 Values = float | list[float]
 _EXTRA_PATHS = ("epoch_offset_s",)
+SHAPE_FIELDS = ("simulation.", "fsw.period_s", "actuators.magnetorquer.measurement_window_s")
+MAX_REDRAWS = 1000
 
 
 class Distribution(Strict):
     distribution: Literal["normal", "uniform", "uniform-attitude"]
     mean: Values = 0.0
     sigma: Values | None = None
-    truncate_sigma: Annotated[float, Field(gt=0)] | None = None
+    truncate_sigma: Annotated[float, Field(ge=0.5)] | None = None
     low: Values | None = None
     high: Values | None = None
     apply: Literal["add", "scale", "set"] = "add"
@@ -66,13 +73,19 @@ class Distribution(Strict):
         sigma = np.broadcast_to(np.asarray(self.sigma, float), shape)
         z = rng.standard_normal(shape)
         if self.truncate_sigma is not None:
-            while np.any(out := np.abs(z) > self.truncate_sigma):
+            for _ in range(MAX_REDRAWS):
+                if not np.any(out := np.abs(z) > self.truncate_sigma):
+                    break
                 z = np.where(out, rng.standard_normal(shape), z)
+            else:
+                raise ValueError(f"truncate_sigma = {self.truncate_sigma}: {MAX_REDRAWS} redraws "
+                                 "still beyond it")
         return np.broadcast_to(self.mean, shape) + sigma * z
 
 
 def check_paths(dispersions: dict[str, Distribution], data: dict) -> None:
-    """Every path names a numeric field of ``data`` (the scenario as a dict)."""
+    """Every path names a float field of ``data`` (the scenario as a dict) that leaves the
+    run's shape alone, and every parameter fits the field's length."""
     for path, dist in dispersions.items():
         if path in _EXTRA_PATHS:
             continue
@@ -80,8 +93,30 @@ def check_paths(dispersions: dict[str, Distribution], data: dict) -> None:
         if value is None and path != "orbit.raan_deg":
             raise ValueError(f"dispersions.{path}: no such numeric field in the scenario; "
                              "expected a dotted path such as initial.w_bn_body_rad_s")
+        if path.startswith(SHAPE_FIELDS) or path.endswith(".rate_hz"):
+            raise ValueError(f"dispersions.{path}: sets the shape of the run (steps, rates, "
+                             "length), the same for every run of a chunk; expected a field of "
+                             "the spacecraft, environment, initial state or hardware")
+        if isinstance(value, int) or np.asarray(value).dtype.kind == "i":
+            raise ValueError(f"dispersions.{path}: an integer field (a size or an order); "
+                             "expected a float field")
         if dist.distribution == "uniform-attitude" and path != "initial.q_bn":
             raise ValueError(f"dispersions.{path}: uniform-attitude applies to initial.q_bn only")
+        shape = np.shape(value) if value is not None else ()
+        for name in ("mean", "sigma", "low", "high"):
+            param = getattr(dist, name)
+            if param is not None and not _broadcasts(param, shape):
+                raise ValueError(
+                    f"dispersions.{path}.{name} = {echo(param)} has {np.size(param)} values; "
+                    f"expected one, or one per element of {path} (shape {list(shape)})")
+
+
+def _broadcasts(param, shape: tuple) -> bool:
+    try:
+        np.broadcast_to(np.asarray(param, float), shape)
+    except ValueError:
+        return False
+    return True
 
 
 def _get(data: dict, path: str):
@@ -105,6 +140,8 @@ def _set(data: dict, path: str, value) -> None:
 
 def draw_scenario(data: dict, dispersions: dict[str, Distribution], seed: int, validate):
     """``validate(dict)`` of ``data`` with one draw of every dispersion (retried if invalid)."""
+    from pydantic import ValidationError
+
     rng = np.random.Generator(np.random.PCG64(seed))
     error = None
     for _ in range(100):
@@ -112,9 +149,12 @@ def draw_scenario(data: dict, dispersions: dict[str, Distribution], seed: int, v
         drawn["simulation"]["seed"] = seed
         try:
             return validate(drawn)
+        except ValidationError as exc:
+            error = one_line(exc)
         except ValueError as exc:
-            error = exc
-    raise ValueError(f"dispersions: 100 draws in a row gave an invalid scenario, the last: {error}")
+            error = str(exc)
+    raise ValueError(f"dispersions: seed {seed}: 100 draws in a row gave an invalid scenario, "
+                     f"the last: {error}")
 
 
 def _draw_once(data: dict, dispersions: dict[str, Distribution], rng) -> dict:

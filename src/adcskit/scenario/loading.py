@@ -160,7 +160,12 @@ def realise(scenario: Scenario, seed: int | None = None) -> Scenario:
     drawn (see ``adcskit.scenario.dispersions``), the table emptied, the seed recorded."""
     from adcskit.scenario.dispersions import draw_scenario
 
-    seed = scenario.simulation.seed if seed is None else int(seed)
+    sim = scenario.simulation
+    try:
+        seed = sim.seed if seed is None else type(sim).model_validate(
+            {**sim.model_dump(), "seed": seed}).seed
+    except ValidationError as exc:
+        raise ScenarioError(one_line(exc, prefix="simulation")) from None
     if not scenario.dispersions and seed == scenario.simulation.seed:
         return scenario  # already concrete (drawn, or nothing to draw)
     data = scenario.model_dump(mode="json", exclude_none=True)
