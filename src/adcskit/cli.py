@@ -1,11 +1,55 @@
 """The ``adcskit`` command line."""
 
 import sys
+import warnings
 from pathlib import Path
 
 import typer
 
-app = typer.Typer(
+
+class OneLineTyper(typer.Typer):
+    """A Typer whose every failure is one line on stderr: a bad option or input exits 2 (as
+    ``_fail`` does), a fault of ours exits 1; warnings (ERFA's dubious years, for one) become
+    at most one line, and only when the command succeeds."""
+
+    def __call__(self, args=None, prog_name="adcskit"):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("default")
+            try:
+                code = typer.main.get_command(self).main(args, prog_name=prog_name,
+                                                         standalone_mode=False)
+            except Exception as exc:  # noqa: BLE001  every failure: one line
+                code = _one_line_error(*_describe(exc))
+        code = code if isinstance(code, int) else 0
+        if code == 0 and caught:
+            first = str(caught[0].message).splitlines() or [""]
+            typer.echo(f"warning: {first[0]}" + (f" ({len(caught)} warnings)" if len(caught) > 1
+                                                  else ""), err=True)
+        sys.exit(code)
+
+
+def _describe(exc: Exception) -> tuple[str, int]:
+    """(message, exit status) of an exception that reached the command line."""
+    if hasattr(exc, "format_message"):  # click's errors (typer vendors its own click)
+        return exc.format_message(), getattr(exc, "exit_code", 2)
+    if type(exc).__name__ == "Abort" or isinstance(exc, KeyboardInterrupt):
+        return "interrupted", 130
+    if isinstance(exc, OSError | RecursionError | MemoryError):
+        return f"{type(exc).__name__}: {exc}", 2
+    return f"internal error, please report it: {type(exc).__name__}: {exc}", 1
+
+
+def _one_line_error(message: str, code: int) -> int:
+    from adcskit.scenario.common import echo
+
+    text = " ".join(message.split())
+    if not text:  # no arguments: click printed the help
+        return code
+    typer.echo(f"error: {text if len(text) < 300 else echo(text)}", err=True)
+    return code
+
+
+app = OneLineTyper(
     help="adcskit: simulate and design small-satellite attitude determination and control.",
     no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False,
 )
@@ -14,6 +58,16 @@ app = typer.Typer(
 def _fail(message: str) -> None:
     typer.echo(f"error: {message}", err=True)
     raise typer.Exit(2)
+
+
+def _output_dir(out: Path) -> Path:
+    """``out`` checked writable before any work starts (exit 2 in one line otherwise)."""
+    from adcskit.results.dataset import OutputError, check_output_dir
+
+    try:
+        return check_output_dir(out)
+    except OutputError as exc:
+        _fail(str(exc))
 
 
 def _load(source: str):
@@ -40,14 +94,16 @@ def run(
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
     from adcskit.report.run_report import write_run
+    from adcskit.results.dataset import OutputError, finite_json
     from adcskit.results.metrics import summary
     from adcskit.scenario import realise
     from adcskit.sim import run as simulate
 
     try:
         sc = realise(_load(scenario), seed)
-    except ValueError as exc:  # an impossible dispersion
+    except ValueError as exc:  # an impossible dispersion, a seed outside the keys
         _fail(str(exc))
+    _output_dir(out)
     t0 = time.perf_counter()
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
                   TextColumn("{task.completed}/{task.total} segments"), TimeRemainingColumn(),
@@ -59,10 +115,17 @@ def run(
             _fail(str(exc))
     summ = summary(ds, sc)
     summ["total_time_s"] = time.perf_counter() - t0
-    written = write_run(ds, sc, summ, out)
+    try:
+        written = write_run(ds, sc, summ, out)
+    except OutputError as exc:
+        _fail(str(exc))
     if not quiet:
-        typer.echo(json.dumps(summ, indent=2))
+        typer.echo(json.dumps(finite_json(summ), indent=2))
         typer.echo("wrote " + ", ".join(f"{out}/{name}" for name in written))
+    if summ["diverged"]:
+        typer.echo(f"error: the run diverged at t = {summ['diverged_at_s']:g} s (NaN or Inf in "
+                   f"the state); its metrics are null, see {out}/report.html", err=True)
+        raise typer.Exit(1)
 
 
 @app.command()

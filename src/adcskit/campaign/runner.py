@@ -26,7 +26,8 @@ HISTORY_POINTS = 200
 def flat_metrics(summary: dict) -> dict[str, float]:
     """The numeric metrics of one run's summary as flat names (lists get _x/_y/_z or _k)."""
     skip = {"scenario", "seed", "wall_time_s", "compile_time_s", "integration_steps",
-            "detumble_threshold_rad_s", "settled_window_s", "target_frame", "total_time_s"}
+            "detumble_threshold_rad_s", "settled_window_s", "target_frame", "total_time_s",
+            "diverged"}
     out: dict[str, float] = {}
 
     def put(name, value):

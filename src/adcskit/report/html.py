@@ -5,6 +5,8 @@ import html
 import json
 from pathlib import Path
 
+from adcskit.results.dataset import atomic_path
+
 STYLE = """
 body { font-family: system-ui, sans-serif; max-width: 1000px; margin: 2em auto; color: #222; }
 h1 { font-size: 1.5em; margin-bottom: 0.2em; } h2 { font-size: 1.2em; margin-top: 1.5em; }
@@ -60,6 +62,5 @@ window.addEventListener("load", () => {{
 </script>
 </body></html>
 """
-    tmp = path.with_name(path.name + ".part")
-    tmp.write_text(page, encoding="utf-8")
-    tmp.replace(path)
+    with atomic_path(path) as tmp:
+        tmp.write_text(page, encoding="utf-8")

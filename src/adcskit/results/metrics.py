@@ -10,6 +10,12 @@
 - ``mode_switch_times_s``: [{time_s, from, to}] of the flight-software mode flag.
 - ``wheel_speed_max_rpm``, ``dipole_max_am2`` (per axis, applied), ``charge_consumed_c``
   (Gießelmann eq. 7.5), ``disturbance_max_nm`` per source.
+- ``diverged``: NaN or Inf in the logged state; then ``diverged_at_s`` is the first such sample
+  and every metric is null (never a detumble).
+- ``conservation`` (torque-free runs only: no controller, disturbance, wheel or deployment):
+  the largest relative drift of the inertial angular momentum H_N = A_BN^T I w and of the
+  kinetic energy E = 1/2 w^T I w, both constant for a free rigid body (Euler's equations,
+  Markley & Crassidis 2014, ch. 3), with ``within_bound`` against ``CONSERVATION_BOUND``.
 """
 
 import numpy as np
@@ -18,6 +24,7 @@ import xarray as xr
 from adcskit.sim import DISTURBANCES
 
 BORESIGHTS = {"compass1-orbit": [0.0, 0.0, 1.0], "nadir-x-orbit": [1.0, 0.0, 0.0]}
+CONSERVATION_BOUND = 1e-3  # relative drift of |H| and E: 0.1 %, a drift that shows on a plot
 
 
 def settling_time(time_s: np.ndarray, value: np.ndarray, threshold: float):
@@ -84,7 +91,48 @@ def mode_switches(ds: xr.Dataset) -> list[dict]:
     return [{"time_s": float(t[i]), "from": int(mode[i - 1]), "to": int(mode[i])} for i in k]
 
 
+def finite_samples(ds: xr.Dataset) -> int:
+    """How many leading samples have a finite state (attitude and rate)."""
+    ok = np.isfinite(ds["w_bn_body"].values).all(-1) & np.isfinite(ds["q_bn"].values).all(-1)
+    return int(ok.size if ok.all() else np.argmin(ok))
+
+
+def torque_free(scenario) -> bool:
+    env = scenario.environment
+    return (scenario.fsw.controller == "none" and scenario.actuators.wheels is None
+            and not (env.gravity_gradient or env.drag or env.srp or env.residual_dipole)
+            and scenario.spacecraft.inertia_deployed_kg_m2 is None)
+
+
+def conservation(ds: xr.Dataset, inertia: np.ndarray) -> dict:
+    """Largest relative drift of H_N = A_BN^T I w and E = 1/2 w^T I w from their start."""
+    w = ds["w_bn_body"].values
+    h_n = np.einsum("nji,jk,nk->ni", attitude_matrices(ds), inertia, w)
+    energy = 0.5 * np.einsum("ni,ij,nj->n", w, inertia, w)
+    h0, e0 = np.linalg.norm(h_n[0]), energy[0]
+    drift_h = float(np.linalg.norm(h_n - h_n[0], axis=1).max() / h0) if h0 > 0 else 0.0
+    drift_e = float(np.abs(energy - e0).max() / e0) if e0 > 0 else 0.0
+    return {"angular_momentum_drift": drift_h, "energy_drift": drift_e,
+            "bound": CONSERVATION_BOUND,
+            "within_bound": max(drift_h, drift_e) <= CONSERVATION_BOUND}
+
+
+def _diverged(ds: xr.Dataset, scenario, n_finite: int) -> dict:
+    return {
+        "scenario": ds.attrs["scenario"], "seed": scenario.simulation.seed,
+        "diverged": True, "diverged_at_s": float(ds["time"].values[n_finite]),
+        "detumble_time_s": None,
+        "detumble_threshold_rad_s": scenario.metrics.detumble_threshold_rad_s,
+        "final_body_rate_rad_s": None, "disturbance_max_nm": None,
+        "wall_time_s": float(ds.attrs["wall_time_s"]),
+        "compile_time_s": float(ds.attrs["compile_time_s"]),
+        "integration_steps": int(ds.attrs["integration_steps"])}
+
+
 def summary(ds: xr.Dataset, scenario) -> dict:
+    n_finite = finite_samples(ds)
+    if n_finite < ds.sizes["time"]:
+        return _diverged(ds, scenario, n_finite)
     met = scenario.metrics
     t = ds["time"].values
     rate = body_rate_norm(ds)
@@ -93,6 +141,7 @@ def summary(ds: xr.Dataset, scenario) -> dict:
     out = {
         "scenario": ds.attrs["scenario"],
         "seed": scenario.simulation.seed,
+        "diverged": False,
         "detumble_time_s": settling_time(t, rate, met.detumble_threshold_rad_s),
         "detumble_threshold_rad_s": met.detumble_threshold_rad_s,
         "final_body_rate_rad_s": float(rate[-1]),
@@ -119,6 +168,8 @@ def summary(ds: xr.Dataset, scenario) -> dict:
     out["disturbance_max_nm"] = {
         name: float(np.linalg.norm(ds[f"torque_{name}"].values, axis=-1).max())
         for name in DISTURBANCES if f"torque_{name}" in ds}
+    if torque_free(scenario):
+        out["conservation"] = conservation(ds, scenario.inertia)
     out.update({
         "wall_time_s": float(ds.attrs["wall_time_s"]),
         "compile_time_s": float(ds.attrs["compile_time_s"]),

@@ -1,0 +1,79 @@
+"""A diverged run is reported as diverged (never a detumble), with valid JSON and its plots;
+a torque-free run reports the drift of its conserved quantities."""
+
+import copy
+import json
+import math
+
+import numpy as np
+import pytest
+
+from adcskit.report.run_report import RUN_FILES, write_run
+from adcskit.results.metrics import CONSERVATION_BOUND, conservation, summary
+from adcskit.scenario import scenario_from_dict
+from adcskit.sim import run
+
+FREE = {"epoch_utc": "2023-12-16T12:00:00Z",
+        "spacecraft": {"inertia_kg_m2": [0.02, 0.03, 0.045]},
+        "orbit": {"model": "kepler", "semi_major_axis_km": 7000.0, "eccentricity": 0.0,
+                  "inclination_deg": 97.4, "raan_deg": 0.0, "arg_perigee_deg": 0.0,
+                  "true_anomaly_deg": 0.0},
+        "environment": {"gravity_gradient": False},
+        "initial": {"w_bn_body_rad_s": [1.0, 0.05, 0.3]},  # near the major axis: a tumble
+        "simulation": {"duration_s": 600.0, "step_s": 0.1, "log_interval_s": 1.0},
+        "fsw": {"controller": "none"}}
+
+
+def free(step_s):
+    d = copy.deepcopy(FREE)
+    d["simulation"].update(step_s=step_s, log_interval_s=10 * step_s)
+    return scenario_from_dict(d)
+
+
+@pytest.fixture(scope="module")
+def free_runs():
+    return {h: (run(free(h)), free(h)) for h in (0.05, 0.1)}
+
+
+def test_torque_free_drift_falls_as_the_fourth_power_of_the_step(free_runs):
+    drift = {h: summary(ds, sc)["conservation"] for h, (ds, sc) in free_runs.items()}
+    assert all(d["within_bound"] for d in drift.values())
+    # RK4 is of global order 4: halving the step divides the errors by at least 2^4 = 16;
+    # H_N carries the attitude's phase error, generically of exactly that order
+    ratio = {key: drift[0.1][key] / drift[0.05][key] for key in drift[0.1] if "drift" in key}
+    assert 16 / 1.5 < ratio["angular_momentum_drift"] < 16 * 1.5, ratio
+    assert ratio["energy_drift"] > 16 / 1.5, ratio
+
+
+def test_drift_beyond_the_bound_is_flagged(free_runs):
+    ds, sc = free_runs[0.1]
+    grown = ds.copy(deep=True)
+    grown["w_bn_body"][ds.sizes["time"] // 2:] *= 1.01  # E grows by 1.01^2 - 1 = 2.01 %
+    result = conservation(grown, sc.inertia)
+    assert result["energy_drift"] == pytest.approx(0.0201, rel=1e-3)
+    assert result["angular_momentum_drift"] == pytest.approx(0.01, rel=1e-3)
+    assert not result["within_bound"] and result["bound"] == CONSERVATION_BOUND
+
+
+def test_diverged_run_is_reported_with_null_metrics(free_runs, tmp_path):
+    ds, sc = free_runs[0.1]
+    bad = ds.copy(deep=True)
+    k = 20
+    bad["w_bn_body"][k:] = np.nan
+    summ = summary(bad, sc)
+    assert summ["diverged"] is True and summ["diverged_at_s"] == float(ds["time"][k])
+    assert summ["detumble_time_s"] is None and summ["final_body_rate_rad_s"] is None
+    (tmp_path / "attitude.png").write_text("a plot of an earlier run")
+    written = write_run(bad, sc, summ, tmp_path)
+    assert set(written) <= set(RUN_FILES) and "rates.png" in written
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(written)  # nothing stale
+    text = (tmp_path / "summary.json").read_text()
+    assert "NaN" not in text and json.loads(text)["diverged"] is True
+
+
+def test_json_has_no_non_finite_numbers(tmp_path):
+    from adcskit.results.dataset import write_json
+
+    write_json({"a": math.nan, "b": [1.0, math.inf], "c": {"d": -math.inf}}, tmp_path / "x.json")
+    assert json.loads((tmp_path / "x.json").read_text()) == {"a": None, "b": [1.0, None],
+                                                             "c": {"d": None}}
