@@ -178,6 +178,8 @@ def campaign(
     from rich.table import Table
 
     from adcskit.campaign import CampaignError, run_campaign
+    from adcskit.results.dataset import OutputError
+    from adcskit.scenario import ScenarioError
 
     sc = _load(scenario)
     t0 = time.perf_counter()
@@ -197,7 +199,7 @@ def campaign(
         try:
             summ = run_campaign(sc, runs, out, chunk=chunk, executor=executor, resume=resume,
                                 progress=progress, workers=workers or os.cpu_count() or 1)
-        except CampaignError as exc:
+        except (CampaignError, ScenarioError, OutputError) as exc:
             _fail(str(exc))
     if not quiet:
         table = Table(title=f"{summ['runs']} runs, {summ['failed']} failed")

@@ -87,8 +87,12 @@ def test_a_campaign_run_is_the_single_run_of_its_seed(reference):
     assert campaign == pytest.approx(single, rel=1e-12, abs=0)
 
 
-def test_nan_runs_are_marked_failed_and_leave_the_others_alone(tmp_path):
-    # rates of ~40 rad/s at a 0.5 s step: RK4 diverges for some draws (seeds 3-6)
+def test_nan_runs_are_marked_failed_and_leave_the_others_alone(tmp_path, monkeypatch):
+    # rates of ~40 rad/s at a 0.5 s step: RK4 diverges for some draws (seeds 3-6); the load
+    # refuses such a step for such a rate, so its check is lifted to reach the loop
+    from adcskit.scenario import budget
+
+    monkeypatch.setattr(budget, "MAX_ROTATION_PER_STEP_RAD", float("inf"))
     wild = {"initial.w_bn_body_rad_s": {"distribution": "normal", "sigma": 40.0,
                                         "apply": "set"}}
     summary = run_campaign(scenario(**wild), 8, tmp_path / "all", chunk=8)
@@ -162,3 +166,93 @@ def test_epoch_and_raan_dispersions_give_each_run_its_own_ephemeris():
         np.testing.assert_allclose(batch["w_bn_body"].values[k], single["w_bn_body"].values,
                                    rtol=1e-10, atol=1e-15)
     assert not np.allclose(batch["r_eci"].values[0], batch["r_eci"].values[1])
+
+
+def test_draws_beyond_the_step_are_refused_before_any_chunk(tmp_path):
+    from adcskit.scenario import ScenarioError
+
+    wild = {"initial.w_bn_body_rad_s": {"distribution": "normal", "sigma": 40.0,
+                                        "apply": "set"}}
+    with pytest.raises(ScenarioError, match="100 draws in a row.*rad per step"):
+        run_campaign(scenario(**wild), 8, tmp_path, chunk=4)
+    assert not list((tmp_path / "chunks").glob("*.nc"))
+
+
+def test_resume_with_other_runs_is_refused(reference):
+    for runs in (12, 4):
+        with pytest.raises(CampaignError, match=rf"runs differs .*\({runs}, was 6\)"):
+            run_campaign(scenario(), runs, reference[0], chunk=6, resume=True)
+
+
+def test_garbage_record_is_refused_in_one_line(tmp_path):
+    (tmp_path / "campaign.json").write_text("{not json")
+    with pytest.raises(CampaignError, match="is not a campaign record") as err:
+        run_campaign(scenario(), 6, tmp_path, chunk=6, resume=True)
+    assert "\n" not in str(err.value)
+
+
+def test_a_second_campaign_into_the_same_folder_is_refused(tmp_path):
+    import fcntl
+
+    with open(tmp_path / "campaign.lock", "w") as held:
+        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        with pytest.raises(CampaignError, match="another campaign is writing"):
+            run_campaign(scenario(), 6, tmp_path, chunk=6)
+
+
+def test_chunks_that_do_not_belong_are_computed_again(reference, tmp_path):
+    run_campaign(scenario(), 6, tmp_path, chunk=2)
+    chunks = tmp_path / "chunks"
+    c0, c1, c2 = (chunks / f"chunk-0000{k}.nc" for k in range(3))
+    c1.write_bytes(c0.read_bytes())  # another chunk's runs (seeds 0-1 for 2-3)
+    raw = bytearray(c2.read_bytes())
+    c2.write_bytes(raw[: len(raw) // 2])  # truncated
+    raw = bytearray(c0.read_bytes())
+    raw[-200:-136] = bytes(b ^ 0xFF for b in raw[-200:-136])  # 64 flipped bytes
+    c0.write_bytes(raw)
+    summary = run_campaign(scenario(), 6, tmp_path, chunk=2, resume=True)
+    assert summary["runs_computed_this_session"] == 6
+    assert_same_runs(load(reference[0]), load(tmp_path))
+    again = run_campaign(scenario(), 6, tmp_path, chunk=2, resume=True)
+    assert again["runs_computed_this_session"] == 0  # sound chunks are kept
+
+
+def _children(pid: int) -> list[int]:
+    found = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                stat = open(f"/proc/{entry}/stat").read()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                found.append(int(entry))
+    return found
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_workers_die_with_a_killed_campaign(tmp_path):
+    from adcskit.scenario import to_toml
+
+    toml = tmp_path / "s.toml"
+    toml.write_text(to_toml(scenario()))
+    cmd = [sys.executable, "-m", "adcskit.cli", "campaign", str(toml), "--runs", "8",
+           "--chunk", "2", "--out", str(tmp_path / "out"), "--quiet", "--workers", "2"]
+    proc = subprocess.Popen(cmd)
+    deadline = time.time() + 120
+    while len(workers := _children(proc.pid)) < 2:
+        assert time.time() < deadline and proc.poll() is None
+        time.sleep(0.1)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    deadline = time.time() + 10
+    while any(os.path.exists(f"/proc/{w}") and "Z" not in _state(w) for w in workers):
+        assert time.time() < deadline, "workers outlived their parent"
+        time.sleep(0.1)
+
+
+def _state(pid: int) -> str:
+    try:
+        return open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return "Z"

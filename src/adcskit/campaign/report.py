@@ -68,6 +68,8 @@ def plot_envelopes(ds, path) -> None:
 
 
 def write_campaign_report(ds, summary: dict, scenario_toml: str, out: Path) -> None:
+    for name in ("metrics.png", "envelopes.png"):  # never a stale plot, never through a link
+        (out / name).unlink(missing_ok=True)
     images = []
     if plot_metric_distributions(ds, out / "metrics.png"):
         images.append(out / "metrics.png")

@@ -7,10 +7,20 @@ puts it and written by this process to ``DIR/chunks/chunk-K.nc`` (temporary file
 rename). After each chunk ``DIR/campaign.nc`` is assembled anew from the finished chunks, again
 atomically, so a crash loses at most the chunks in flight and ``--resume`` computes only the
 missing ones.
+
+``DIR/campaign.json`` records the campaign (scenario, its SHA-256, runs, chunk, first seed) and
+the SHA-256 of every finished chunk. A resume with other parameters is refused; a chunk whose
+bytes, seeds, scenario or history length do not match the record is computed again. A lock
+(``DIR/campaign.lock``) keeps a second campaign from writing into the same folder, the draws of
+every run are validated before the first chunk starts, and worker processes die with their
+parent.
 """
 
+import contextlib
+import hashlib
 import json
 import math
+import os
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -18,9 +28,11 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from adcskit.results.dataset import write_json, write_netcdf
+from adcskit.results.dataset import check_free_space, check_output_dir, write_json, write_netcdf
 
 HISTORY_POINTS = 200
+BYTES_PER_RUN = 2 * (2 * HISTORY_POINTS + 100) * 8  # histories and metrics, chunk + campaign.nc
+MANIFEST_FORMAT = 1
 
 
 def flat_metrics(summary: dict) -> dict[str, float]:
@@ -97,7 +109,20 @@ def simulate_chunk(scenario_toml: str, seeds: list[int]) -> xr.Dataset:
         "seed": ("run", np.asarray(seeds)),
         "history_time": ("history_time", ds["time"].values[::stride], {"units": "s"})},
         attrs={"chunk_wall_s": time.perf_counter() - t0,
-               "compile_time_s": float(ds.attrs["compile_time_s"])})
+               "compile_time_s": float(ds.attrs["compile_time_s"]),
+               "scenario_sha256": sha256_text(scenario_toml)})
+
+
+def sha256_text(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def sha256_file(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
 
 
 class CampaignError(ValueError):
@@ -113,10 +138,34 @@ def _local(tasks, workers: int = 1) -> Iterator:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
         futures = {pool.submit(simulate_chunk, *task[1:]): task for task in tasks}
         for future in as_completed(futures):
             yield futures[future], future.result()
+
+
+def die_with_parent(parent_pid: int) -> None:
+    """Make this worker process end when its parent does, even on SIGKILL: the kernel's
+    parent-death signal on Linux, and everywhere a thread that watches the parent."""
+    import signal
+    import sys
+    import threading
+
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+
+    def watch():
+        while os.getppid() == parent_pid:
+            time.sleep(1.0)
+        os._exit(1)
+
+    if os.getppid() != parent_pid:
+        os._exit(1)
+    threading.Thread(target=watch, daemon=True).start()
 
 
 def _dask(address: str | None, tasks) -> Iterator:
@@ -131,7 +180,12 @@ def _dask(address: str | None, tasks) -> Iterator:
     if address is None:
         cluster = LocalCluster(n_workers=os.cpu_count() or 1, threads_per_worker=1,
                                processes=True, dashboard_address=None)
-    client = Client(cluster if cluster is not None else address)
+    try:
+        client = Client(cluster if cluster is not None else address, timeout="10s")
+    except (OSError, TimeoutError) as exc:
+        raise CampaignError(f"--executor dask://{address}: cannot reach the scheduler "
+                            f"({type(exc).__name__}); expected a running dask scheduler at "
+                            "HOST:PORT") from None
     try:
         futures = {client.submit(simulate_chunk, *task[1:], pure=False): task for task in tasks}
         for future in as_completed(futures):
@@ -160,70 +214,153 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
     ``workers``: processes of the local executor. ``progress(done_runs, total_runs)`` is
     called after each chunk."""
     from adcskit.campaign.report import write_campaign_report
-    from adcskit.scenario import load_scenario, to_toml
+    from adcskit.scenario import load_scenario, realise, to_toml
+    from adcskit.scenario.schema import MAX_SEED
 
+    base = load_scenario(scenario)
     if runs < 1 or chunk < 1 or workers < 1:
         raise CampaignError(f"--runs {runs}, --chunk {chunk}, --workers {workers}: expected "
                             "positive integers")
-    base = load_scenario(scenario)
-    scenario_toml = to_toml(base)
     seed0 = base.simulation.seed
-    manifest = {"scenario_toml": scenario_toml, "runs": runs, "chunk": chunk, "seed0": seed0}
-    chunks_dir = out / "chunks"
-    manifest_path = out / "campaign.json"
-    if manifest_path.exists():
-        if not resume:
-            raise CampaignError(f"{out} holds a campaign already; expected --resume to "
-                                "continue it, or another --out")
-        previous = json.loads(manifest_path.read_text())
-        for key in ("scenario_toml", "chunk", "seed0"):
-            if previous[key] != manifest[key]:
-                raise CampaignError(f"--resume: {key} differs from the campaign in {out}; "
-                                    "expected the same scenario and --chunk")
-    elif resume:
-        raise CampaignError(f"--resume: no campaign in {out} (no campaign.json)")
-    chunks_dir.mkdir(parents=True, exist_ok=True)
-    write_json(manifest, manifest_path)
+    if seed0 + runs - 1 > MAX_SEED:
+        raise CampaignError(f"--runs {runs}: seeds from {seed0} would pass {MAX_SEED}; "
+                            "expected fewer runs or a smaller simulation.seed")
+    out = check_output_dir(out)
+    check_free_space(out, runs * BYTES_PER_RUN)
+    scenario_toml = to_toml(base)
+    with _locked(out):
+        manifest = _manifest(out, {"format": MANIFEST_FORMAT, "scenario_toml": scenario_toml,
+                                   "scenario_sha256": sha256_text(scenario_toml), "runs": runs,
+                                   "chunk": chunk, "seed0": seed0}, resume)
+        if base.dispersions:  # every draw valid before the first chunk starts
+            for seed in range(seed0, seed0 + runs):
+                realise(base, seed)
+        n_chunks = math.ceil(runs / chunk)
+        tasks = [(k, scenario_toml, list(range(seed0 + k * chunk,
+                                               seed0 + min(runs, (k + 1) * chunk))))
+                 for k in range(n_chunks)]
+        todo = [t for t in tasks if not _chunk_is_sound(out, manifest, t)]
+        summary = _compute(out, manifest, tasks, todo, executor, workers, progress)
+    summary.update({"scenario": base.name, "executor": executor, "chunk": chunk})
+    write_json(summary, out / "summary.json")
+    with xr.open_dataset(out / "campaign.nc", engine="h5netcdf") as ds:
+        write_campaign_report(ds.load(), summary, scenario_toml, out)
+    return summary
 
-    n_chunks = math.ceil(runs / chunk)
-    path_of = [chunks_dir / f"chunk-{k:05d}.nc" for k in range(n_chunks)]
-    todo = [(k, scenario_toml, list(range(seed0 + k * chunk, seed0 + min(runs, (k + 1) * chunk))))
-            for k in range(n_chunks) if not path_of[k].exists()]
+
+def _compute(out: Path, manifest: dict, tasks: list, todo: list, executor: str, workers: int,
+             progress: Callable | None) -> dict:
+    runs = manifest["runs"]
     done_runs = runs - sum(len(t[2]) for t in todo)
     if progress is not None:
         progress(done_runs, runs)
     t0 = time.perf_counter()
     for task, result in executor_map(executor, workers)(todo):
-        write_netcdf(result, path_of[task[0]])
+        path = _chunk_path(out, task[0])
+        write_netcdf(result, path)
+        manifest.setdefault("history_points", result.sizes["history_time"])
+        manifest["chunks"][path.name] = {"seeds": task[2][:1] + task[2][-1:],
+                                         "sha256": sha256_file(path)}
+        write_json(manifest, out / "campaign.json")
         done_runs += len(task[2])
-        _assemble(path_of, out / "campaign.nc", scenario_toml, runs)
+        _assemble(out, manifest, tasks)
         if progress is not None:
             progress(done_runs, runs)
-    wall = time.perf_counter() - t0
     if not todo:
-        _assemble(path_of, out / "campaign.nc", scenario_toml, runs)
+        _assemble(out, manifest, tasks)
     with xr.open_dataset(out / "campaign.nc", engine="h5netcdf") as ds:
-        ds = ds.load()
-    summary = campaign_summary(ds)
-    summary.update({"scenario": base.name, "executor": executor, "chunk": chunk,
-                    "wall_time_s_this_session": wall,
+        summary = campaign_summary(ds.load())
+    summary.update({"wall_time_s_this_session": time.perf_counter() - t0,
                     "runs_computed_this_session": sum(len(t[2]) for t in todo)})
-    write_json(summary, out / "summary.json")
-    write_campaign_report(ds, summary, scenario_toml, out)
     return summary
 
 
-def _assemble(paths: list[Path], target: Path, scenario_toml: str, runs: int) -> None:
+def _chunk_path(out: Path, k: int) -> Path:
+    return out / "chunks" / f"chunk-{k:05d}.nc"
+
+
+@contextlib.contextmanager
+def _locked(out: Path):
+    """Hold ``out/campaign.lock`` exclusively (refused at once if another campaign holds it)."""
+    import fcntl
+
+    fd = os.open(out / "campaign.lock", os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise CampaignError(f"{out}: another campaign is writing into it (campaign.lock "
+                                "is held); expected one campaign per folder") from None
+        yield
+    finally:
+        os.close(fd)
+
+
+def _manifest(out: Path, wanted: dict, resume: bool) -> dict:
+    """The campaign record of ``out``: new, or the one being resumed if it matches."""
+    path = out / "campaign.json"
+    if not path.exists():
+        if resume:
+            raise CampaignError(f"--resume: no campaign in {out} (no campaign.json)")
+        (out / "chunks").mkdir(exist_ok=True)
+        manifest = {**wanted, "chunks": {}}
+        write_json(manifest, path)
+        return manifest
+    if not resume:
+        raise CampaignError(f"{out} holds a campaign already; expected --resume to "
+                            "continue it, or another --out")
+    try:
+        previous = json.loads(path.read_text())
+        if not isinstance(previous.get("chunks"), dict):
+            raise ValueError("no chunks table")
+    except (ValueError, UnicodeDecodeError, AttributeError) as exc:
+        raise CampaignError(f"--resume: {path} is not a campaign record ({exc}); expected the "
+                            "campaign.json adcskit wrote, or another --out") from None
+    for key in ("format", "scenario_sha256", "runs", "chunk", "seed0"):
+        if previous.get(key) != wanted[key]:
+            shown = "the scenario" if key == "scenario_sha256" else \
+                f"{key} ({wanted[key]}, was {previous.get(key)!r})"
+            raise CampaignError(f"--resume: {key} differs from the campaign in {out}: "
+                                f"{shown}; expected the same scenario, --runs and --chunk")
+    (out / "chunks").mkdir(exist_ok=True)
+    return previous
+
+
+def _chunk_is_sound(out: Path, manifest: dict, task) -> bool:
+    """Whether chunk ``task`` is on disk with the bytes recorded for it, its seeds, the
+    campaign's scenario and the history length of the campaign's first chunk; a chunk that is
+    not is removed (and computed again)."""
+    k, scenario_toml, seeds = task
+    path = _chunk_path(out, k)
+    record = manifest["chunks"].get(path.name)
+    sound = False
+    if record is not None and path.is_file() and not path.is_symlink():
+        try:
+            if sha256_file(path) == record.get("sha256"):
+                with xr.open_dataset(path, engine="h5netcdf") as d:
+                    sound = (d["seed"].values.tolist() == seeds
+                             and d.attrs.get("scenario_sha256") == sha256_text(scenario_toml)
+                             and d.sizes["history_time"] == manifest.get("history_points"))
+        except (OSError, ValueError, KeyError):
+            sound = False
+    if not sound:
+        manifest["chunks"].pop(path.name, None)
+        path.unlink(missing_ok=True)
+    return sound
+
+
+def _assemble(out: Path, manifest: dict, tasks: list) -> None:
     parts = []
-    for p in paths:
-        if p.exists():
-            with xr.open_dataset(p, engine="h5netcdf") as d:
+    for k, _, _ in tasks:
+        path = _chunk_path(out, k)
+        if path.name in manifest["chunks"]:
+            with xr.open_dataset(path, engine="h5netcdf") as d:
                 parts.append(d.load())
     ds = xr.concat(parts, dim="run", data_vars="all", coords="minimal", compat="override",
                    join="outer", combine_attrs="override")  # variables keep their units
-    ds.attrs = {"scenario_toml": scenario_toml, "runs_planned": runs,
+    ds.attrs = {"scenario_toml": manifest["scenario_toml"], "runs_planned": manifest["runs"],
                 "runs_done": int(ds.sizes["run"])}
-    write_netcdf(ds, target)
+    write_netcdf(ds, out / "campaign.nc")
 
 
 def campaign_summary(ds: xr.Dataset) -> dict:
