@@ -2,6 +2,7 @@
 
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -22,10 +23,32 @@ def _fail(message):
     raise typer.Exit(2)
 
 
+def _finite(**options):
+    """Refuse a NaN or infinite option (click reads "nan" and "inf" as floats)."""
+    for name, value in options.items():
+        if not math.isfinite(value):
+            _fail(f"--{name.replace('_', '-')} {value}: expected a finite number")
+
+
+def _plot_path(plot: Path | None) -> Path | None:
+    """``--plot``'s folder must exist and be writable before the analysis runs."""
+    if plot is not None:
+        folder = plot.parent
+        if not folder.is_dir():
+            _fail(f"--plot {str(plot)!r}: no folder {str(folder)!r}; expected an existing folder")
+        if plot.is_dir():
+            _fail(f"--plot {str(plot)!r}: a folder; expected a PNG file name")
+        if not os.access(folder, os.W_OK):
+            _fail(f"--plot {str(plot)!r}: folder not writable")
+    return plot
+
+
 def _case(preset, file):
     from adcskit.design.presets import design_case
     from adcskit.scenario import ScenarioError
 
+    if preset is not None and file is not None:
+        _fail(f"--preset {preset!r} and --file {str(file)!r}: expected one of them, not both")
     try:
         return design_case(preset, file)
     except ScenarioError as exc:
@@ -49,9 +72,11 @@ def _jsonable(x):
 
 
 def _emit(result, as_json):
+    from adcskit.results.dataset import finite_json
+
     result = _jsonable(result)
     if as_json:
-        typer.echo(json.dumps(result))
+        typer.echo(json.dumps(finite_json(result), allow_nan=False))
         return
     for key, value in result.items():
         if isinstance(value, dict):
@@ -75,6 +100,7 @@ def gg_stability_cmd(preset: str = PresetOpt, file: Path = FileOpt, json_: bool 
     """Gravity-gradient stability: sigma_1..3, Beletsky conditions, region, libration."""
     from adcskit.design.stability import gg_stability, plot_sigma_plane
 
+    plot = _plot_path(plot)
     c = _case(preset, file)
     _check_inertia(c.inertia_body)
     r = gg_stability(*c.orbit_inertia, c.mean_motion)
@@ -112,8 +138,8 @@ def pole_placement_cmd(preset: str = PresetOpt, file: Path = FileOpt,
         p = [complex(x.replace(" ", "")) for x in poles.split(",") if x.strip()]
     except ValueError:
         _fail(f"--poles {poles!r}: expected comma-separated numbers such as -0.02+0.1j")
-    if not p:
-        _fail("--poles: empty; expected six poles (complex pairs both listed)")
+    if not p or not all(math.isfinite(x.real) and math.isfinite(x.imag) for x in p):
+        _fail(f"--poles {poles!r}: expected six finite poles (complex pairs both listed)")
     A, B = small_angle_model(c.inertia_body, c.mean_motion)
     try:
         K, placed = pole_placement(A, B, p)
@@ -125,16 +151,17 @@ def pole_placement_cmd(preset: str = PresetOpt, file: Path = FileOpt,
 def _lqr(c, q, k1, k2, gain):
     from adcskit.design.lqr import compass1_lqr
 
+    _finite(q=q, k1=k1, k2=k2)
     if q <= 0:
         _fail(f"--q {q}: expected a positive tuning parameter")
     K = None
     if gain is not None:
         try:
             K = np.asarray(json.loads(Path(gain).read_text()), float)
-        except (OSError, ValueError) as exc:
-            _fail(f"--gain {gain}: {exc}")
-        if K.shape != (3, 6):
-            _fail(f"--gain {gain}: shape {K.shape}; expected a 3x6 JSON matrix")
+        except (OSError, ValueError, UnicodeDecodeError, TypeError, RecursionError) as exc:
+            _fail(f"--gain {gain}: {type(exc).__name__}; expected a 3x6 JSON matrix")
+        if K.shape != (3, 6) or not np.isfinite(K).all():
+            _fail(f"--gain {gain}: shape {K.shape}; expected a 3x6 JSON matrix of finite numbers")
     return compass1_lqr(c.orbit_inertia, c.semi_major_axis_m, c.incl_mag_rad, c.b0_t, q, k1, k2,
                         K)
 
@@ -165,10 +192,14 @@ def floquet_sweep_cmd(preset: str = PresetOpt, file: Path = FileOpt,
                       points: int = typer.Option(60, "--points"),
                       json_: bool = JsonOpt, plot: Path = PlotOpt):
     """Max |multiplier| against q (Gießelmann Fig. 7.5) and the minimising q."""
-    c = _case(preset, file)
-    _check_inertia(c.inertia_body)
+    _finite(q_min=q_min, q_max=q_max)
     if not 0 < q_min < q_max:
         _fail(f"--q-min {q_min}, --q-max {q_max}: expected 0 < q_min < q_max")
+    if not 2 <= points <= 10_000:
+        _fail(f"--points {points}: expected 2 to 10000 points")
+    plot = _plot_path(plot)
+    c = _case(preset, file)
+    _check_inertia(c.inertia_body)
     qs = np.unique(np.concatenate([np.geomspace(q_min, q_max, points),
                                    np.linspace(max(q_min, 0.5 * q_max), q_max, points)]))
     mu = np.array([_lqr(c, float(q), 0.001, 1e-5, None)["max_multiplier_abs"] for q in qs])
@@ -209,6 +240,7 @@ def disturbance_budget_cmd(altitude_km: float = typer.Option(600.0, "--altitude-
     """Worst-case drag, solar pressure and dipole torques (Table 3.5)."""
     from adcskit.design.sizing import disturbance_budget
 
+    _finite(altitude_km=altitude_km, side_m=side_m)
     if altitude_km <= 0 or side_m <= 0:
         _fail(f"--altitude-km {altitude_km}, --side-m {side_m}: expected positive values")
     _emit(disturbance_budget(side_m=side_m, altitude_km=altitude_km), json_)
@@ -221,6 +253,9 @@ def sun_coverage_cmd(fov_deg: float = typer.Option(60.0, "--fov-half-deg"),
     """FOV for gapless coverage (4.52), uncovered fraction (4.53-4.60), Earth radius (4.62)."""
     from adcskit.design.sizing import sun_coverage
 
+    _finite(fov_half_deg=fov_deg, altitude_km=altitude_km)
+    if altitude_km <= 0:
+        _fail(f"--altitude-km {altitude_km}: expected a positive altitude")
     if not 45 < fov_deg < 90:
         _fail(f"--fov-half-deg {fov_deg}: expected 45 < FOV/2 < 90 for the five-head geometry")
     _emit(sun_coverage(fov_deg, altitude_km), json_)

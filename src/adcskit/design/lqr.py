@@ -129,7 +129,7 @@ def averaged_control_input_numeric(I, b_orbit_t):
 
 
 def averaged_control_input_igrf(I, scenario="compass1-detumble-ideal", duration_s=86164.1,
-                                step_s=10.0):
+                                step_s=5.0):
     """G_avg from the real IGRF field along the scenario's truth orbit, in the orbit frame
     (nadir attitude), averaged over one sidereal day (eq. 5.26; §5.2.5)."""
     from adcskit.ephemeris.frames import orbit_frame
@@ -140,6 +140,8 @@ def averaged_control_input_igrf(I, scenario="compass1-detumble-ideal", duration_
     data["simulation"].update(ephemeris_step_s=step_s, duration_s=duration_s,
                               duration_orbits=None, log_interval_s=step_s, step_s=step_s)
     data["fsw"]["period_s"] = step_s
+    data["initial"]["w_bn_body_rad_s"] = [0.0, 0.0, 0.0]  # no attitude loop: only the grid
+    data["fsw"]["controller"] = "none"
     eph = build_ephemeris(scenario_from_dict(data), duration_s)
     b_o = np.einsum("nij,nj->ni", orbit_frame(eph.r_eci, eph.v_eci, "compass1"), eph.b_eci)
     return averaged_control_input_numeric(I, b_o)
