@@ -198,7 +198,8 @@ def campaign(
 
         try:
             summ = run_campaign(sc, runs, out, chunk=chunk, executor=executor, resume=resume,
-                                progress=progress, workers=workers or os.cpu_count() or 1)
+                                progress=progress,
+                                workers=(os.cpu_count() or 1) if workers is None else workers)
         except (CampaignError, ScenarioError, OutputError) as exc:
             _fail(str(exc))
     if not quiet:
