@@ -207,3 +207,30 @@ def test_a_run_seed_outside_the_keys_names_the_field(seed):
 
     with pytest.raises(ScenarioError, match=r"^simulation\.seed = "):
         realise(load_scenario("compass1-detumble-ideal"), seed)
+
+
+def _with_checksum(line: str) -> str:
+    from adcskit.ephemeris.orbit import _tle_checksum
+
+    return line[:68] + str(_tle_checksum(line))
+
+
+def test_tle_with_its_perigee_inside_the_earth_is_refused():
+    d = data()
+    l2 = d["orbit"]["tle_line2"]
+    # e = 0.1 at 15 rev/day: a = (mu / n^2)^(1/3) = 6945 km (mu = 398600.8 km^3/s^2, WGS-72),
+    # a (1 - e) = 6251 km, below the 6378 km equatorial radius
+    d["orbit"]["tle_line2"] = _with_checksum(l2[:26] + "1000000" + l2[33:52] + "15.00000000"
+                                             + l2[63:])
+    message = refused(d)
+    assert message.startswith("orbit.tle_line2: perigee radius") and "inside the Earth" in message
+
+
+def test_tle_that_decays_during_the_run_is_refused():
+    d = data()
+    l1, l2 = d["orbit"]["tle_line1"], d["orbit"]["tle_line2"]
+    d["orbit"]["tle_line1"] = _with_checksum(l1[:53] + " 50000-1" + l1[61:])  # B* = 0.5
+    d["orbit"]["tle_line2"] = _with_checksum(l2[:52] + "16.40000000" + l2[63:])
+    d["simulation"]["duration_s"] = 5 * 86400.0
+    message = refused(d)
+    assert message.startswith("orbit.tle_line1/2: SGP4 fails") and "decayed" in message

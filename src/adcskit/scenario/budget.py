@@ -11,6 +11,9 @@
   chord's sag r (n dt)^2 / 8; the orbit may turn by at most
   ``MAX_ORBIT_ANGLE_PER_EPHEMERIS_STEP_RAD`` per grid step (relative error 1.25e-5; a coarse
   grid changed a microsat result from 0.267 to 0.240 rad/s, issue 17).
+- SGP4 orbits (truth and on-board): the perigee radius a (1 - e) of the TLE's mean elements
+  must lie outside the Earth, and SGP4 must propagate the whole run (sampled at
+  ``SGP4_CHECK_POINTS`` times; its error 6 is a decayed satellite, Vallado et al. 2006).
 - Resources: the integration steps, and the memory of the ephemeris build (measured peak 853
   float64 per grid sample, IGRF degree 13) plus the logs, are estimated and refused beyond
   ``MAX_INTEGRATION_STEPS`` and half the machine's memory.
@@ -25,6 +28,10 @@ MAX_INTEGRATION_STEPS = 10**9  # about half an hour at 1.7 us per step
 EPHEMERIS_BYTES_PER_SAMPLE = 900 * 8  # measured peak: 853 float64
 LOG_BYTES_PER_SAMPLE = 3 * 100 * 8  # ~100 logged float64, held about three times over
 SEGMENT_S = 600.0  # the loop's segment: the ephemeris is padded up to one more segment
+SGP4_CHECK_POINTS = 200
+SGP4_ERRORS = {1: "mean eccentricity out of range", 2: "negative mean motion",
+               3: "perturbed eccentricity out of range", 4: "negative semi-latus rectum",
+               6: "the satellite has decayed"}
 
 
 def memory_limit_bytes() -> int:
@@ -56,6 +63,11 @@ def check_budget(sc) -> None:
         raise ValueError(f"simulation.log_interval_s = {sim.log_interval_s:g} is longer than the "
                          f"run ({duration:g} s); expected at most simulation.{duration_key}")
     padded = duration + max(SEGMENT_S, sim.log_interval_s)
+    if sc.orbit.model == "sgp4":
+        check_sgp4(sc.orbit.tle_line1, sc.orbit.tle_line2, sc.epoch_utc, padded, "orbit")
+    if sc.fsw.onboard.orbit == "tle":
+        check_sgp4(sc.fsw.onboard.tle_line1, sc.fsw.onboard.tle_line2, sc.epoch_utc, padded,
+                   "fsw.onboard")
     steps = padded / sim.step_s
     if steps > MAX_INTEGRATION_STEPS:
         raise ValueError(f"simulation.{duration_key} / step_s: {steps:.3g} integration steps; "
@@ -88,3 +100,30 @@ def check_budget(sc) -> None:
             f"fsw.bdot.cutoff_rad_s = {bdot.cutoff_rad_s:g}: w_c Ts = "
             f"{bdot.cutoff_rad_s * sc.fsw.period_s:.3g} makes the forward-Euler filter unstable; "
             "expected w_c fsw.period_s < 2 or discretisation = \"exact\"")
+
+
+def check_sgp4(line1: str, line2: str, epoch_utc: str, duration_s: float, key: str) -> None:
+    """The TLE's perigee outside the Earth, and SGP4 propagating it over the run."""
+    import datetime as dt
+
+    import numpy as np
+
+    from adcskit.ephemeris.orbit import parse_tle
+    from adcskit.ephemeris.time import parse_epoch
+
+    sat = parse_tle(line1, line2)
+    perigee_km = sat.a * (1 - sat.ecco) * sat.radiusearthkm
+    if perigee_km <= sat.radiusearthkm:
+        raise ValueError(f"{key}.tle_line2: perigee radius {perigee_km:.1f} km is inside the "
+                         f"Earth ({sat.radiusearthkm} km); expected an orbit above it")
+    j2000 = dt.datetime(2000, 1, 1, 12, tzinfo=dt.UTC)
+    start_jd = 2451545.0 + (parse_epoch(epoch_utc) - j2000).total_seconds() / 86400.0
+    t_days = np.linspace(0.0, duration_s, SGP4_CHECK_POINTS) / 86400.0
+    offset = start_jd - sat.jdsatepoch - sat.jdsatepochF
+    err, _, _ = sat.sgp4_array(np.full_like(t_days, sat.jdsatepoch),
+                               sat.jdsatepochF + offset + t_days)
+    if np.any(err != 0):
+        k = int(np.argmax(err != 0))
+        raise ValueError(f"{key}.tle_line1/2: SGP4 fails {t_days[k] * 86400:.0f} s into the run "
+                         f"({SGP4_ERRORS.get(int(err[k]), f'error {int(err[k])}')}); "
+                         "expected an orbit that lasts the run")
