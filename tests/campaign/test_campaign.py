@@ -67,6 +67,11 @@ def test_chunk_size_does_not_change_a_bit(reference, tmp_path):
     assert_same_runs(load(reference[0]), load(tmp_path))
 
 
+def test_chunks_of_one_run_give_the_same_bits(reference, tmp_path):
+    run_campaign(scenario(), 6, tmp_path, chunk=5)  # chunks of 5 and 1 runs
+    assert_same_runs(load(reference[0]), load(tmp_path))
+
+
 def test_local_worker_processes_give_the_same_numbers(reference, tmp_path):
     run_campaign(scenario(), 6, tmp_path, chunk=2, workers=2)
     assert_same_runs(load(reference[0]), load(tmp_path))

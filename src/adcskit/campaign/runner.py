@@ -76,7 +76,9 @@ def simulate_chunk(scenario_toml: str, seeds: list[int]) -> xr.Dataset:
 
     base = scenario_from_dict(tomllib.loads(scenario_toml))
     t0 = time.perf_counter()
-    ds = run_batch(base, seeds)
+    # XLA compiles a batch of one differently (last bits, measured 2e-15 relative): a lone run
+    # is batched with a copy of itself, so that every chunk size gives the same bits
+    ds = run_batch(base, seeds if len(seeds) > 1 else seeds * 2)
     n_time = ds.sizes["time"]
     stride = max(1, math.ceil(n_time / HISTORY_POINTS))
     frame = target_frame(base)

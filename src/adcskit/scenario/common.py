@@ -6,6 +6,7 @@ and an assignment to a loaded scenario (``sc.simulation.step_s = -0.1``) is vali
 the same value in a TOML file would be, raising the same one-line ``ScenarioError``.
 """
 
+import math
 from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
@@ -121,4 +122,6 @@ FOV = Annotated[float, Field(gt=0, le=180, description="full cone angle [deg], a
 
 def is_multiple(x: float, step: float) -> bool:
     k = x / step
+    if not math.isfinite(k) or k > 1e15:  # beyond any step count; round() would overflow
+        return False
     return abs(k - round(k)) < 1e-9 * max(1.0, k) and round(k) >= 1
