@@ -496,6 +496,8 @@ def run_batch(scenario, seeds, progress=None):
 
     base = load_scenario(scenario)
     seeds = [int(s) for s in seeds]
+    if not seeds:
+        raise ValueError("run_batch: no seeds; expected one or more")
     runs = [realise(base, s) for s in seeds]
     prep = prepare(runs[0])
     shared_model = not base.dispersions

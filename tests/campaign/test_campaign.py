@@ -261,3 +261,10 @@ def _state(pid: int) -> str:
         return open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[0]
     except OSError:
         return "Z"
+
+
+def test_a_batch_of_no_runs_is_a_clear_error():
+    from adcskit import run_batch
+
+    with pytest.raises(ValueError, match="no seeds; expected one or more"):
+        run_batch(scenario(), [])

@@ -55,6 +55,14 @@ def orbital_period_s(orbit) -> float:
 
 def check_budget(sc) -> None:
     """Raise ValueError (naming the field and the estimate) when ``sc`` cannot run well."""
+    try:
+        _check_budget(sc)
+    except (OverflowError, ZeroDivisionError, FloatingPointError) as exc:
+        raise ValueError(f"simulation: the run's steps and memory cannot be estimated "
+                         f"({type(exc).__name__}: {exc}); expected physical magnitudes") from None
+
+
+def _check_budget(sc) -> None:
     sim = sc.simulation
     period = orbital_period_s(sc.orbit)
     duration = sim.duration_s if sim.duration_s is not None else sim.duration_orbits * period

@@ -58,7 +58,8 @@ class Orbit(Strict):
     )
     tle_line1: str | None = None
     tle_line2: str | None = None
-    semi_major_axis_km: PositiveFloat | None = None
+    semi_major_axis_km: Annotated[float, Field(gt=0, le=1e6)] | None = Field(
+        None, description="at most 1e6 km (the Earth's sphere of influence is 0.9e6 km)")
     eccentricity: Annotated[float, Field(ge=0, lt=1)] | None = None
     inclination_deg: Annotated[float, Field(ge=0, le=180)] | None = None
     raan_deg: float | None = None
