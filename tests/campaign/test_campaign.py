@@ -268,3 +268,10 @@ def test_a_batch_of_no_runs_is_a_clear_error():
 
     with pytest.raises(ValueError, match="no seeds; expected one or more"):
         run_batch(scenario(), [])
+
+
+def test_a_campaign_too_large_is_refused_before_work(tmp_path):
+    t0 = time.perf_counter()
+    with pytest.raises(CampaignError, match=r"--runs 1000000000: campaign.nc would need about"):
+        run_campaign(scenario(), 10**9, tmp_path / "huge", chunk=64)
+    assert time.perf_counter() - t0 < 5 and not (tmp_path / "huge").exists()

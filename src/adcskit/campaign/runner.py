@@ -217,6 +217,7 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
     called after each chunk."""
     from adcskit.campaign.report import write_campaign_report
     from adcskit.scenario import load_scenario, realise, to_toml
+    from adcskit.scenario.budget import memory_limit_bytes
     from adcskit.scenario.schema import MAX_SEED
 
     base = load_scenario(scenario)
@@ -227,6 +228,11 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
     if seed0 + runs - 1 > MAX_SEED:
         raise CampaignError(f"--runs {runs}: seeds from {seed0} would pass {MAX_SEED}; "
                             "expected fewer runs or a smaller simulation.seed")
+    in_memory = runs * BYTES_PER_RUN / 2  # campaign.nc is assembled in memory
+    if in_memory > memory_limit_bytes():
+        raise CampaignError(f"--runs {runs}: campaign.nc would need about "
+                            f"{in_memory / 2**30:.3g} GiB of memory; expected at most "
+                            f"{memory_limit_bytes() / 2**30:.3g} GiB (half this machine's)")
     out = check_output_dir(out)
     check_free_space(out, runs * BYTES_PER_RUN)
     scenario_toml = to_toml(base)
