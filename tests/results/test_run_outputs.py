@@ -1,12 +1,15 @@
 """A diverged run is reported as diverged (never a detumble), with valid JSON and its plots;
-a torque-free run reports the drift of its conserved quantities."""
+a torque-free run reports the drift of its conserved quantities; outputs never follow a
+planted link, never leave a temporary file, and a bad --out or full disk is one line."""
 
 import copy
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+import xarray as xr
 
 from adcskit.report.run_report import RUN_FILES, write_run
 from adcskit.results.metrics import CONSERVATION_BOUND, conservation, summary
@@ -77,3 +80,44 @@ def test_json_has_no_non_finite_numbers(tmp_path):
     write_json({"a": math.nan, "b": [1.0, math.inf], "c": {"d": -math.inf}}, tmp_path / "x.json")
     assert json.loads((tmp_path / "x.json").read_text()) == {"a": None, "b": [1.0, None],
                                                              "c": {"d": None}}
+
+
+def test_planted_links_are_never_followed(free_runs, tmp_path):
+    ds, sc = free_runs[0.1]
+    out, victim = tmp_path / "out", tmp_path / "victim.txt"
+    out.mkdir()
+    victim.write_text("keep me")
+    for name in ("results.nc.part", "rates.png", "report.html"):
+        (out / name).symlink_to(victim)
+    write_run(ds, sc, summary(ds, sc), out)
+    assert victim.read_text() == "keep me"
+    assert not [p for p in out.iterdir() if p.is_symlink() and p.name != "results.nc.part"]
+
+
+def test_output_folder_is_checked_before_work(tmp_path):
+    import subprocess
+    import sys
+
+    (tmp_path / "file").write_text("")
+    for out in (tmp_path / "file", Path("/dev/full")):
+        proc = subprocess.run([sys.executable, "-m", "adcskit.cli", "run",
+                               "compass1-detumble-ideal", "--out", str(out), "-q"],
+                              capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
+        assert proc.stderr.startswith(f"error: --out '{out}'")
+
+
+def test_a_full_disk_is_one_line_and_leaves_no_temporary_file(tmp_path, monkeypatch):
+    import errno
+
+    from adcskit.results import dataset
+    from adcskit.results.dataset import OutputError, atomic_path
+
+    with pytest.raises(OutputError, match="no space left"):
+        with atomic_path(tmp_path / "x.nc"):
+            raise OSError(errno.ENOSPC, "No space left on device")
+    assert not list(tmp_path.iterdir())
+    monkeypatch.setattr(dataset.shutil, "disk_usage", lambda p: type("U", (), {"free": 10})())
+    with pytest.raises(OutputError, match="MiB free; expected at least"):
+        dataset.write_netcdf(xr.Dataset({"a": ("t", np.zeros(1000))}), tmp_path / "y.nc")
+    assert not list(tmp_path.iterdir())
