@@ -156,9 +156,15 @@ def _lqr(c, q, k1, k2, gain):
         _fail(f"--q {q}: expected a positive tuning parameter")
     K = None
     if gain is not None:
+        from adcskit.scenario import ScenarioError
+        from adcskit.scenario.loading import read_text_file
+
         try:
-            K = np.asarray(json.loads(Path(gain).read_text()), float)
-        except (OSError, ValueError, UnicodeDecodeError, TypeError, RecursionError) as exc:
+            K = np.asarray(json.loads(read_text_file(Path(gain), "--gain", 1 << 16,
+                                                       "a 3x6 JSON matrix")), float)
+        except ScenarioError as exc:
+            _fail(str(exc))
+        except (ValueError, TypeError, RecursionError) as exc:
             _fail(f"--gain {gain}: {type(exc).__name__}; expected a 3x6 JSON matrix")
         if K.shape != (3, 6) or not np.isfinite(K).all():
             _fail(f"--gain {gain}: shape {K.shape}; expected a 3x6 JSON matrix of finite numbers")

@@ -58,6 +58,14 @@ def test_table_output_reads_well():
     (["pole-placement", "--preset", "microsat", "--poles", ""], "--poles"),
     (["pole-placement", "--preset", "microsat", "--poles", "-0.1,-0.2"], "--poles"),
     (["bdot-gain", "--preset", "nosuch"], "--preset"),
+    (["lqr", "--preset", "compass1", "--q", "nan"], "--q nan: expected a finite number"),
+    (["lqr", "--preset", "microsat", "--gain", "/dev/zero"], "--gain '/dev/zero': larger"),
+    (["floquet-sweep", "--preset", "compass1", "--points", "0"], "--points 0"),
+    (["gg-stability", "--preset", "compass1", "--plot", "/no/such/folder/x.png"],
+     "--plot '/no/such/folder/x.png': no folder"),
+    (["disturbance-budget", "--altitude-km", "inf"], "--altitude-km inf"),
+    (["bdot-gain", "--preset", "compass1", "--file", "x.toml"], "not both"),
+    (["pole-placement", "--preset", "microsat", "--poles", "nan,-0.1"], "finite poles"),
 ])
 def test_bad_input_exits_2_with_one_line(args, field):
     proc = cli(*args)

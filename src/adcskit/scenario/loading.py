@@ -46,7 +46,8 @@ def load_scenario(source: "str | Path | Scenario") -> Scenario:
     return scenario_from_dict(_parse(text, origin))
 
 
-def read_text_file(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES) -> str:
+def read_text_file(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES,
+                   expected: str = "a TOML scenario of a few kB") -> str:
     """The UTF-8 text of ``path``, at most ``max_bytes`` read; a ScenarioError otherwise."""
     try:
         with open(path, "rb") as f:
@@ -54,13 +55,13 @@ def read_text_file(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES) -> st
     except OSError as exc:
         raise ScenarioError(f"{what} {str(path)!r}: {exc.strerror}") from None
     if len(raw) > max_bytes:
-        raise ScenarioError(f"{what} {str(path)!r}: larger than {max_bytes} bytes; expected a "
-                            "TOML scenario of a few kB")
+        raise ScenarioError(f"{what} {str(path)!r}: larger than {max_bytes} bytes; expected "
+                            f"{expected}")
     try:
         return raw.decode("utf-8")
     except UnicodeDecodeError:
-        raise ScenarioError(f"{what} {str(path)!r}: not UTF-8 text; expected a TOML "
-                            "file") from None
+        raise ScenarioError(f"{what} {str(path)!r}: not UTF-8 text; expected "
+                            f"{expected}") from None
 
 
 def _parse(text: str, origin: str) -> dict:
