@@ -33,6 +33,8 @@ def _finite(**options):
 def _plot_path(plot: Path | None) -> Path | None:
     """``--plot``'s folder must exist and be writable before the analysis runs."""
     if plot is not None:
+        if plot.suffix.lower() != ".png":
+            _fail(f"--plot {str(plot)!r}: expected a file name ending in .png")
         folder = plot.parent
         if not folder.is_dir():
             _fail(f"--plot {str(plot)!r}: no folder {str(folder)!r}; expected an existing folder")
