@@ -282,7 +282,11 @@ def dipole_field_cmd(date: str = typer.Option("2005-01-01", "--date", help="YYYY
         jd = sum(erfa.cal2jd(y, m, d))
     except Exception:
         _fail(f"--date {date!r}: expected YYYY-MM-DD")
-    _emit(dipole_field(jd), json_)
+    try:
+        result = dipole_field(jd)
+    except ValueError as exc:  # outside the IGRF epochs
+        _fail(f"--date {date!r}: {exc}")
+    _emit(result, json_)
 
 
 @design_app.command("sensor-accuracy")
