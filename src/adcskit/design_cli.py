@@ -170,8 +170,12 @@ def _lqr(c, q, k1, k2, gain):
             _fail(f"--gain {gain}: {type(exc).__name__}; expected a 3x6 JSON matrix")
         if K.shape != (3, 6) or not np.isfinite(K).all():
             _fail(f"--gain {gain}: shape {K.shape}; expected a 3x6 JSON matrix of finite numbers")
-    return compass1_lqr(c.orbit_inertia, c.semi_major_axis_m, c.incl_mag_rad, c.b0_t, q, k1, k2,
-                        K)
+    try:
+        return compass1_lqr(c.orbit_inertia, c.semi_major_axis_m, c.incl_mag_rad, c.b0_t, q, k1,
+                            k2, K)
+    except ValueError as exc:  # numpy's LinAlgError among them: no solvable Riccati equation
+        _fail(f"--q {q}, --k1 {k1}, --k2 {k2}: the LQR design fails ({type(exc).__name__}: "
+              f"{exc}); expected weights that give a solvable Riccati equation")
 
 
 @design_app.command("lqr")

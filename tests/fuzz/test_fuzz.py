@@ -148,6 +148,7 @@ def files_under(folder: Path) -> set[Path]:
 @example(["show", "binary.toml"])
 @example(["design", "dipole-field", "--date", "1500-01-01"])  # found by a longer fuzz run
 @example(["design", "gg-stability", "--plot", "nan", "--preset", "compass1"])
+@example(["design", "lqr", "--k1", "1e9", "--file", "short.toml"])
 def test_every_option_gives_status_0_or_2_and_one_line(args):
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
