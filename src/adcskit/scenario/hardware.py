@@ -279,7 +279,7 @@ class Wheels(Strict):
                     axes, atol=1e-12):
                 raise ValueError(f"layout {self.layout!r} and a different axes list both given; "
                                  "expected one of them (layout = \"custom\" for axes)")
-            self.axes = axes.tolist()
+            self.__dict__["axes"] = axes.tolist()  # not an assignment: nothing to validate again
         n = len(self.axes)
         if any(i >= n for i in self.failed):
             raise ValueError(f"failed = {self.failed}: expected wheel indices 0 to {n - 1}")

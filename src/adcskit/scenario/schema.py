@@ -10,6 +10,7 @@ import erfa
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
+from adcskit.scenario.budget import check_budget
 from adcskit.scenario.common import (
     NonNegative,
     PositiveFloat,
@@ -75,8 +76,8 @@ class Orbit(Strict):
     """sgp4: first line of the two-line element set (69 characters, checksum)"""
     tle_line2: str | None = None
     """sgp4: second line of the two-line element set"""
-    semi_major_axis_km: PositiveFloat | None = None
-    """kepler: semi-major axis [km]"""
+    semi_major_axis_km: Annotated[float, Field(gt=0, le=1e6)] | None = None
+    """kepler: semi-major axis [km], at most 1e6 km (the Earth's sphere of influence is 0.9e6 km)"""
     eccentricity: Annotated[float, Field(ge=0, lt=1)] | None = None
     """kepler: eccentricity, 0 <= e < 1"""
     inclination_deg: Annotated[float, Field(ge=0, le=180)] | None = None
@@ -175,6 +176,9 @@ class Initial(Strict):
         return unit_quaternion(v)
 
 
+MAX_SEED = 2**63 - 1  # the loop's random keys take a signed 64-bit seed
+
+
 class Simulation(Strict):
     step_s: PositiveFloat = 0.1
     """integration step of the truth dynamics (RK4) [s]"""
@@ -186,7 +190,8 @@ class Simulation(Strict):
     """interval of the logged samples in results.nc [s], a multiple of step_s"""
     ephemeris_step_s: PositiveFloat = 1.0
     """grid of the precomputed orbit and environment, interpolated in the loop [s]"""
-    seed: Annotated[int, Field(ge=0)] = Field(0, description="seed of the run's random numbers")
+    seed: Annotated[int, Field(ge=0, le=MAX_SEED)] = Field(
+        0, description="seed of the run's random numbers")
 
     @model_validator(mode="after")
     def _duration(self):
@@ -429,9 +434,9 @@ def _is_xy_pair(axes) -> bool:
 class Scenario(Strict):
     """A complete, validated scenario (SI units inside)."""
 
-    name: str = "scenario"
+    name: Annotated[str, Field(min_length=1, max_length=200)] = "scenario"
     """the scenario's name (results, reports, campaign files)"""
-    description: str = ""
+    description: Annotated[str, Field(max_length=10_000)] = ""
     """what the scenario is and where its values come from (the results' comment)"""
     epoch_utc: str | None = Field(
         None, description="ISO-8601 UTC; defaults to the TLE epoch for sgp4 orbits")
@@ -459,6 +464,15 @@ class Scenario(Strict):
         {}, description="field path -> distribution, drawn per run from its seed "
         "(see adcskit.scenario.dispersions)")
 
+    @field_validator("name", "description")
+    @classmethod
+    def _printable(cls, v, info):
+        allowed = "\n\t" if info.field_name == "description" else ""
+        bad = next((c for c in v if not c.isprintable() and c not in allowed), None)
+        if bad is not None:
+            raise ValueError(f"contains the control character {bad!r}; expected printable text")
+        return v
+
     @field_validator("epoch_utc")
     @classmethod
     def _iso(cls, v):
@@ -479,7 +493,7 @@ class Scenario(Strict):
                 raise ValueError("epoch_utc is needed for Keplerian orbits")
             sat = parse_tle(self.orbit.tle_line1, self.orbit.tle_line2)
             y, mo, d, hmsf = erfa.d2dtf("UTC", 6, sat.jdsatepoch, sat.jdsatepochF)
-            self.epoch_utc = (
+            self.__dict__["epoch_utc"] = (  # not an assignment: nothing to validate again
                 f"{y:04d}-{mo:02d}-{d:02d}T{hmsf[0]:02d}:{hmsf[1]:02d}:{hmsf[2]:02d}."
                 f"{hmsf[3]:06d}Z"
             )
@@ -525,6 +539,8 @@ class Scenario(Strict):
             raise ValueError(
                 f"actuators.wheels.initial_speed_rpm has {len(wheels.initial_speed_rpm)} values; "
                 f"expected one per wheel ({len(wheels.axes)})")
+        check_budget(self)
+        self.label_tables()
         return self
 
     def _check_mekf(self):
