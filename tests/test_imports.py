@@ -24,7 +24,8 @@ LAYERS = [
     {"adcskit.components", "adcskit.loop", "adcskit.build"},
     {"adcskit.results"},
     {"adcskit.simulate"},
-    {"adcskit.design.closed_loop", "adcskit.campaign", "adcskit.report", "adcskit.validation"},
+    {"adcskit.design.closed_loop", "adcskit.design.knowledge", "adcskit.campaign",
+     "adcskit.report", "adcskit.validation"},
     {"adcskit._cli", "adcskit.cli", "adcskit.design_cli", "adcskit.__main__"},
 ]
 

@@ -10,11 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-from adcskit.sim import run
 
 from adcskit.report.run_report import RUN_FILES, write_run
 from adcskit.results.metrics import CONSERVATION_BOUND, conservation, summary
 from adcskit.scenario import scenario_from_dict
+from adcskit.simulate import run
 
 FREE = {"epoch_utc": "2023-12-16T12:00:00Z",
         "spacecraft": {"inertia_kg_m2": [0.02, 0.03, 0.045]},

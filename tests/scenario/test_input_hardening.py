@@ -210,9 +210,9 @@ def test_a_run_seed_outside_the_keys_names_the_field(seed):
 
 
 def _with_checksum(line: str) -> str:
-    from adcskit.ephemeris.orbit import _tle_checksum
+    from adcskit.scenario.tle import tle_checksum
 
-    return line[:68] + str(_tle_checksum(line))
+    return line[:68] + str(tle_checksum(line))
 
 
 def test_tle_with_its_perigee_inside_the_earth_is_refused():

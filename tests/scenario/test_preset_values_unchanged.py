@@ -34,7 +34,21 @@ def _unread(path: str, now: dict) -> bool:
 
 
 #: keys added since the capture, and the value that keeps the old behaviour
-NEUTRAL = {"dynamics.wheel_gyroscopic": True, "environment.igrf_model": "IGRF-14"}
+NEUTRAL = {"dynamics.wheel_gyroscopic": True, "environment.igrf_model": "IGRF-14",
+           "fsw.estimator": "none", "actuators.wheels.layout": "custom",
+           "actuators.wheels.failed": [], "actuators.wheels.coulomb_friction_nm": 0.0,
+           "actuators.wheels.viscous_friction_nm_s_per_rad": 0.0}
+
+
+def _unused_table(path: str, now: dict) -> bool:
+    """Keys of a feature the preset does not use (its table is read by nothing)."""
+    controller = now["fsw.controller"]
+    return ((path.startswith("fsw.mekf.") and now["fsw.estimator"] == "none")
+            or (path.startswith(("fsw.pointing.", "metrics.pointing_requirement_deg"))
+                and controller not in ("pointing", "sequence"))
+            or (path.startswith("fsw.sequence.") and controller != "sequence")
+            or (path == "actuators.wheels.cant_deg"
+                and now["actuators.wheels.layout"] != "pyramid"))
 
 #: values changed on purpose since the capture, with the issue that changed them
 INTENDED = {
@@ -60,5 +74,6 @@ def test_preset_values_are_unchanged(name):
              and path not in intended}
     assert moved == {}
     added = set(now) - set(dict(_leaves(CAPTURED[name]))) - intended
-    not_neutral = {p: now[p] for p in added if now[p] is not None and now[p] != NEUTRAL.get(p)}
+    not_neutral = {p: now[p] for p in added if now[p] is not None and now[p] != NEUTRAL.get(p)
+                   and not _unused_table(p, now)}
     assert not_neutral == {}  # new keys keep the old behaviour

@@ -22,6 +22,10 @@
 import math
 import os
 
+from adcskit.constants import MU_EARTH
+from adcskit.scenario.common import parse_epoch
+from adcskit.scenario.tle import parse_tle
+
 MAX_ROTATION_PER_STEP_RAD = 0.2
 MAX_ORBIT_ANGLE_PER_EPHEMERIS_STEP_RAD = 0.01
 MAX_INTEGRATION_STEPS = 10**9  # about half an hour at 1.7 us per step
@@ -45,12 +49,8 @@ def memory_limit_bytes() -> int:
 def orbital_period_s(orbit) -> float:
     """Period of the scenario's orbit: 2 pi / n of the TLE, or 2 pi sqrt(a^3 / mu)."""
     if orbit.model == "sgp4":
-        from adcskit.ephemeris.orbit import parse_tle
-
         return 2 * math.pi / (parse_tle(orbit.tle_line1, orbit.tle_line2).no_kozai / 60.0)
-    from adcskit.ephemeris.table import kepler_elements
-
-    return kepler_elements(orbit).period_s
+    return 2 * math.pi * math.sqrt((orbit.semi_major_axis_km * 1e3) ** 3 / MU_EARTH)
 
 
 def check_budget(sc) -> None:
@@ -115,9 +115,6 @@ def check_sgp4(line1: str, line2: str, epoch_utc: str, duration_s: float, key: s
     import datetime as dt
 
     import numpy as np
-
-    from adcskit.ephemeris.orbit import parse_tle
-    from adcskit.ephemeris.time import parse_epoch
 
     sat = parse_tle(line1, line2)
     perigee_km = sat.a * (1 - sat.ecco) * sat.radiusearthkm

@@ -166,14 +166,21 @@ class StarTracker(Strict):
 
     rate_hz: PositiveFloat | None = Field(None, description="default: the flight-software rate")
     boresight: Vector3 = [0.0, 0.0, 1.0]
+    """the tracker's optical axis, body axes"""
     cross_boresight_sigma_arcsec: NonNegative = 10.0
+    """noise about the two axes across the boresight, 1 sigma [arcsec]"""
     about_boresight_sigma_arcsec: NonNegative = 70.0
+    """noise about the boresight (roll), 1 sigma [arcsec]"""
     misalignment_deg: Vector3 = [0.0, 0.0, 0.0]
+    """mounting error, rotation vector [deg]"""
     sun_exclusion_deg: Annotated[float, Field(ge=0, le=180)] = 45.0
+    """no output with the Sun closer than this to the boresight [deg]"""
     earth_exclusion_deg: Annotated[float, Field(ge=0, le=180)] = Field(
         20.0, description="from the Earth's limb")
     max_rate_deg_s: PositiveFloat = 1.0
+    """no output above this body rate [deg/s]"""
     latency_samples: Annotated[int, Field(ge=0, le=100)] = 0
+    """the output is this many samples old"""
 
     @field_validator("boresight")
     @classmethod
@@ -193,6 +200,7 @@ class Sensors(Strict):
     gyro: Gyro | None = None
     """rate gyro (none: no gyro)"""
     star_tracker: StarTracker | None = None
+    """star tracker (none: no star tracker)"""
 
 
 class MagnetorquerHardware(Strict):

@@ -91,7 +91,7 @@ def _resolve_base(data: dict, folder: Path | None = None, chain: tuple[str, ...]
         path = (folder or Path.cwd()) / base
         key, origin, parent_folder = str(path.resolve()), base, path.resolve().parent
         if not path.is_file():
-            raise ScenarioError(f"base = {base!r}: no such file ({path}); expected a TOML "
+            raise ScenarioError(f"base = {base!r}: No such file ({path}); expected a TOML "
                                 "file relative to the file that names it")
         text = read_text_file(path, f"base = {base!r}:")
     else:

@@ -37,8 +37,11 @@ class Guidance(Strict):
     secondary_target: Literal["velocity", "orbit-normal", "sun", "nadir"] = Field(
         "velocity", description="direction the secondary body axis is constrained towards")
     latitude_deg: Annotated[float, Field(ge=-90, le=90)] = 0.0
+    """target: geodetic latitude of the ground point [deg]"""
     longitude_deg: Annotated[float, Field(ge=-180, le=360)] = 0.0
+    """target: longitude of the ground point, east [deg]"""
     altitude_m: Annotated[float, Field(ge=-500, le=10000)] = 0.0
+    """target: height of the ground point above the WGS-84 ellipsoid [m]"""
 
     @field_validator("boresight_body", "secondary_body")
     @classmethod
@@ -68,10 +71,15 @@ class Dumping(Strict):
     ``start_nms`` of |h_w - h_target| until it falls below ``stop_nms`` (both 0: always)."""
 
     enabled: bool = False
+    """dump wheel momentum with the magnetorquers"""
     gain_per_s: PositiveFloat = 0.005
+    """k of m = k (h_w - h_target) x B / |B|^2 [1/s]"""
     target_momentum_nms: Vector3 = [0.0, 0.0, 0.0]
+    """wheel momentum to dump towards, body axes [N m s]"""
     start_nms: NonNegative = 0.0
+    """hysteresis: start dumping when |h_w - h_target| exceeds this [N m s] (0: continuous)"""
     stop_nms: NonNegative = 0.0
+    """hysteresis: stop dumping below this [N m s]"""
 
     @model_validator(mode="after")
     def _hysteresis(self):
@@ -86,15 +94,20 @@ class Pointing(Strict):
     natural_frequency_rad_s and damping_ratio (Kp = 2 wn^2 I, Kd = 2 zeta wn I) or given."""
 
     guidance: Guidance = Guidance()
+    """the reference attitude: target and constrained axes"""
     natural_frequency_rad_s: PositiveFloat | None = None
+    """wn of the small-angle response: Kp = 2 wn^2 I"""
     damping_ratio: PositiveFloat | None = None
+    """zeta of the small-angle response: Kd = 2 zeta wn I"""
     kp_nm: GainVector | None = Field(None, description="Kp (diagonal), N m per unit quaternion")
     kd_nm_s: GainVector | None = Field(None, description="Kd (diagonal), N m per rad/s")
     ki_nm_per_s: GainVector = Field(0.0, description="integral gain on the quaternion error")
     rate_limit_rad_s: PositiveFloat | None = Field(
         None, description="eigenaxis slew rate limit (Wie's saturation-limited slew); none: off")
     gyroscopic_compensation: bool = True
+    """add w x (I w + h_w) to the torque command"""
     feed_forward: bool = True
+    """add the reference acceleration I w_ref' to the torque command"""
     friction_compensation: bool = Field(
         True, description="add the wheels' friction model ([actuators.wheels]) to the torque "
         "commands, from the tachometer speeds")
@@ -106,7 +119,9 @@ class Pointing(Strict):
         "this magnitude along the null vector (+-b for a pyramid: no net momentum, away from "
         "zero); none: off")
     null_space_gain_per_s: PositiveFloat = 0.01
+    """four wheels: rate at which the null-space command drives speeds to their bias [1/s]"""
     dumping: Dumping = Dumping()
+    """momentum dumping with the magnetorquers"""
 
     @model_validator(mode="after")
     def _one_gain_form(self):
@@ -131,10 +146,16 @@ class Transition(Strict):
     error-below (the attitude error below threshold_deg)."""
 
     to: str
+    """the mode this transition enters (a name of fsw.sequence.modes)"""
     when: Literal["rate-below", "sun-visible", "eclipse", "timer", "error-below"]
+    """the condition: body rate below threshold_rad_s, Sun seen, eclipse, a timer, or the
+    pointing error below threshold_deg"""
     threshold_rad_s: PositiveFloat | None = None
+    """rate-below: the body-rate threshold [rad/s]"""
     threshold_deg: PositiveFloat | None = None
+    """error-below: the pointing-error threshold [deg]"""
     for_s: NonNegative = 0.0
+    """the condition must hold this long (timer: the time in the mode) [s]"""
 
     @model_validator(mode="after")
     def _threshold(self):
@@ -149,10 +170,13 @@ class Mode(Strict):
     guidance and dumping; none: no command) and its transitions, tried in order."""
 
     name: str
+    """the mode's name (logged as its index in mode)"""
     law: Literal["bdot", "pointing", "none"]
+    """its control law: B-dot, the pointing controller, or none"""
     guidance: Guidance | None = Field(None, description="pointing: default fsw.pointing's")
     dumping: bool = Field(False, description="pointing: dump momentum ([fsw.pointing.dumping])")
     transitions: list[Transition] = []
+    """the ways out of this mode, tried in order"""
 
 
 class Command(Strict):
@@ -160,8 +184,11 @@ class Command(Strict):
     mode the sequence was in."""
 
     mode: str
+    """the mode a time-tagged command holds (a name of fsw.sequence.modes)"""
     start_s: NonNegative
+    """start of the commanded window, time since epoch [s]"""
     end_s: PositiveFloat
+    """end of the commanded window, time since epoch [s]"""
 
     @model_validator(mode="after")
     def _order(self):
@@ -175,8 +202,10 @@ class Sequence(Strict):
     """``fsw.controller = "sequence"``: modes with transitions and time-tagged commands."""
 
     modes: list[Mode] = []
+    """the modes, each with its law and transitions"""
     initial_mode: str | None = Field(None, description="default: the first mode")
     commands: list[Command] = []
+    """time-tagged commands: a mode held over a time window"""
 
     @model_validator(mode="after")
     def _names(self):

@@ -358,6 +358,7 @@ class MEKF(Strict):
         21.1, description="normalised innovation above which a step counts as diverging "
         "(chi-square, 3 dof, 1 - 1e-4)")
     reset_samples: Annotated[int, Field(ge=1)] = 5
+    """consecutive samples above reset_nis before the filter restarts"""
     feeds_controller: bool = Field(
         True, description="the controller (magnetic-lqr, detumble-track) takes the estimate")
 
@@ -398,12 +399,15 @@ class FlightSoftware(Strict):
     lqr: LQR = LQR()
     """magnetic-lqr: gains, parasitic dipole, outage"""
     pointing: Pointing = Pointing()
+    """pointing: guidance, quaternion-feedback gains, slew limit, dumping"""
     sequence: Sequence = Sequence()
+    """sequence: the modes and their transitions"""
     onboard: OnboardModels = OnboardModels()
     """the reference models the flight computer uses"""
     estimator: Literal["none", "mekf"] = Field(
         "none", description="mekf: attitude and gyro-bias filter in front of the controller")
     mekf: MEKF = MEKF()
+    """mekf: initial covariance, noise, measurements and reset rule"""
 
 
 class Metrics(Strict):
