@@ -2,6 +2,7 @@
 
 import json
 import math
+import os
 from pathlib import Path
 
 import typer
@@ -19,10 +20,34 @@ JsonOpt = typer.Option(False, "--json", help="print one JSON object and nothing 
 PlotOpt = typer.Option(None, "--plot", help="write a plot (PNG)")
 
 
+def _finite(**options):
+    """Refuse a NaN or infinite option (click reads "nan" and "inf" as floats)."""
+    for name, value in options.items():
+        if not math.isfinite(value):
+            _fail(f"--{name.replace('_', '-')} {value}: expected a finite number")
+
+
+def _plot_path(plot: Path | None) -> Path | None:
+    """``--plot``'s folder must exist and be writable before the analysis runs."""
+    if plot is not None:
+        if plot.suffix.lower() != ".png":
+            _fail(f"--plot {str(plot)!r}: expected a file name ending in .png")
+        folder = plot.parent
+        if not folder.is_dir():
+            _fail(f"--plot {str(plot)!r}: no folder {str(folder)!r}; expected an existing folder")
+        if plot.is_dir():
+            _fail(f"--plot {str(plot)!r}: a folder; expected a PNG file name")
+        if not os.access(folder, os.W_OK):
+            _fail(f"--plot {str(plot)!r}: folder not writable")
+    return plot
+
+
 def _case(preset, file):
     from adcskit.design.presets import design_case
     from adcskit.scenario import ScenarioError
 
+    if preset is not None and file is not None:
+        _fail(f"--preset {preset!r} and --file {str(file)!r}: expected one of them, not both")
     try:
         return design_case(preset, file)
     except (ScenarioError, ValueError) as exc:  # ValueError: a date outside IGRF-14
@@ -64,9 +89,11 @@ def _text(value) -> str:
 
 def _emit(result, as_json):
     """One JSON object (--json), or one line per value with its sign and unit."""
+    from adcskit.results.dataset import finite_json
+
     result = _jsonable(result)
     if as_json:
-        typer.echo(json.dumps(result))
+        typer.echo(json.dumps(finite_json(result), allow_nan=False))
         return
     _emit_table(result, 0)
 
@@ -96,6 +123,7 @@ def gg_stability_cmd(preset: str = PresetOpt, file: Path = FileOpt, json_: bool 
     """Gravity-gradient stability: sigma_1..3, Beletsky conditions, region, libration."""
     from adcskit.design.stability import gg_stability, plot_sigma_plane
 
+    plot = _plot_path(plot)
     c = _case(preset, file)
     _check_inertia(c.inertia_body)
     r = gg_stability(*c.orbit_inertia, c.mean_motion)
@@ -133,8 +161,8 @@ def pole_placement_cmd(preset: str = PresetOpt, file: Path = FileOpt,
         p = [complex(x.replace(" ", "")) for x in poles.split(",") if x.strip()]
     except ValueError:
         _fail(f"--poles {poles!r}: expected comma-separated numbers such as -0.02+0.1j")
-    if not p:
-        _fail("--poles: empty; expected six poles (complex pairs both listed)")
+    if not p or not all(math.isfinite(x.real) and math.isfinite(x.imag) for x in p):
+        _fail(f"--poles {poles!r}: expected six finite poles (complex pairs both listed)")
     A, B = small_angle_model(c.inertia_body, c.mean_motion)
     try:
         K, placed = pole_placement(A, B, p)
@@ -148,18 +176,29 @@ def _lqr(c, q, k1, k2, gain):
 
     from adcskit.design.lqr import compass1_lqr
 
+    _finite(q=q, k1=k1, k2=k2)
     if q <= 0:
         _fail(f"--q {q}: expected a positive tuning parameter")
     K = None
     if gain is not None:
+        from adcskit.scenario import ScenarioError
+        from adcskit.scenario.loading import read_text_file
+
         try:
-            K = np.asarray(json.loads(Path(gain).read_text()), float)
-        except (OSError, ValueError) as exc:
-            _fail(f"--gain {gain}: {exc}")
-        if K.shape != (3, 6):
-            _fail(f"--gain {gain}: shape {K.shape}; expected a 3x6 JSON matrix")
-    return compass1_lqr(c.orbit_inertia, c.semi_major_axis_m, c.incl_mag_rad, c.b0_t, q, k1, k2,
-                        K)
+            K = np.asarray(json.loads(read_text_file(Path(gain), "--gain", 1 << 16,
+                                                       "a 3x6 JSON matrix")), float)
+        except ScenarioError as exc:
+            _fail(str(exc))
+        except (ValueError, TypeError, RecursionError) as exc:
+            _fail(f"--gain {gain}: {type(exc).__name__}; expected a 3x6 JSON matrix")
+        if K.shape != (3, 6) or not np.isfinite(K).all():
+            _fail(f"--gain {gain}: shape {K.shape}; expected a 3x6 JSON matrix of finite numbers")
+    try:
+        return compass1_lqr(c.orbit_inertia, c.semi_major_axis_m, c.incl_mag_rad, c.b0_t, q, k1,
+                            k2, K)
+    except ValueError as exc:  # numpy's LinAlgError among them: no solvable Riccati equation
+        _fail(f"--q {q}, --k1 {k1}, --k2 {k2}: the LQR design fails ({type(exc).__name__}: "
+              f"{exc}); expected weights that give a solvable Riccati equation")
 
 
 @design_app.command("lqr")
@@ -190,10 +229,16 @@ def floquet_sweep_cmd(preset: str = PresetOpt, file: Path = FileOpt,
     """Max |multiplier| against q (Gießelmann Fig. 7.5) and the minimising q."""
     import numpy as np
 
+    _finite(q_min=q_min, q_max=q_max)
     c = _case(preset, file)
     _check_inertia(c.inertia_body)
     if not 0 < q_min < q_max:
         _fail(f"--q-min {q_min}, --q-max {q_max}: expected 0 < q_min < q_max")
+    if not 2 <= points <= 10_000:
+        _fail(f"--points {points}: expected 2 to 10000 points")
+    plot = _plot_path(plot)
+    c = _case(preset, file)
+    _check_inertia(c.inertia_body)
     qs = np.unique(np.concatenate([np.geomspace(q_min, q_max, points),
                                    np.linspace(max(q_min, 0.5 * q_max), q_max, points)]))
     from rich.console import Console
@@ -287,6 +332,7 @@ def disturbance_budget_cmd(preset: str = PresetOpt, file: Path = FileOpt,
     otherwise Gießelmann's 10 cm cube at 600 km."""
     from adcskit.design.sizing import box_max_projected_area_m2, disturbance_budget
 
+    _finite(altitude_km=altitude_km or 1.0, side_m=side_m or 1.0)
     c = _optional_case(preset, file)
     sides = c.box_sides_m if c is not None else None
     altitude_km = altitude_km or (c.altitude_km if c is not None else 600.0)
@@ -317,9 +363,12 @@ def sun_coverage_cmd(preset: str = PresetOpt, file: Path = FileOpt,
     """FOV for gapless coverage (4.52), uncovered fraction (4.53-4.60), Earth radius (4.62)."""
     from adcskit.design.sizing import sun_coverage
 
+    _finite(fov_half_deg=fov_deg or 1.0, altitude_km=altitude_km or 1.0)
     c = _optional_case(preset, file)
     fov_deg = fov_deg or (c.sun_fov_half_deg if c is not None else None) or 60.0
     altitude_km = altitude_km or (c.altitude_km if c is not None else 800.0)
+    if altitude_km <= 0:
+        _fail(f"--altitude-km {altitude_km}: expected a positive altitude")
     if not 45 < fov_deg < 90:
         _fail(f"--fov-half-deg {fov_deg}: expected 45 < FOV/2 < 90 for the five-head geometry")
     _emit({"fov_half_deg": fov_deg, "altitude_km": altitude_km,
@@ -343,7 +392,11 @@ def dipole_field_cmd(preset: str = PresetOpt, file: Path = FileOpt,
         jd = sum(erfa.cal2jd(y, m, d))
     except Exception:
         _fail(f"--date {date!r}: expected YYYY-MM-DD")
-    _emit(dipole_field(jd), json_)
+    try:
+        result = dipole_field(jd)
+    except ValueError as exc:  # outside the IGRF epochs
+        _fail(f"--date {date!r}: {exc}")
+    _emit(result, json_)
 
 
 @design_app.command("sensor-accuracy")

@@ -67,6 +67,14 @@ def test_table_output_reads_well():
     (["torsion-pendulum", "--field-ut", "nan"], "--field-ut"),
     (["torsion-pendulum", "--rel-field", "-0.1"], "--rel-field"),
     (["torsion-pendulum", "--wire-length-m", "0"], "--wire-length-m"),
+    (["lqr", "--preset", "compass1", "--q", "nan"], "--q nan: expected a finite number"),
+    (["lqr", "--preset", "microsat", "--gain", "/dev/zero"], "--gain '/dev/zero': larger"),
+    (["floquet-sweep", "--preset", "compass1", "--points", "0"], "--points 0"),
+    (["gg-stability", "--preset", "compass1", "--plot", "/no/such/folder/x.png"],
+     "--plot '/no/such/folder/x.png': no folder"),
+    (["disturbance-budget", "--altitude-km", "inf"], "--altitude-km inf"),
+    (["bdot-gain", "--preset", "compass1", "--file", "x.toml"], "not both"),
+    (["pole-placement", "--preset", "microsat", "--poles", "nan,-0.1"], "finite poles"),
 ])
 def test_bad_input_exits_2_with_one_line(args, field):
     proc = cli(*args)

@@ -17,51 +17,61 @@ from adcskit.report.plots import (  # noqa: E402
     plot_rate_and_dipole,
 )
 from adcskit.results.dataset import (  # noqa: E402
+    atomic_path,
     label_from_name,
     unit_from_name,
     write_json,
     write_netcdf,
 )
-from adcskit.results.metrics import BORESIGHTS, target_frame  # noqa: E402
+from adcskit.results.metrics import BORESIGHTS, finite_samples, target_frame  # noqa: E402
+
+RUN_FILES = ("results.nc", "summary.json", "rates.png", "attitude.png", "disturbances.png",
+             "actuators.png", "ground_track.png", "knowledge.png", "pointing.png", "report.html")
+
+
+def clear_previous_run(out: Path) -> None:
+    """Remove what an earlier run wrote into ``out`` (so that no stale plot stays beside the
+    new ones), and any temporary file it left."""
+    for path in [out / name for name in RUN_FILES] + list(out.glob(".*.part*")):
+        path.unlink(missing_ok=True)
 
 
 def write_run(ds, scenario, summary: dict, out: Path) -> list[str]:
-    """results.nc, summary.json, the PNG plots and report.html; returns the file names."""
+    """results.nc, summary.json, the PNG plots and report.html; returns the file names.
+    The plots of a diverged run show it up to its last finite sample."""
     out.mkdir(parents=True, exist_ok=True)
+    clear_previous_run(out)
     write_netcdf(ds, out / "results.nc")
     write_json(summary, out / "summary.json")
-    plots = ["rates.png"]
+    if summary["diverged"]:
+        ds = ds.isel(time=slice(0, max(1, finite_samples(ds))))
     detumbles = scenario.fsw.controller == "bdot" or (
         scenario.fsw.controller == "detumble-track" and scenario.fsw.initial_mode == "detumble")
-    plot_rate_and_dipole(ds, out / "rates.png", summary["detumble_threshold_rad_s"],
-                         summary["detumble_time_s"] if detumbles else None,
-                         inertia=scenario.inertia)
+    plots = {"rates.png": lambda p: plot_rate_and_dipole(
+        ds, p, summary["detumble_threshold_rad_s"],
+        summary["detumble_time_s"] if detumbles else None, inertia=scenario.inertia)}
     frame = target_frame(scenario)
     if frame != "none":
-        plot_attitude(ds, out / "attitude.png", frame,
-                      scenario.metrics.boresight_body or BORESIGHTS[frame])
-        plots.append("attitude.png")
+        plots["attitude.png"] = lambda p: plot_attitude(
+            ds, p, frame, scenario.metrics.boresight_body or BORESIGHTS[frame])
     if summary["disturbance_max_nm"]:
-        plot_disturbances(ds, out / "disturbances.png")
-        plots.append("disturbances.png")
-    plot_actuators(ds, out / "actuators.png")
-    plots.append("actuators.png")
+        plots["disturbances.png"] = lambda p: plot_disturbances(ds, p)
+    plots["actuators.png"] = lambda p: plot_actuators(ds, p)
     if "latitude" in ds:
-        plot_ground_track(ds, out / "ground_track.png")
-        plots.append("ground_track.png")
+        plots["ground_track.png"] = lambda p: plot_ground_track(ds, p)
     if "sigma_att_deg" in ds:  # an estimator ran
-        plot_knowledge(ds, out / "knowledge.png")
-        plots.append("knowledge.png")
+        plots["knowledge.png"] = lambda p: plot_knowledge(ds, p)
     if "pointing_error_deg" in ds:
         wheels = scenario.actuators.wheels
-        plot_pointing(ds, out / "pointing.png", scenario.metrics.pointing_requirement_deg,
-                      None if wheels is None else float(np.max(wheels.max_speed_rpm)),
-                      tuple(m.name for m in scenario.fsw.sequence.modes))
-        plots.append("pointing.png")
+        plots["pointing.png"] = lambda p: plot_pointing(
+            ds, p, scenario.metrics.pointing_requirement_deg,
+            None if wheels is None else float(np.max(wheels.max_speed_rpm)),
+            tuple(m.name for m in scenario.fsw.sequence.modes))
+    for name, plot in plots.items():
+        with atomic_path(out / name) as tmp:
+            plot(tmp)
     table = {k if unit_from_name(k) == "1" else label_from_name(k): v for k, v in summary.items()}
     write_report(out / "report.html", ds.attrs["scenario_toml"], table,
                  [out / p for p in plots], title=f"adcskit run: {scenario.name}",
                  description=scenario.description)
     return ["results.nc", "summary.json", *plots, "report.html"]
-
-

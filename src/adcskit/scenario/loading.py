@@ -14,11 +14,10 @@ from pathlib import Path
 
 from pydantic import BaseModel, ValidationError
 
+from adcskit.scenario.common import ScenarioError, one_line
 from adcskit.scenario.schema import Scenario
 
-
-class ScenarioError(ValueError):
-    """A scenario that cannot be used; the message names field, value and expectation."""
+MAX_FILE_BYTES = 1 << 20  # a scenario file is a few kB; larger is not a scenario
 
 
 def preset_names() -> list[str]:
@@ -39,10 +38,7 @@ def load_scenario(source: "str | Path | Scenario") -> Scenario:
     if text_source in preset_names():
         text, origin, folder = _preset_text(text_source), f"preset {text_source}", None
     elif path.suffix == ".toml" or path.exists():
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise ScenarioError(f"scenario file {text_source!r}: {exc.strerror}") from None
+        text = read_text_file(path, "scenario file")
         origin, folder = text_source, path.resolve().parent
     else:
         raise ScenarioError(
@@ -52,11 +48,32 @@ def load_scenario(source: "str | Path | Scenario") -> Scenario:
     return scenario_from_dict(_parse(text, origin), folder)
 
 
+def read_text_file(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES,
+                   expected: str = "a TOML scenario of a few kB") -> str:
+    """The UTF-8 text of ``path``, at most ``max_bytes`` read; a ScenarioError otherwise."""
+    try:
+        with open(path, "rb") as f:
+            raw = f.read(max_bytes + 1)
+    except OSError as exc:
+        raise ScenarioError(f"{what} {str(path)!r}: {exc.strerror}") from None
+    if len(raw) > max_bytes:
+        raise ScenarioError(f"{what} {str(path)!r}: larger than {max_bytes} bytes; expected "
+                            f"{expected}")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ScenarioError(f"{what} {str(path)!r}: not UTF-8 text; expected "
+                            f"{expected}") from None
+
+
 def _parse(text: str, origin: str) -> dict:
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{origin}: invalid TOML: {exc}") from None
+        raise ScenarioError(f"{origin}: invalid TOML: {str(exc).splitlines()[0]}") from None
+    except RecursionError:
+        raise ScenarioError(f"{origin}: arrays or tables nested too deeply; expected at most "
+                            "a 3x6 matrix") from None
 
 
 def _resolve_base(data: dict, folder: Path | None = None, chain: tuple[str, ...] = ()) -> dict:
@@ -73,11 +90,10 @@ def _resolve_base(data: dict, folder: Path | None = None, chain: tuple[str, ...]
     elif base.endswith(".toml"):
         path = (folder or Path.cwd()) / base
         key, origin, parent_folder = str(path.resolve()), base, path.resolve().parent
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise ScenarioError(f"base = {base!r}: {exc.strerror} ({path}); expected a TOML "
-                                "file relative to the file that names it") from None
+        if not path.is_file():
+            raise ScenarioError(f"base = {base!r}: No such file ({path}); expected a TOML "
+                                "file relative to the file that names it")
+        text = read_text_file(path, f"base = {base!r}:")
     else:
         raise ScenarioError(f"base = {base!r}: unknown preset; expected a TOML file or one "
                             "of: " + ", ".join(preset_names()))
@@ -114,37 +130,7 @@ def scenario_from_dict(data: dict, folder: Path | None = None) -> Scenario:
     try:
         return Scenario.model_validate(_resolve_base(data, folder))
     except ValidationError as exc:
-        raise ScenarioError(_one_line(exc)) from None
-
-
-def _one_line(exc: ValidationError) -> str:
-    errors = exc.errors()
-    err = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
-    loc = [str(x) for x in err["loc"]]
-    field = ".".join(loc) or "scenario"
-    value = err.get("input")
-    msg = err["msg"].removeprefix("Value error, ")
-    if err["type"] == "extra_forbidden":
-        allowed = _allowed_keys(Scenario, loc[:-1])
-        msg = "unknown key; expected one of: " + ", ".join(allowed)
-        return f"{field}: {msg}"
-    if err["type"] == "missing":
-        return f"{field}: missing; expected a value"
-    if not loc:  # a check across tables: its message names the fields
-        return msg
-    if isinstance(value, dict):  # a whole table failed a cross-field check
-        return f"{field}: {msg}"
-    return f"{field} = {value!r}: {msg}"
-
-
-def _allowed_keys(model: type[BaseModel], path: list[str]) -> list[str]:
-    for key in path:
-        field = model.model_fields.get(key)
-        ann = getattr(field, "annotation", None)
-        if not (isinstance(ann, type) and issubclass(ann, BaseModel)):
-            return []
-        model = ann
-    return list(model.model_fields)
+        raise ScenarioError(one_line(exc, Scenario)) from None
 
 
 def to_toml(scenario: Scenario, mark_defaults: bool = False) -> str:
@@ -206,7 +192,12 @@ def realise(scenario: Scenario, seed: int | None = None) -> Scenario:
     drawn (see ``adcskit.scenario.dispersions``), the table emptied, the seed recorded."""
     from adcskit.scenario.dispersions import draw_scenario
 
-    seed = scenario.simulation.seed if seed is None else int(seed)
+    sim = scenario.simulation
+    try:
+        seed = sim.seed if seed is None else type(sim).model_validate(
+            {**sim.model_dump(), "seed": seed}).seed
+    except ValidationError as exc:
+        raise ScenarioError(one_line(exc, prefix="simulation")) from None
     if not scenario.dispersions and seed == scenario.simulation.seed:
         return scenario  # already concrete (drawn, or nothing to draw)
     data = scenario.model_dump(mode="json", exclude_none=True)
@@ -215,6 +206,6 @@ def realise(scenario: Scenario, seed: int | None = None) -> Scenario:
     try:
         return draw_scenario(data, dispersions, seed, Scenario.model_validate)
     except ValidationError as exc:
-        raise ScenarioError("dispersions: " + _one_line(exc)) from None
+        raise ScenarioError("dispersions: " + one_line(exc, Scenario)) from None
     except ValueError as exc:
         raise ScenarioError(str(exc)) from None
