@@ -203,7 +203,7 @@ def run_batch(scenario, seeds, controller=None, progress=None):
     base = load_scenario(scenario)
     seeds = [int(s) for s in seeds]
     if not seeds:
-        raise ValueError("run_batch: seeds is empty; expected at least one seed")
+        raise ValueError("run_batch: no seeds; expected one or more")
     runs = [realise(base, s) for s in seeds]
     prep = prepare(runs[0], controller)
     shared_model = all(path.startswith(STATE_ONLY) for path in base.dispersions)

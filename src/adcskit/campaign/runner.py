@@ -435,7 +435,7 @@ def _chunk_is_sound(out: Path, manifest: dict, task) -> bool:
 
 def _assemble(out: Path, manifest: dict, tasks: list) -> None:
     parts = []
-    for k, _, _ in tasks:
+    for k, *_ in tasks:
         path = _chunk_path(out, k)
         if path.name in manifest["chunks"]:
             with xr.open_dataset(path, engine="h5netcdf") as d:
