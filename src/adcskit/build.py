@@ -39,6 +39,7 @@ from adcskit.fsw.filters import butterworth
 from adcskit.fsw.guidance import Guidance, geodetic_to_ecef, inertial_frame
 from adcskit.fsw.modes import DetumbleTrack, MagneticLQR, VectorDetermination
 from adcskit.fsw.pointing import (
+    EstimatorKnowledge,
     IdealKnowledge,
     MomentumDumping,
     PointingController,
@@ -271,8 +272,8 @@ def pointing_guidance(sc: Scenario, table=None) -> Guidance:
 def pointing_controller(sc: Scenario, knowledge=None, guidance=None,
                         dumping: bool | None = None) -> PointingController:
     """The ``[fsw.pointing]`` controller; ``knowledge`` (an estimator with init/step) replaces
-    the ideal attitude knowledge, ``guidance`` (a guidance table) and ``dumping`` (on/off)
-    those of ``[fsw.pointing]``."""
+    the scenario's attitude knowledge (``scenario_knowledge``), ``guidance`` (a guidance
+    table) and ``dumping`` (on/off) those of ``[fsw.pointing]``."""
     p, wheels = sc.fsw.pointing, sc.actuators.wheels
     n = len(wheels.axes)
     axes = np.asarray(wheels.axes, float)
@@ -296,11 +297,19 @@ def pointing_controller(sc: Scenario, knowledge=None, guidance=None,
     start = clock.fsw_phase_steps * clock.step_s
     return PointingController(
         guidance=pointing_guidance(sc, guidance), allocation=allocation,
-        knowledge=IdealKnowledge() if knowledge is None else knowledge,
+        knowledge=scenario_knowledge(sc) if knowledge is None else knowledge,
         inertia=jnp.asarray(inertia), kp=jnp.asarray(kp), kd=jnp.asarray(kd),
         ki=jnp.asarray(ki), rate_limit_rad_s=p.rate_limit_rad_s or float("inf"),
         sample_time_s=sc.fsw.period_s, start_time_s=start, dumping=dumping,
         gyroscopic_compensation=p.gyroscopic_compensation, feed_forward=p.feed_forward)
+
+
+def scenario_knowledge(sc: Scenario):
+    """The pointing laws' attitude knowledge: the estimator's (``fsw.estimator = "mekf"``
+    feeding the controller), else the ideal sensor."""
+    if sc.fsw.estimator != "none" and sc.fsw.mekf.feeds_controller:
+        return EstimatorKnowledge()
+    return IdealKnowledge()
 
 
 def _orbit_frame_at_epoch(sc: Scenario):

@@ -28,7 +28,10 @@ allocation and magnetic momentum dumping.
   |h_w - h_t| > start and off below stop.
 - Attitude knowledge is pluggable: any object with ``init()`` and
   ``step(state, readings, refs) -> (state, {"q_bn", "w_bn_body", ...})``; ``IdealKnowledge``
-  passes the true attitude and rate through (an estimator such as a MEKF plugs in the same).
+  passes the true attitude and rate through (an estimator such as a MEKF plugs in the same);
+  ``EstimatorKnowledge`` reads the knowledge an estimator in front of the controller hands it
+  (``readings["knowledge"]``, ``adcskit.fsw.estimation.Estimated``). While that knowledge is
+  not valid (the filter not yet initialised) the wheels are commanded no torque.
 """
 
 from typing import ClassVar
@@ -51,6 +54,19 @@ class IdealKnowledge:
 
     def step(self, state, readings, refs):
         return state, {"q_bn": readings["q_true"], "w_bn_body": readings["w_true"]}
+
+
+@pytree_dataclass
+class EstimatorKnowledge:
+    """The estimate of the estimator in front of the controller (``readings["knowledge"]``:
+    q_bn, w_bn_body, valid; ``adcskit.fsw.estimation``)."""
+
+    def init(self):
+        return {}
+
+    def step(self, state, readings, refs):
+        k = readings["knowledge"]
+        return state, {"q_bn": k["q_bn"], "w_bn_body": k["w_bn_body"], "valid": k["valid"]}
 
 
 def _scale_to_limits(x, limits):
@@ -183,6 +199,8 @@ class PointingController:
         h_w = self.allocation.momentum(speed)
         A_rn, w_rn, w_rn_dot = self.guidance.reference(refs, t)
         L, q_e = self.control_torque(A_bn, w, A_rn, w_rn, w_rn_dot, h_w, s["integral"])
+        valid = know.get("valid", True)
+        L = jnp.where(valid, L, 0.0)
         cmd = {}
         dumping, m = s["dumping"], jnp.zeros(3)
         if self.dumping is not None:
@@ -193,7 +211,8 @@ class PointingController:
         A_true = attitude_matrix(readings["q_true"])
         q_true_e = quaternion_from_matrix(A_true @ A_rn.T)
         s_new = {"t": t + self.sample_time_s,
-                 "integral": s["integral"] + self.sample_time_s * q_e[:3],
+                 "integral": s["integral"] + jnp.where(valid, self.sample_time_s * q_e[:3],
+                                                       0.0),
                  "dumping": dumping, "knowledge": kstate,
                  "pointing_error_deg": self.guidance.boresight_error_deg(A_true, refs, t),
                  "attitude_error_deg": jnp.degrees(2 * jnp.arctan2(

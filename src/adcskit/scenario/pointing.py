@@ -99,8 +99,9 @@ class Pointing(Strict):
         True, description="add the wheels' friction model ([actuators.wheels]) to the torque "
         "commands, from the tachometer speeds")
     knowledge: Literal["ideal"] = Field(
-        "ideal", description="attitude knowledge: the true q and w (an estimator object can be "
-        "passed from Python, see adcskit.fsw.pointing)")
+        "ideal", description="attitude knowledge: the true q and w; with fsw.estimator = "
+        "\"mekf\" (and fsw.mekf.feeds_controller) the estimate replaces them (an estimator "
+        "object can also be passed from Python, see adcskit.fsw.pointing)")
     null_space_speed_rpm: float | None = Field(
         None, description="four or more wheels: drive the null-space motion towards speeds of "
         "this magnitude along the null vector (+-b for a pyramid: no net momentum, away from "

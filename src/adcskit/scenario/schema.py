@@ -354,7 +354,8 @@ class MEKF(Strict):
         "(chi-square, 3 dof, 1 - 1e-4)")
     reset_samples: Annotated[int, Field(ge=1)] = 5
     feeds_controller: bool = Field(
-        True, description="the controller (magnetic-lqr, detumble-track) takes the estimate")
+        True, description="the controller (magnetic-lqr, detumble-track, pointing and the "
+        "pointing modes of a sequence) takes the estimate")
 
     @field_validator("initial_covariance")
     @classmethod
