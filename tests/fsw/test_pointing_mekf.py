@@ -2,6 +2,7 @@
 estimate-converged transition of a sequence and its refusal without an estimator."""
 
 import numpy as np
+import pytest
 
 from adcskit.build import build_model
 from adcskit.dynamics.quaternion import quaternion_from_matrix
@@ -72,3 +73,46 @@ def test_nadir_pointing_on_the_mekf_is_within_its_sigma(wheel_sat):
     assert logs["est_valid"][late].all()
     assert rms < 3 * sigma_boresight + rms_ideal, (rms, sigma_boresight, rms_ideal)
     assert rms > rms_ideal, (rms, rms_ideal)
+
+
+NADIR = {"target": "nadir", "boresight_body": [0.0, 0.0, 1.0],
+         "secondary_body": [1.0, 0.0, 0.0], "secondary_target": "velocity"}
+
+
+def converge_then_fine(threshold_deg, for_s):
+    return {"fsw.controller": "sequence", "fsw.sequence.modes": [
+        {"name": "coarse", "law": "pointing", "guidance": NADIR, "transitions": [
+            {"to": "fine", "when": "estimate-converged", "threshold_deg": threshold_deg,
+             "for_s": for_s}]},
+        {"name": "fine", "law": "pointing", "guidance": NADIR, "dumping": False}]}
+
+
+def test_estimate_converged_fires_once_the_largest_sigma_has_held_below_its_threshold(
+        wheel_sat):
+    # from P0 = (2 deg)^2 the tracker's 70 arcsec about its boresight (60.8 arcsec on y_b)
+    # sets sigma_y after the first update; the gyro then averages it down to ~18 arcsec:
+    # the 0.008 deg (28.8 arcsec) threshold is crossed some seconds in
+    sc = nadir_on_mekf(wheel_sat, **converge_then_fine(0.008, 5.0),
+                       **{"simulation.duration_s": 60.0, "fsw.mekf.initial_attitude_sigma_deg":
+                          2.0})
+    logs = run(sc)
+    largest = np.where(logs["est_valid"].astype(bool), logs["sigma_att_deg"].max(axis=1),
+                       np.inf)
+    k = int(np.argmax(logs["mode"] == 1))
+    assert k > 0 and np.all(logs["mode"][k:] == 1)
+    # below the threshold over the 5 s hold before the switch (1 s log), above before that
+    assert np.all(largest[k - 5:k + 1] < 0.008) and largest[k - 7] >= 0.008, (k, largest[:k + 2])
+
+
+def test_estimate_converged_without_an_estimator_is_refused_in_one_line(wheel_sat):
+    from adcskit.scenario import ScenarioError
+
+    for over in ({"fsw.estimator": "none"}, {"fsw.mekf.feeds_controller": False}):
+        with pytest.raises(ScenarioError) as err:
+            nadir_on_mekf(wheel_sat, **converge_then_fine(0.01, 5.0), **over)
+        message = str(err.value)
+        assert "\n" not in message and message.startswith(
+            "fsw.sequence.modes[0].transitions[0].when = \"estimate-converged\""), message
+    with pytest.raises(ScenarioError) as err:
+        nadir_on_mekf(wheel_sat, **converge_then_fine(None, 5.0))
+    assert "needs threshold_deg" in str(err.value) and "\n" not in str(err.value)

@@ -8,7 +8,10 @@ order, switches the mode for the next call. A time-tagged command forces its mod
 
 Conditions (``CONDITIONS``): the body rate |w| (gyro, else the true rate) below a threshold;
 the Sun seen by a sun sensor (else the on-board Sun out of eclipse); eclipse; a timer (time
-in the mode); the attitude error of the mode's pointing law below a threshold.
+in the mode); the attitude error of the mode's pointing law below a threshold; the estimate
+converged: the estimator in front of the sequence (``readings["knowledge"]``,
+``adcskit.fsw.estimation.Estimated``) valid and its largest attitude standard deviation,
+sqrt(max_i P_ii) over the three attitude-error entries of its covariance, below a threshold.
 
 Logged: ``mode`` (the index of the active mode) and the pointing signals of the active
 pointing law (of the first pointing mode while a non-pointing mode is active).
@@ -19,7 +22,8 @@ import jax.numpy as jnp
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.component import Signal
 
-CONDITIONS = ("rate-below", "sun-visible", "eclipse", "timer", "error-below")
+CONDITIONS = ("rate-below", "sun-visible", "eclipse", "timer", "error-below",
+              "estimate-converged")
 
 
 @pytree_dataclass
@@ -82,6 +86,10 @@ class SequenceController:
             return refs["eclipse"] >= 0.5
         if rule.condition == "error-below":
             return errors[rule.source] < rule.threshold
+        if rule.condition == "estimate-converged":
+            k = readings["knowledge"]
+            variance = jnp.max(jnp.diagonal(k["P"])[:3])
+            return k["valid"] & (variance < jnp.radians(rule.threshold) ** 2)
         return jnp.array(True)  # timer: the hold alone
 
     def step(self, s, readings, refs):

@@ -129,17 +129,21 @@ class Transition(Strict):
     """Leave the mode for ``to`` once ``when`` has held for ``for_s``: rate-below (|w| from the
     gyro, else the true rate, below threshold_rad_s), sun-visible (a sun sensor sees the Sun,
     else the on-board Sun is out of eclipse), eclipse, timer (for_s in the mode),
-    error-below (the attitude error below threshold_deg)."""
+    error-below (the attitude error below threshold_deg), estimate-converged (the estimator's
+    largest attitude sigma, sqrt(max P_ii) of its covariance, below threshold_deg; needs
+    fsw.estimator)."""
 
     to: str
-    when: Literal["rate-below", "sun-visible", "eclipse", "timer", "error-below"]
+    when: Literal["rate-below", "sun-visible", "eclipse", "timer", "error-below",
+                  "estimate-converged"]
     threshold_rad_s: PositiveFloat | None = None
     threshold_deg: PositiveFloat | None = None
     for_s: NonNegative = 0.0
 
     @model_validator(mode="after")
     def _threshold(self):
-        need = {"rate-below": "threshold_rad_s", "error-below": "threshold_deg"}.get(self.when)
+        need = {"rate-below": "threshold_rad_s", "error-below": "threshold_deg",
+                "estimate-converged": "threshold_deg"}.get(self.when)
         if need is not None and getattr(self, need) is None:
             raise ValueError(f"when = {self.when!r} needs {need}")
         return self

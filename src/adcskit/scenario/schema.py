@@ -545,6 +545,18 @@ class Scenario(Strict):
                              "starts from one frame; expected the star tracker or two "
                              "unit-vector sensors (magnetometer with sun or horizon)")
 
+    def _check_estimate_transitions(self):
+        knows = self.fsw.estimator != "none" and self.fsw.mekf.feeds_controller
+        for i, m in enumerate(self.fsw.sequence.modes):
+            for j, tr in enumerate(m.transitions):
+                if tr.when == "estimate-converged" and not knows:
+                    raise ValueError(
+                        f"fsw.sequence.modes[{i}].transitions[{j}].when = "
+                        f"\"estimate-converged\" with fsw.estimator = "
+                        f"\"{self.fsw.estimator}\" (feeds_controller = "
+                        f"{str(self.fsw.mekf.feeds_controller).lower()}); expected "
+                        "fsw.estimator = \"mekf\" feeding the controller")
+
     @model_validator(mode="after")
     def _pointing(self):
         fsw = self.fsw
@@ -559,6 +571,8 @@ class Scenario(Strict):
                 "fsw.controller = \"pointing\"")
         if fsw.controller == "sequence" and not fsw.sequence.modes:
             raise ValueError("fsw.controller = \"sequence\" needs fsw.sequence.modes")
+        if fsw.controller == "sequence":
+            self._check_estimate_transitions()
         uses_pointing = fsw.controller == "pointing" or (
             fsw.controller == "sequence" and any(m.law == "pointing" for m in fsw.sequence.modes))
         if not uses_pointing:
