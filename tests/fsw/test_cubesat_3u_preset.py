@@ -17,7 +17,7 @@ def preset_run():
 
     data = tomllib.loads(to_toml(load_scenario("cubesat-3u")))
     data["simulation"].pop("duration_orbits")
-    data["simulation"]["duration_s"] = 3600.0  # B-dot ends near 2400 s
+    data["simulation"]["duration_s"] = 4200.0  # B-dot ends near 2900 s
     sc = scenario_from_dict(data)
     return sc, adcskit.run(sc)
 
@@ -39,8 +39,13 @@ def test_sun_safe_flies_magnetometer_and_sun_and_nadir_the_star_tracker(preset_r
     mode, t = ds["mode"].values, ds["time"].values
     st, est = ds["st_valid"].values.astype(bool), ds["est_valid"].values.astype(bool)
     safe = mode == SUN_SAFE
-    # +y_b on the Sun puts the tracker's boresight 30 deg from it, inside the 45 deg exclusion
-    assert est[safe].all() and not st[safe].any()
+    # +y_b on the Sun puts the tracker's boresight 30 deg from it, inside the 45 deg
+    # exclusion whenever +y_b is within 15 deg of the Sun (before the slew it may see the
+    # sky); sun-safe falls between the eclipses (the first ends 1050 s after the midnight start)
+    on_sun = safe & (ds["pointing_error_deg"].values < 15.0)
+    assert est[safe].all() and on_sun.sum() * sc.simulation.log_interval_s > 150.0
+    assert not st[on_sun].any()
+    assert ds["sun_valid"].values.astype(bool)[safe].all()
     # nadir: the boresight >= 60 deg from the in-plane Sun and 52 deg above the limb, so once
     # acquired after the slew (blind above 1 deg/s) it sees the sky throughout
     nadir = mode == NADIR
