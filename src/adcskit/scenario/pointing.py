@@ -112,8 +112,9 @@ class Pointing(Strict):
         True, description="add the wheels' friction model ([actuators.wheels]) to the torque "
         "commands, from the tachometer speeds")
     knowledge: Literal["ideal"] = Field(
-        "ideal", description="attitude knowledge: the true q and w (an estimator object can be "
-        "passed from Python, see adcskit.fsw.pointing)")
+        "ideal", description="attitude knowledge: the true q and w; with fsw.estimator = "
+        "\"mekf\" (and fsw.mekf.feeds_controller) the estimate replaces them (an estimator "
+        "object can also be passed from Python, see adcskit.fsw.pointing)")
     null_space_speed_rpm: float | None = Field(
         None, description="four or more wheels: drive the null-space motion towards speeds of "
         "this magnitude along the null vector (+-b for a pyramid: no net momentum, away from "
@@ -143,13 +144,17 @@ class Transition(Strict):
     """Leave the mode for ``to`` once ``when`` has held for ``for_s``: rate-below (|w| from the
     gyro, else the true rate, below threshold_rad_s), sun-visible (a sun sensor sees the Sun,
     else the on-board Sun is out of eclipse), eclipse, timer (for_s in the mode),
-    error-below (the attitude error below threshold_deg)."""
+    error-below (the attitude error below threshold_deg), estimate-converged (the estimator's
+    largest attitude sigma, sqrt(max P_ii) of its covariance, below threshold_deg; needs
+    fsw.estimator)."""
 
     to: str
     """the mode this transition enters (a name of fsw.sequence.modes)"""
-    when: Literal["rate-below", "sun-visible", "eclipse", "timer", "error-below"]
-    """the condition: body rate below threshold_rad_s, Sun seen, eclipse, a timer, or the
-    pointing error below threshold_deg"""
+    when: Literal["rate-below", "sun-visible", "eclipse", "timer", "error-below",
+                  "estimate-converged"]
+    """the condition: body rate below threshold_rad_s, Sun seen, eclipse, a timer, the
+    pointing error below threshold_deg, or the estimate's largest attitude sigma below
+    threshold_deg"""
     threshold_rad_s: PositiveFloat | None = None
     """rate-below: the body-rate threshold [rad/s]"""
     threshold_deg: PositiveFloat | None = None
@@ -159,7 +164,8 @@ class Transition(Strict):
 
     @model_validator(mode="after")
     def _threshold(self):
-        need = {"rate-below": "threshold_rad_s", "error-below": "threshold_deg"}.get(self.when)
+        need = {"rate-below": "threshold_rad_s", "error-below": "threshold_deg",
+                "estimate-converged": "threshold_deg"}.get(self.when)
         if need is not None and getattr(self, need) is None:
             raise ValueError(f"when = {self.when!r} needs {need}")
         return self
