@@ -157,3 +157,10 @@ def parse_epoch(epoch_utc: str) -> datetime:
             f"before {FIRST_UTC_YEAR}-01-01 UTC, where UTC is undefined; expected a date from "
             f"{FIRST_UTC_YEAR} on")
     return dt
+
+
+def nonzero_vector(v, what: str):
+    """``v`` unless it has (almost) zero length: ValueError "zero vector; expected <what>"."""
+    if np.linalg.norm(v) < 1e-12:
+        raise ValueError(f"zero vector; expected {what}")
+    return v

@@ -6,7 +6,14 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from adcskit.scenario.common import FOV, NonNegative, PositiveFloat, Strict, Vector3
+from adcskit.scenario.common import (
+    FOV,
+    NonNegative,
+    PositiveFloat,
+    Strict,
+    Vector3,
+    nonzero_vector,
+)
 
 
 class OpticalCoefficients(Strict):
@@ -40,9 +47,7 @@ class Facet(OpticalCoefficients):
     @field_validator("normal")
     @classmethod
     def _nonzero(cls, v):
-        if np.linalg.norm(v) < 1e-12:
-            raise ValueError("zero vector; expected the facet's outward normal (body axes)")
-        return v
+        return nonzero_vector(v, "the facet's outward normal (body axes)")
 
 
 class Geometry(Strict):
@@ -185,9 +190,7 @@ class StarTracker(Strict):
     @field_validator("boresight")
     @classmethod
     def _nonzero(cls, v):
-        if np.linalg.norm(v) < 1e-12:
-            raise ValueError("zero vector; expected the boresight direction (body axes)")
-        return v
+        return nonzero_vector(v, "the boresight direction (body axes)")
 
 
 class Sensors(Strict):

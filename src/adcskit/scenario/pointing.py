@@ -11,6 +11,7 @@ from adcskit.scenario.common import (
     PositiveFloat,
     Strict,
     Vector3,
+    nonzero_vector,
     unit_quaternion,
 )
 
@@ -18,9 +19,7 @@ GainVector = NonNegative | Vector3
 
 
 def _nonzero(v, what):
-    if v is not None and np.linalg.norm(v) < 1e-12:
-        raise ValueError(f"zero vector; expected {what}")
-    return v
+    return v if v is None else nonzero_vector(v, what)
 
 
 class Guidance(Strict):
