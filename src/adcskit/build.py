@@ -27,7 +27,6 @@ from adcskit.ephemeris.table import (
     dipole_b0_t,
     epoch_position_velocity,
     magnetic_equator_inclination,
-    orbital_period_s,
     perigee_radius_m,
     semi_major_axis_m,
 )
@@ -96,7 +95,7 @@ def default_bdot_gain(sc: Scenario) -> float:
     (``adcskit.design.default_gains.bdot_gain``)."""
     return bdot_gain(sc.actuators.magnetorquer.max_dipole_am2,
                      float(np.linalg.norm(sc.initial.w_bn_body_rad_s)),
-                     2 * math.pi / orbital_period_s(sc.orbit), dipole_b0_t(sc),
+                     2 * math.pi / sc.orbit.period_s, dipole_b0_t(sc),
                      perigee_radius_m(sc))
 
 
@@ -144,7 +143,7 @@ def build_controller(sc: Scenario):
                            math.cos(math.radians(q.nadir_cone_deg)),
                            ideal_attitude=q.attitude == "ideal", outage=q.outage)
     det_cfg, trk, wheels = fsw.detumble, fsw.tracking, sc.actuators.wheels
-    n = 2 * math.pi / orbital_period_s(sc.orbit)
+    n = 2 * math.pi / sc.orbit.period_s
     k_w = det_cfg.gain_kw
     if k_w is None:
         xi = (math.radians(det_cfg.xi_deg) if det_cfg.xi_deg is not None

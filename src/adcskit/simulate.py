@@ -17,7 +17,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from adcskit.build import build_model, initial_state
-from adcskit.ephemeris.table import build_ephemeris, orbital_period_s, pack
+from adcskit.ephemeris.table import build_ephemeris, pack
 from adcskit.loop import LoopModel, LoopState
 from adcskit.results.dataset import make_dataset
 from adcskit.results.signals import signal_table
@@ -32,7 +32,7 @@ def duration_s(scenario: Scenario) -> float:
     sim = scenario.simulation
     if sim.duration_s is not None:
         return sim.duration_s
-    return sim.duration_orbits * orbital_period_s(scenario.orbit)
+    return sim.duration_orbits * scenario.orbit.period_s
 
 
 @dataclass(frozen=True)

@@ -44,10 +44,9 @@ def summary_of(name: str) -> dict:
 
 def _by_orbit(name: str, values: np.ndarray) -> list[np.ndarray]:
     """``values`` of the run of ``name`` split by orbit (index 0 = the first)."""
-    from adcskit.ephemeris.table import orbital_period_s
     from adcskit.scenario import load_scenario
 
-    period = orbital_period_s(load_scenario(name).orbit)
+    period = load_scenario(name).orbit.period_s
     orbit = (run_preset(name)["time"].values // period).astype(int)
     return [values[orbit == k] for k in range(orbit.max() + 1)]
 
@@ -83,7 +82,6 @@ def settled_mean(name: str, first: int = 3) -> float:
 
 def orbits_to_recover(name: str, limit_deg: float) -> float:
     """Orbits until the nadir error stays below ``limit_deg`` for the rest of the run."""
-    from adcskit.ephemeris.table import orbital_period_s
     from adcskit.scenario import load_scenario
 
     t = run_preset(name)["time"].values
@@ -91,7 +89,7 @@ def orbits_to_recover(name: str, limit_deg: float) -> float:
     if above_limit.size and above_limit[-1] == t.size - 1:
         return float("inf")  # not recovered within the run
     recovered = t[above_limit[-1] + 1] if above_limit.size else 0.0
-    return float(recovered / orbital_period_s(load_scenario(name).orbit))
+    return float(recovered / load_scenario(name).orbit.period_s)
 
 
 def _per_orbit_text(name: str, by_orbit=nadir_by_orbit) -> str:

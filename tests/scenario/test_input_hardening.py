@@ -7,7 +7,7 @@ import tomllib
 import pytest
 
 from adcskit.scenario import ScenarioError, load_scenario, scenario_from_dict, to_toml
-from adcskit.scenario.budget import MAX_ORBIT_ANGLE_PER_EPHEMERIS_STEP_RAD, orbital_period_s
+from adcskit.scenario.budget import MAX_ORBIT_ANGLE_PER_EPHEMERIS_STEP_RAD
 
 MU_EARTH = 3.986004418e14  # m^3/s^2 (IERS 2010 conventions, Table 1.1)
 
@@ -128,7 +128,7 @@ def kepler(**simulation):
 
 def test_ephemeris_grid_limit_is_the_orbit_angle():
     period = 2 * math.pi * math.sqrt(7000e3**3 / MU_EARTH)  # 5828.5 s
-    assert orbital_period_s(scenario_from_dict(KEPLER).orbit) == pytest.approx(period, rel=1e-9)
+    assert scenario_from_dict(KEPLER).orbit.period_s == pytest.approx(period, rel=1e-9)
     longest = MAX_ORBIT_ANGLE_PER_EPHEMERIS_STEP_RAD * period / (2 * math.pi)  # 9.28 s
     assert scenario_from_dict(kepler(ephemeris_step_s=0.99 * longest))
     message = refused(kepler(ephemeris_step_s=1.01 * longest))

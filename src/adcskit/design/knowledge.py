@@ -23,7 +23,6 @@ import numpy as np
 
 from adcskit.build import build_estimator, loop_clock
 from adcskit.constants import MU_EARTH, R_EARTH_IGRF
-from adcskit.ephemeris.table import orbital_period_s
 from adcskit.fsw.estimation import farrenkopf_steady_state
 
 B0_T = 29_404.8e-9  # |g10| of IGRF-13 (2020): the axial dipole's field at the equator surface
@@ -58,7 +57,7 @@ def knowledge_budget(sc) -> dict:
                                "sigma_att_body_arcsec": np.degrees(np.sqrt(np.diag(P_body)))
                                * 3600}
     if sc.sensors.sun is not None:
-        a = (MU_EARTH * (orbital_period_s(sc.orbit) / (2 * math.pi)) ** 2) ** (1 / 3)
+        a = (MU_EARTH * (sc.orbit.period_s / (2 * math.pi)) ** 2) ** (1 / 3)
         b_min = B0_T * (R_EARTH_IGRF / a) ** 3
         floor = f.vector_sigma_floor_rad
         s_mag = math.sqrt((f.magnetometer_sigma_t / b_min) ** 2 + f.field_model_sigma_rad**2

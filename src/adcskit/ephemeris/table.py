@@ -188,14 +188,6 @@ def _orbit_dipole_eci(r, v, R_ei0, jd0, model="IGRF-14"):
     return np.einsum("nji,nj->ni", A_on, b_o)
 
 
-def orbital_period_s(orb) -> float:
-    """Orbital period [s] of an ``[orbit]`` table: 2 pi / n from the TLE's Kozai mean motion
-    for SGP4, 2 pi sqrt(a^3 / mu) for Keplerian elements."""
-    if orb.model == "sgp4":
-        return 2 * np.pi / (orbit.parse_tle(orb.tle_line1, orb.tle_line2).no_kozai / 60.0)
-    return kepler_elements(orb).period_s
-
-
 _EPOCH_STATES: dict = {}
 
 
@@ -230,7 +222,7 @@ def dipole_b0_t(sc) -> float:
 
 def semi_major_axis_m(sc) -> float:
     """a [m] from the orbital period (the TLE's mean motion for SGP4)."""
-    return (MU_EARTH * (orbital_period_s(sc.orbit) / (2 * math.pi)) ** 2) ** (1 / 3)
+    return (MU_EARTH * (sc.orbit.period_s / (2 * math.pi)) ** 2) ** (1 / 3)
 
 
 def perigee_radius_m(sc) -> float:

@@ -22,7 +22,6 @@
 import math
 import os
 
-from adcskit.constants import MU_EARTH
 from adcskit.scenario.common import parse_epoch
 from adcskit.scenario.tle import parse_tle
 
@@ -46,13 +45,6 @@ def memory_limit_bytes() -> int:
         return 8 << 30
 
 
-def orbital_period_s(orbit) -> float:
-    """Period of the scenario's orbit: 2 pi / n of the TLE, or 2 pi sqrt(a^3 / mu)."""
-    if orbit.model == "sgp4":
-        return 2 * math.pi / (parse_tle(orbit.tle_line1, orbit.tle_line2).no_kozai / 60.0)
-    return 2 * math.pi * math.sqrt((orbit.semi_major_axis_km * 1e3) ** 3 / MU_EARTH)
-
-
 def check_budget(sc) -> None:
     """Raise ValueError (naming the field and the estimate) when ``sc`` cannot run well."""
     try:
@@ -64,7 +56,7 @@ def check_budget(sc) -> None:
 
 def _check_budget(sc) -> None:
     sim = sc.simulation
-    period = orbital_period_s(sc.orbit)
+    period = sc.orbit.period_s
     duration = sim.duration_s if sim.duration_s is not None else sim.duration_orbits * period
     duration_key = "duration_s" if sim.duration_s is not None else "duration_orbits"
     if sim.log_interval_s > duration:

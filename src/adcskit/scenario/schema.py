@@ -4,12 +4,14 @@ Keys carry their unit where it is not SI (``altitude_km``, ``inclination_deg``);
 is an error, never ignored.
 """
 
+import math
 from typing import Annotated, Literal
 
 import erfa
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
+from adcskit.constants import MU_EARTH
 from adcskit.scenario.budget import check_budget
 from adcskit.scenario.common import (
     NonNegative,
@@ -93,6 +95,14 @@ class Orbit(Strict):
     @classmethod
     def _tle_line(cls, v, info):
         return v if v is None else check_tle_line(v, int(info.field_name[-1]))
+
+    @property
+    def period_s(self) -> float:
+        """Orbital period [s]: 2 pi / n from the TLE's Kozai mean motion for SGP4,
+        2 pi / sqrt(mu / a^3) for Keplerian elements."""
+        if self.model == "sgp4":
+            return 2 * math.pi / (parse_tle(self.tle_line1, self.tle_line2).no_kozai / 60.0)
+        return 2 * math.pi / math.sqrt(MU_EARTH / (self.semi_major_axis_km * 1e3) ** 3)
 
     @model_validator(mode="after")
     def _complete(self):
