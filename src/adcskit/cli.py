@@ -84,7 +84,7 @@ def _load(source: str):
         _fail(str(exc))
 
 
-@app.command()
+@app.command(short_help="Run a scenario: results.nc, summary.json, plots, report.html.")
 def run(
     scenario: str = typer.Argument(..., help="preset name (see `adcskit presets`) or TOML file"),
     out: Path = typer.Option(Path("runs/latest"), "--out", "-o", help="output folder"),
@@ -148,7 +148,7 @@ def presets():
         typer.echo(f"{name:32s} {load_scenario(name).description}")
 
 
-@app.command()
+@app.command(short_help="Print the resolved scenario as TOML (defaults marked).")
 def show(scenario: str = typer.Argument(..., help="preset name or TOML file")):
     """Print the fully resolved scenario as TOML (accepted back by `adcskit run`); values
     that no file or preset gave end with `# default`."""
@@ -167,7 +167,7 @@ def show(scenario: str = typer.Argument(..., help="preset name or TOML file")):
                          f"{units[path]}\n")
 
 
-@app.command()
+@app.command(short_help="Monte Carlo campaign: runs in vmap chunks, resumable, with a report.")
 def campaign(
     scenario: str = typer.Argument(
         ..., help="preset name or TOML file; its dispersions are drawn per run"),
@@ -252,7 +252,7 @@ def _row_ids() -> str:
     return ", ".join(r.id for r in ROWS)
 
 
-@app.command()
+@app.command(short_help="Reproduce the documents' published results (pass / differs / fail).")
 def validate(
     as_json: bool = typer.Option(False, "--json", help="print the rows as a JSON list"),
     only: list[str] = typer.Option(None, "--only", help="row id (repeatable); default: all. "
