@@ -69,6 +69,28 @@ def test_segments_do_not_change_the_result():
     np.testing.assert_array_equal(results[0], results[1])
 
 
+def test_ephemeris_windows_do_not_change_the_result():
+    """The loop reads the ephemeris through one window per block of steps (a 30 s interval
+    at 0.1 s steps and a 1 s grid: two blocks of 150 steps); ``simulate.advance`` reads the
+    whole table at every step. Same state, bit for bit."""
+    import tomllib
+
+    import jax
+
+    from adcskit import simulate
+
+    data = tomllib.loads(to_toml(short(duration_s=60.0)))
+    data["simulation"]["log_interval_s"] = 30.0
+    prep = simulate.prepare(scenario_from_dict(data))
+    assert prep.model.steps_per_log == 300 and prep.model.block_steps == 150
+    state = prep.initial_state(0)
+    windowed, _ = prep.model.segment(state, prep.eph, 2)
+    whole = simulate.advance(prep, state, 600)
+    for a, b in zip(jax.tree_util.tree_leaves(windowed), jax.tree_util.tree_leaves(whole),
+                    strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
 def test_cli_run_writes_netcdf_summary_and_plot(tmp_path):
     from typer.testing import CliRunner
 

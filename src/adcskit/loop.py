@@ -26,13 +26,17 @@ One compiled program per scenario shape. Time advances by an integer step counte
 
 Multi-rate logic uses integer step counts only. The loop is ``lax.scan`` over logging
 intervals around a ``lax.fori_loop`` over steps; only the decimated log leaves it, so memory
-does not grow with the step count.
+does not grow with the step count. The steps read the ephemeris through a window of its rows
+taken once per block of steps (``adcskit.ephemeris.table.window``): with every buffer of the
+step small, XLA's CPU runtime runs the step's kernels in order instead of scheduling them as
+a task graph, which halves a single run's time.
 """
 
 import dataclasses
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from adcskit._linalg import mv
 from adcskit._pytree import pytree_dataclass, static
@@ -50,7 +54,13 @@ from adcskit.dynamics.rigid_body import (
     momentum_body_rate,
     rk4_step,
 )
-from adcskit.ephemeris.table import interpolate_packed, pack
+from adcskit.ephemeris.table import (
+    SMALL_BUFFER_BYTES,
+    interpolate_packed,
+    pack,
+    window,
+    window_rows,
+)
 
 #: the flight software's commands the loop itself executes (actuators add their own keys)
 LOOP_COMMANDS = ("deploy",)
@@ -103,6 +113,17 @@ class LoopModel:
         """(model, table): the model reading ``arrays`` packed into one table."""
         table, layout = pack(arrays)
         return dataclasses.replace(self, eph_layout=layout), table
+
+    @property
+    def block_steps(self) -> int:
+        """Steps per ephemeris window (``segment``): the longest divisor of an interval's steps
+        whose window keeps each key within ``SMALL_BUFFER_BYTES``, else the whole interval."""
+        width = max((int(np.prod(shape)) if shape else 1 for _, _, shape in self.eph_layout),
+                    default=1)
+        fits = [n for n in range(1, self.steps_per_log + 1) if self.steps_per_log % n == 0
+                and 8 * width * window_rows(n * self.step_s, self.ephemeris_step_s)
+                <= SMALL_BUFFER_BYTES]
+        return max(fits, default=self.steps_per_log)
 
     def needed_ephemeris(self) -> list:
         """The ephemeris columns the components and the controller read, and the orbit
@@ -316,18 +337,28 @@ class LoopModel:
         """n_log logging intervals; the log is taken at the start of each interval, after its
         sensors and flight software, so that a logged command is the one acting from that
         instant on. Returns (state, log). The step is written once (the log is a branch of
-        the first step of each interval), which keeps the compiled program half the size."""
+        the first step of each interval), which keeps the compiled program half the size. Each
+        interval runs in blocks of ``block_steps`` steps, each reading one ephemeris window."""
         blank = jax.tree_util.tree_map(
             lambda x: jnp.zeros(x.shape, x.dtype),
             jax.eval_shape(lambda s: self.outputs(self.before_step(s, eph), eph), state))
 
-        def step(i, carry):
+        block_steps = self.block_steps
+        rows = window_rows(block_steps * self.step_s, self.ephemeris_step_s)
+
+        def step(i, carry, eph_rows):
             s, out = carry
-            s = self.before_step(s, eph)
-            out = jax.lax.cond(i == 0, lambda: self.outputs(s, eph), lambda: out)
-            return self.propagate(s, eph), out
+            s = self.before_step(s, eph_rows)
+            out = jax.lax.cond(i == 0, lambda: self.outputs(s, eph_rows), lambda: out)
+            return self.propagate(s, eph_rows), out
+
+        def block(b, carry):
+            eph_rows = window(eph, self.eph_layout, self.ephemeris_step_s,
+                              carry[0].step * self.step_s, rows)
+            return jax.lax.fori_loop(
+                0, block_steps, lambda i, c: step(b * block_steps + i, c, eph_rows), carry)
 
         def interval(s, _):
-            return jax.lax.fori_loop(0, self.steps_per_log, step, (s, blank))
+            return jax.lax.fori_loop(0, self.steps_per_log // block_steps, block, (s, blank))
 
         return jax.lax.scan(interval, state, None, length=n_log)

@@ -9,6 +9,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from adcskit._pytree import pytree_dataclass, static
 from adcskit.constants import MU_EARTH
 from adcskit.ephemeris import atmosphere, igrf, orbit, sun
 from adcskit.ephemeris import onboard as ob
@@ -53,21 +54,67 @@ def pack(arrays: dict) -> tuple:
     for key, a in arrays.items():
         a = jnp.asarray(a, float)
         shape = a.shape[1:]
-        width = int(np.prod(shape)) if shape else 1
+        width = _width(shape)
         layout.append((key, start, shape))
         columns.append(a.reshape(a.shape[0], width))
         start += width
     return jnp.concatenate(columns, axis=1), tuple(layout)
 
 
-def interpolate_packed(table, layout: tuple, step_s, t) -> dict:
-    """Linear interpolation of a packed table at time t [s] (JAX, traceable)."""
+#: XLA's CPU runtime runs a loop body's kernels one after another, without scheduling them as a
+#: task graph, when no buffer they touch exceeds 512 bytes; the loop reads the ephemeris
+#: through windows of at most this size (a single run takes half the time).
+SMALL_BUFFER_BYTES = 512
+
+
+@pytree_dataclass
+class EphemerisWindow:
+    """Consecutive rows ``first``, ``first + 1``, ... of a packed table, one small array per
+    key: what the loop interpolates between the rows, read from the table once per block of
+    steps (``window``) so that the steps' kernels touch only small buffers."""
+
+    first: jnp.ndarray  # index of the window's first row in the table
+    columns: dict  # key -> (rows, width)
+    table_rows: int = static()
+
+
+def window_rows(span_s: float, step_s: float) -> int:
+    """Rows that linear interpolation reads on any [t0, t0 + span_s] from the row that holds
+    t0: floor(span/step) + 3 (the interval's fractional parts can add one row), and one more
+    for stage times rounded past the end."""
+    return math.floor(span_s / step_s) + 4
+
+
+def window(table, layout: tuple, step_s, t0, rows: int) -> EphemerisWindow:
+    """The ``rows`` rows of a packed table from the one that holds t0 [s] (the whole table
+    when it is shorter)."""
+    n = table.shape[0]
+    rows = min(rows, n)
+    first = jnp.clip(jnp.floor(t0 / step_s).astype(jnp.int64), 0, n - rows)
+    block = jax.lax.dynamic_slice_in_dim(table, first, rows, axis=0)
+    return EphemerisWindow(first, {key: block[:, start:start + _width(shape)]
+                                   for key, start, shape in layout}, n)
+
+
+def interpolate_packed(eph, layout: tuple, step_s, t) -> dict:
+    """Linear interpolation at time t [s] of a packed table, or of a window of it (the same
+    values, bit for bit, while t lies in the window's rows; JAX, traceable):
+    v = v_k + (x - k) (v_{k+1} - v_k), x = t / step_s, k = floor(x)."""
+    if not isinstance(eph, EphemerisWindow):
+        eph = window(eph, layout, step_s, 0.0, eph.shape[0])
     x = t / step_s
-    k = jnp.clip(jnp.floor(x).astype(jnp.int64), 0, table.shape[0] - 2)
-    rows = jax.lax.dynamic_slice_in_dim(table, k, 2, axis=0)
-    v = rows[0] + (x - k) * (rows[1] - rows[0])
-    return {key: v[start:start + (int(np.prod(shape)) if shape else 1)].reshape(shape)
-            for key, start, shape in layout}
+    k = jnp.clip(jnp.floor(x).astype(jnp.int64), 0, eph.table_rows - 2)
+    rows = next(iter(eph.columns.values())).shape[0]
+    j = jnp.clip(k - eph.first, 0, rows - 2)
+    out = {}
+    for key, _, shape in layout:
+        pair = jax.lax.dynamic_slice_in_dim(eph.columns[key], j, 2, axis=0)
+        out[key] = (pair[0] + (x - k) * (pair[1] - pair[0])).reshape(shape)
+    return out
+
+
+def _width(shape) -> int:
+    return int(np.prod(shape)) if shape else 1
 
 
 def truth_orbit(orb, t, ts, R_ei):
