@@ -43,3 +43,8 @@ def test_cylindrical_shadow_against_the_conical_model():
     disagree = eclipse != (nu < 0.5)
     assert disagree.sum() <= 8
     assert np.all((nu[disagree] > 0.0) & (nu[disagree] < 1.0))  # only inside the penumbra
+    # the traced (JAX) form of the same test gives the same samples
+    import jax.numpy as jnp
+
+    np.testing.assert_array_equal(
+        np.asarray(in_cylindrical_shadow(jnp.asarray(R), jnp.asarray(sun_hat))), eclipse)

@@ -9,6 +9,7 @@ axes in the inertial frame):
 """
 
 import jax.numpy as jnp
+import numpy as np
 
 from adcskit.constants import R_EARTH_EQUATORIAL
 
@@ -32,9 +33,11 @@ def orbit_frame(r_eci, v_eci, convention: str = "compass1"):
 
 def in_cylindrical_shadow(r_eci, sun_hat, r_earth=R_EARTH_EQUATORIAL):
     """True in eclipse: u_sh . r_hat > 0 and |r| |u_sh x r_hat| <= R_E, u_sh = -s_hat
-    (Gießelmann 2006, eq. 6.33-6.34)."""
-    r = jnp.linalg.norm(r_eci, axis=-1)
+    (Gießelmann 2006, eq. 6.33-6.34). In numpy for numpy arrays (a whole ephemeris at once),
+    else in JAX (traceable)."""
+    xp = np if isinstance(r_eci, np.ndarray) and isinstance(sun_hat, np.ndarray) else jnp
+    r = xp.linalg.norm(r_eci, axis=-1)
     r_hat = r_eci / r[..., None]
     u_sh = -sun_hat
-    night = jnp.sum(u_sh * r_hat, -1) > 0
-    return night & (r * jnp.linalg.norm(jnp.cross(u_sh, r_hat), axis=-1) <= r_earth)
+    night = xp.sum(u_sh * r_hat, -1) > 0
+    return night & (r * xp.linalg.norm(xp.cross(u_sh, r_hat), axis=-1) <= r_earth)

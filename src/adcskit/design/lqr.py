@@ -25,7 +25,6 @@ P F + F^T P - P G G^T P + Q = 0 (eq. 5.32), K = G^T P (eq. 5.31).
 import math
 
 import numpy as np
-from scipy.linalg import solve_continuous_are
 
 from adcskit.constants import R_EARTH_WGS72
 from adcskit.design.floquet import linear_monodromy, multipliers
@@ -77,6 +76,8 @@ def weighting_matrix(q, k1=0.001, k2=1e-5):
 
 
 def lqr_gain(F, G_avg, Q):
+    from scipy.linalg import solve_continuous_are  # here: loading a scenario needs no scipy
+
     P = solve_continuous_are(F, G_avg, Q, np.eye(G_avg.shape[1]))
     return G_avg.T @ P, P
 

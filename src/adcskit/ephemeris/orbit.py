@@ -7,7 +7,6 @@ from dataclasses import dataclass
 
 import erfa
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from adcskit.constants import J2_EARTH, MU_EARTH, OMEGA_EARTH, R_EARTH_EQUATORIAL
 from adcskit.ephemeris import time as timescales
@@ -106,6 +105,8 @@ def kepler_orbit_ode(el: KeplerElements, t_s, rtol=1e-12, atol=1e-12):
     (Pareschi et al. 2024, eq. 3-6), integrated with DOP853."""
     t_s = np.asarray(t_s, dtype=float)
     n, e = el.mean_motion, el.e
+    from scipy.integrate import solve_ivp  # here: only this integrator needs scipy
+
     sol = solve_ivp(
         lambda t, nu: n * (1 + e * np.cos(nu)) ** 2 / (1 - e**2) ** 1.5,
         (0.0, float(t_s[-1])), [el.nu], t_eval=t_s, method="DOP853", rtol=rtol, atol=atol,

@@ -197,7 +197,8 @@ def build_onboard(scenario, ts, r, v, b_eci, sun_hat) -> dict:
         b_ob = np.einsum("nji,nj->ni", R, b_ecef)
     else:
         b_ob = b_eci / np.linalg.norm(b_eci, axis=-1, keepdims=True)
-    eclipse = np.asarray(in_cylindrical_shadow(jnp.asarray(r_ob), jnp.asarray(sun_ob)), float)
+    eclipse = in_cylindrical_shadow(np.asarray(r_ob, float), np.asarray(sun_ob, float))
+    eclipse = eclipse.astype(float)
     return {"onboard_r_eci": r_ob, "onboard_v_eci": v_ob, "onboard_sun_eci": sun_ob,
             "onboard_b_eci": b_ob, "onboard_eclipse": eclipse}
 

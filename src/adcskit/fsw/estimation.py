@@ -44,7 +44,6 @@ import math
 
 import jax.numpy as jnp
 import numpy as np
-import scipy.linalg
 
 from adcskit._linalg import mm, mv
 from adcskit._pytree import pytree_dataclass, static
@@ -78,6 +77,8 @@ def farrenkopf_steady_state(sigma_v, sigma_u, sigma_n, dt) -> dict:
     the update and the bias one after it [rad, rad/s]."""
     Phi = np.array([[1.0, -dt], [0.0, 1.0]])
     H = np.array([[1.0, 0.0]])
+    import scipy.linalg  # here: building a loop without this steady state needs no scipy
+
     P_minus = scipy.linalg.solve_discrete_are(Phi.T, H.T, np.asarray(farrenkopf_process_noise(
         sigma_v, sigma_u, dt)), np.array([[sigma_n**2]]))
     K = P_minus @ H.T / (H @ P_minus @ H.T + sigma_n**2)

@@ -17,7 +17,6 @@
 
 import jax.numpy as jnp
 import numpy as np
-from scipy import signal
 
 from adcskit._pytree import pytree_dataclass
 from adcskit.dynamics.quaternion import cross_matrix
@@ -57,6 +56,8 @@ def butterworth(order: int, cutoff_rad_s: float, sample_time_s: float) -> Butter
     nyquist = np.pi / sample_time_s
     if not 0 < cutoff_rad_s < nyquist:
         raise ValueError(f"cutoff_rad_s = {cutoff_rad_s}: expected 0 < w_c < pi/Ts = {nyquist:.4g}")
+    from scipy import signal  # here: importing scipy.signal costs 0.3 s
+
     b, a = signal.butter(int(order), cutoff_rad_s / (2 * np.pi), btype="low",
                          fs=1.0 / sample_time_s)
     return Butterworth(jnp.asarray(b), jnp.asarray(a), jnp.asarray(signal.lfilter_zi(b, a)))
