@@ -9,6 +9,7 @@ chunks of a campaign compile once); ``run`` and ``run_batch`` return ``xarray.Da
 import dataclasses
 import functools
 import math
+import threading
 import time
 from dataclasses import dataclass
 
@@ -63,17 +64,19 @@ def prepare(scenario, controller=None, segment_s: float = 600.0) -> Prepared:
 
 
 _EPHEMERIS: dict = {}
+_CACHE_LOCK = threading.RLock()
 
 
 def _loop_ephemeris(scenario, duration: float, keys: tuple) -> dict:
     """The loop's ephemeris arrays, kept for the last few scenarios with the same orbit,
     epoch and environment (the chunks of a campaign build it once)."""
     key = (_ephemeris_key(scenario), duration, keys)
-    if key not in _EPHEMERIS:
-        if len(_EPHEMERIS) >= 4:
-            _EPHEMERIS.pop(next(iter(_EPHEMERIS)))
-        _EPHEMERIS[key] = _ephemeris_arrays(scenario, duration, keys)
-    return _EPHEMERIS[key]
+    with _CACHE_LOCK:  # campaign chunks on threads: the first builds it, the others wait
+        if key not in _EPHEMERIS:
+            if len(_EPHEMERIS) >= 4:
+                _EPHEMERIS.pop(next(iter(_EPHEMERIS)))
+            _EPHEMERIS[key] = _ephemeris_arrays(scenario, duration, keys)
+        return _EPHEMERIS[key]
 
 
 def _ephemeris_arrays(scenario, duration: float, keys: tuple) -> dict:
@@ -111,15 +114,28 @@ def _batch_axes(state: LoopState) -> LoopState:
 
 _COMPILED: dict = {}
 
+#: How XLA compiles the loop on a CPU. Its fusion emitters (the default) generate slower code
+#: for the loop's many small fused kernels than its elemental emitter; vectors of two float64
+#: keep every run's bits independent of the batch it runs in (wider vectors round the runs in
+#: their scalar remainder differently). Measured on a 2-core x86 machine: a 250-run batch
+#: 13.3 -> 9.1 ms per run (7.5 with the widest vectors), a single run unchanged, compilation
+#: 0.9 -> 0.7 s; results move by round-off (1e-11 relative after 600 s of closed loop).
+CPU_LOOP_OPTIONS = {"xla_cpu_use_fusion_emitters": False, "xla_cpu_prefer_vector_width": 128}
+
+
+def _loop_options() -> dict:
+    return CPU_LOOP_OPTIONS if jax.default_backend() == "cpu" else {}
+
 
 def _compiled(segment, *args):
     """Ahead-of-time compilation of ``segment`` for these arguments, cached on the function
     and the arguments' structure, shapes and dtypes (campaign chunks compile once)."""
     leaves, tree = jax.tree_util.tree_flatten(args)
     key = (segment, tree, tuple((jnp.shape(x), jnp.result_type(x)) for x in leaves))
-    if key not in _COMPILED:
-        _COMPILED[key] = segment.lower(*args).compile()
-    return _COMPILED[key]
+    with _CACHE_LOCK:
+        if key not in _COMPILED:
+            _COMPILED[key] = segment.lower(*args).compile(compiler_options=_loop_options())
+        return _COMPILED[key]
 
 
 def compile_segment(prep: Prepared, state: LoopState, in_axes=None):
