@@ -187,20 +187,33 @@ class CampaignError(ValueError):
     """A campaign that cannot start or resume; the message says why and what to do."""
 
 
-def _local(tasks, workers: int = 1) -> Iterator:
-    """In this process, or in ``workers`` spawned processes (one chunk each at a time)."""
+@contextlib.contextmanager
+def _local(workers: int = 1):
+    """Chunks in this process, or in ``workers`` spawned processes (one chunk each at a time).
+    The processes start at once and import the loop while the caller checks the draws."""
     if workers <= 1:
-        for task in tasks:
-            yield task, simulate_chunk(*task[1:])
+        yield lambda tasks: ((task, simulate_chunk(*task[1:])) for task in tasks)
         return
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
                              initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
-        futures = {pool.submit(simulate_chunk, *task[1:]): task for task in tasks}
-        for future in as_completed(futures):
-            yield futures[future], future.result()
+        for _ in range(workers):
+            pool.submit(_import_loop)
+
+        def run(tasks):
+            futures = {pool.submit(simulate_chunk, *task[1:]): task for task in tasks}
+            for future in as_completed(futures):
+                yield futures[future], future.result()
+
+        yield run
+
+
+def _import_loop() -> None:
+    """A worker's first task: the imports its chunks need."""
+    import adcskit.results.metrics  # noqa: F401
+    import adcskit.simulate  # noqa: F401
 
 
 def die_with_parent(parent_pid: int) -> None:
@@ -254,14 +267,19 @@ def _dask(address: str | None, tasks) -> Iterator:
             cluster.close()
 
 
-def executor_map(executor: str, workers: int = 1) -> Callable:
+@contextlib.contextmanager
+def executor_map(executor: str, workers: int = 1):
+    """A context giving ``run(tasks)``, an iterator of (task, chunk result) in completion
+    order; local workers start when the context opens."""
     if executor == "local":
-        return lambda tasks: _local(tasks, workers)
-    if executor == "dask":
-        return lambda tasks: _dask(None, tasks)
-    if executor.startswith("dask://"):
-        return lambda tasks: _dask(executor.removeprefix("dask://"), tasks)
-    raise CampaignError(f"--executor {executor!r}: expected local, dask or dask://HOST:PORT")
+        with _local(workers) as run:
+            yield run
+    elif executor == "dask":
+        yield lambda tasks: _dask(None, tasks)
+    elif executor.startswith("dask://"):
+        yield lambda tasks: _dask(executor.removeprefix("dask://"), tasks)
+    else:
+        raise CampaignError(f"--executor {executor!r}: expected local, dask or dask://HOST:PORT")
 
 
 def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str = "local",
@@ -306,15 +324,16 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
                                    "scenario_sha256": sha256_text(scenario_toml), "runs": runs,
                                    "chunk": chunk, "seed0": seed0, "controller": controller},
                              resume)
-        if base.dispersions:  # every draw valid before the first chunk starts
-            for seed in range(seed0, seed0 + runs):
-                realise(base, seed)
         n_chunks = math.ceil(runs / chunk)
         tasks = [(k, scenario_toml, list(range(seed0 + k * chunk,
                                                seed0 + min(runs, (k + 1) * chunk))), controller)
                  for k in range(n_chunks)]
         todo = [t for t in tasks if not _chunk_is_sound(out, manifest, t)]
-        summary = _compute(out, manifest, tasks, todo, executor, workers, progress)
+        with executor_map(executor, workers if todo else 1) as run_tasks:
+            if base.dispersions:  # every draw valid before the first chunk starts
+                for seed in range(seed0, seed0 + runs):
+                    realise(base, seed)
+            summary = _compute(out, manifest, tasks, todo, run_tasks, progress)
     summary.update({"scenario": base.name, "executor": executor, "chunk": chunk})
     write_json(summary, out / "summary.json")
     with xr.open_dataset(out / "campaign.nc", engine="h5netcdf") as ds:
@@ -322,14 +341,14 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
     return summary
 
 
-def _compute(out: Path, manifest: dict, tasks: list, todo: list, executor: str, workers: int,
+def _compute(out: Path, manifest: dict, tasks: list, todo: list, run_tasks: Callable,
              progress: Callable | None) -> dict:
     runs = manifest["runs"]
     done_runs = runs - sum(len(t[2]) for t in todo)
     if progress is not None:
         progress(done_runs, runs)
     t0 = time.perf_counter()
-    for task, result in executor_map(executor, workers)(todo):
+    for task, result in run_tasks(todo):
         path = _chunk_path(out, task[0])
         write_netcdf(result, path)
         manifest.setdefault("history_points", result.sizes["history_time"])

@@ -43,8 +43,9 @@ class Ephemeris:
                    "onboard_eclipse")
 
     def loop_arrays(self) -> dict:
-        """The arrays the attitude loop interpolates, as JAX arrays."""
-        return {k: jnp.asarray(getattr(self, k)) for k in self.LOOP_FIELDS}
+        """The arrays the attitude loop interpolates (float64 numpy; ``pack`` makes them one
+        JAX table)."""
+        return {k: np.asarray(getattr(self, k), float) for k in self.LOOP_FIELDS}
 
 
 def pack(arrays: dict) -> tuple:
@@ -52,13 +53,13 @@ def pack(arrays: dict) -> tuple:
     them with one gather; ``layout`` holds (key, first column, trailing shape)."""
     layout, columns, start = [], [], 0
     for key, a in arrays.items():
-        a = jnp.asarray(a, float)
+        a = np.asarray(a, float)
         shape = a.shape[1:]
         width = _width(shape)
         layout.append((key, start, shape))
         columns.append(a.reshape(a.shape[0], width))
         start += width
-    return jnp.concatenate(columns, axis=1), tuple(layout)
+    return jax.device_put(np.concatenate(columns, axis=1)), tuple(layout)
 
 
 #: XLA's CPU runtime runs a loop body's kernels one after another, without scheduling them as a
