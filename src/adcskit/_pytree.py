@@ -8,11 +8,19 @@ constants).
 import dataclasses
 
 import jax
+import numpy as np
 
 
 def static(default=dataclasses.MISSING):
     """A dataclass field that is part of the pytree structure, not a traced leaf."""
     return dataclasses.field(default=default, metadata={"static": True})
+
+
+def host_array(x, dtype=float):
+    """Host data (numbers, lists, numpy) as a device array: ``jax.device_put`` of the numpy
+    array, where ``jnp.asarray`` would compile a conversion for each new shape (about 20 ms
+    each when a model is built)."""
+    return jax.device_put(np.asarray(x, dtype))
 
 
 def pytree_dataclass(cls):

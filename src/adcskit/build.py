@@ -12,6 +12,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from adcskit._pytree import host_array
 from adcskit.component import LoopClock
 from adcskit.components import build_components
 from adcskit.constants import R_EARTH_IGRF, RAD_S_PER_RPM
@@ -76,7 +77,7 @@ def build_model(sc: Scenario, controller=None) -> LoopModel:
     I_s = np.asarray(sc.inertia)
     I_d = (np.asarray(sc.spacecraft.inertia_deployed_kg_m2)
            if sc.spacecraft.inertia_deployed_kg_m2 is not None else I_s)
-    inertia = jnp.asarray(np.stack([I_s, I_d]))
+    inertia = host_array(np.stack([I_s, I_d]))
     fsw = build_controller(sc) if controller is None else loop_controller(controller)
     if sc.fsw.estimator == "mekf":
         fsw = Estimated(build_estimator(sc, clock), fsw, sc.fsw.mekf.feeds_controller)

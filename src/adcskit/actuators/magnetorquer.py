@@ -26,7 +26,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from adcskit._linalg import mv
-from adcskit._pytree import pytree_dataclass, static
+from adcskit._pytree import host_array, pytree_dataclass, static
 from adcskit.component import Actuator, Signal
 from adcskit.scenario.common import ScenarioError
 from adcskit.scenario.schema import missing_message
@@ -81,7 +81,7 @@ class Magnetorquers(Actuator):
         constant in s."""
         limit = math.inf if table.max_dipole_am2 is None else table.max_dipole_am2
         return cls(  # no limit given: nothing may command the coils (see command)
-            jnp.full(3, np.asarray(limit, float)), table.quantisation_am2,
+            host_array(np.full(3, np.asarray(limit, float))), table.quantisation_am2,
             table.rate_limit_am2_s, table.noise_am2, table.time_constant_s,
             table.turns_area_m2 or math.inf, table.saturation,  # no N A given: no current
             noisy=table.noise_am2 > 0, lagged=table.time_constant_s > 0,

@@ -25,7 +25,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from adcskit._pytree import pytree_dataclass, static
+from adcskit._pytree import host_array, pytree_dataclass, static
 from adcskit.component import Actuator, Signal
 from adcskit.constants import RAD_S_PER_RPM
 
@@ -63,10 +63,10 @@ class ReactionWheels(Actuator):
         speed = (np.zeros(n) if table.initial_speed_rpm is None
                  else np.asarray(table.initial_speed_rpm, float) * RAD_S_PER_RPM)
         def per_wheel(value, scale=1.0):
-            return jnp.asarray(np.broadcast_to(np.asarray(value, float) * scale, (n,)))
+            return host_array(np.broadcast_to(np.asarray(value, float) * scale, (n,)))
 
         return cls(
-            jnp.asarray(axes / np.linalg.norm(axes, axis=1, keepdims=True)),
+            host_array(axes / np.linalg.norm(axes, axis=1, keepdims=True)),
             per_wheel(table.rotor_inertia_kg_m2),
             per_wheel(table.max_speed_rpm, RAD_S_PER_RPM),
             per_wheel(table.max_torque_nm), table.torque_rate_limit_nm_s, table.torque_noise_nm,

@@ -165,9 +165,7 @@ def draw_scenario(data: dict, dispersions: dict[str, Distribution], seed: int, v
 
 
 def _draw_once(data: dict, dispersions: dict[str, Distribution], rng) -> dict:
-    import copy
-
-    drawn = copy.deepcopy(data)
+    drawn = _copy_tree(data)
     for path, dist in dispersions.items():
         if path == "epoch_offset_s":
             offset = float(dist.draw(rng, ()))
@@ -185,6 +183,15 @@ def _draw_once(data: dict, dispersions: dict[str, Distribution], rng) -> dict:
             _combine(value, dist, rng)
         _set(drawn, path, np.asarray(out).tolist())
     return drawn
+
+
+def _copy_tree(data):
+    """A copy of a scenario's dict of dicts, lists and scalars (what deepcopy does, faster)."""
+    if isinstance(data, dict):
+        return {k: _copy_tree(v) for k, v in data.items()}
+    if isinstance(data, list):
+        return [_copy_tree(v) for v in data]
+    return data
 
 
 def _combine(value, dist: Distribution, rng):

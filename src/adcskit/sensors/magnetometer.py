@@ -18,7 +18,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from adcskit._linalg import mv
-from adcskit._pytree import pytree_dataclass, static
+from adcskit._pytree import host_array, pytree_dataclass, static
 from adcskit.component import Sensor, Signal
 from adcskit.constants import T_PER_NT
 from adcskit.sensors.noise import (
@@ -65,13 +65,13 @@ class Magnetometer(Sensor):
             kind, noise = "none", 0.0
         return cls(
             misalignment=misalignment_matrix(np.radians(table.misalignment_deg)),
-            scale_factor=jnp.asarray(table.scale_factor),
-            bias_t=jnp.asarray(table.bias_nt) * T_PER_NT,
-            periodic_amplitude_t=jnp.asarray(table.periodic_amplitude_nt) * T_PER_NT,
+            scale_factor=host_array(table.scale_factor),
+            bias_t=host_array(np.asarray(table.bias_nt) * T_PER_NT),
+            periodic_amplitude_t=host_array(np.asarray(table.periodic_amplitude_nt) * T_PER_NT),
             periodic_period_s=table.periodic_period_s or 1.0,  # none: the amplitude is zero
             periodic_phase_rad=math.radians(table.periodic_phase_deg), noise_t=noise,
             resolution_t=table.resolution_nt * T_PER_NT,
-            coil_coupling_t_per_am2=jnp.asarray(table.coil_coupling_t_per_am2), noise_kind=kind,
+            coil_coupling_t_per_am2=host_array(table.coil_coupling_t_per_am2), noise_kind=kind,
             period_steps=clock.steps(1 / rate), phase_steps=clock.fsw_phase_steps)
 
     def init(self):
