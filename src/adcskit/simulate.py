@@ -117,10 +117,13 @@ _COMPILED: dict = {}
 #: How XLA compiles the loop on a CPU. Its fusion emitters (the default) generate slower code
 #: for the loop's many small fused kernels than its elemental emitter; vectors of two float64
 #: keep every run's bits independent of the batch it runs in (wider vectors round the runs in
-#: their scalar remainder differently). Measured on a 2-core x86 machine: a 250-run batch
-#: 13.3 -> 9.1 ms per run (7.5 with the widest vectors), a single run unchanged, compilation
-#: 0.9 -> 0.7 s; results move by round-off (1e-11 relative after 600 s of closed loop).
-CPU_LOOP_OPTIONS = {"xla_cpu_use_fusion_emitters": False, "xla_cpu_prefer_vector_width": 128}
+#: their scalar remainder differently); without the YNNPACK library fusions a batch's small
+#: matrix products (the MEKF's 6x6) stay XLA loops. Measured on a 2-core x86 machine: a 250-run
+#: B-dot batch 13.3 -> 9.1 ms per run (7.5 with the widest vectors), a 250-run MEKF batch
+#: 91 -> 41-46 ms per run, a single run unchanged, compilation 0.9 -> 0.7 s (MEKF 3.5 ->
+#: 2.0 s); results move by round-off (1e-11 relative after 600 s of closed loop).
+CPU_LOOP_OPTIONS = {"xla_cpu_use_fusion_emitters": False, "xla_cpu_prefer_vector_width": 128,
+                    "xla_cpu_experimental_ynn_fusion_type": ""}
 
 
 def _loop_options() -> dict:
