@@ -36,7 +36,6 @@ import dataclasses
 
 import jax
 import jax.numpy as jnp
-import numpy as np
 
 from adcskit._linalg import mv
 from adcskit._pytree import pytree_dataclass, static
@@ -59,6 +58,7 @@ from adcskit.ephemeris.table import (
     interpolate_packed,
     pack,
     window,
+    window_bytes,
     window_rows,
 )
 
@@ -118,10 +118,8 @@ class LoopModel:
     def block_steps(self) -> int:
         """Steps per ephemeris window (``segment``): the longest divisor of an interval's steps
         whose window keeps each key within ``SMALL_BUFFER_BYTES``, else the whole interval."""
-        width = max((int(np.prod(shape)) if shape else 1 for _, _, shape in self.eph_layout),
-                    default=1)
         fits = [n for n in range(1, self.steps_per_log + 1) if self.steps_per_log % n == 0
-                and 8 * width * window_rows(n * self.step_s, self.ephemeris_step_s)
+                and window_bytes(self.eph_layout, n * self.step_s, self.ephemeris_step_s)
                 <= SMALL_BUFFER_BYTES]
         return max(fits, default=self.steps_per_log)
 

@@ -9,7 +9,6 @@ chunks of a campaign compile once); ``run`` and ``run_batch`` return ``xarray.Da
 import dataclasses
 import functools
 import math
-import threading
 import time
 from dataclasses import dataclass
 
@@ -64,19 +63,17 @@ def prepare(scenario, controller=None, segment_s: float = 600.0) -> Prepared:
 
 
 _EPHEMERIS: dict = {}
-_CACHE_LOCK = threading.RLock()
 
 
 def _loop_ephemeris(scenario, duration: float, keys: tuple) -> dict:
     """The loop's ephemeris arrays, kept for the last few scenarios with the same orbit,
     epoch and environment (the chunks of a campaign build it once)."""
     key = (_ephemeris_key(scenario), duration, keys)
-    with _CACHE_LOCK:  # campaign chunks on threads: the first builds it, the others wait
-        if key not in _EPHEMERIS:
-            if len(_EPHEMERIS) >= 4:
-                _EPHEMERIS.pop(next(iter(_EPHEMERIS)))
-            _EPHEMERIS[key] = _ephemeris_arrays(scenario, duration, keys)
-        return _EPHEMERIS[key]
+    if key not in _EPHEMERIS:
+        if len(_EPHEMERIS) >= 4:
+            _EPHEMERIS.pop(next(iter(_EPHEMERIS)))
+        _EPHEMERIS[key] = _ephemeris_arrays(scenario, duration, keys)
+    return _EPHEMERIS[key]
 
 
 def _ephemeris_arrays(scenario, duration: float, keys: tuple) -> dict:
@@ -135,10 +132,9 @@ def _compiled(segment, *args):
     and the arguments' structure, shapes and dtypes (campaign chunks compile once)."""
     leaves, tree = jax.tree_util.tree_flatten(args)
     key = (segment, tree, tuple((jnp.shape(x), jnp.result_type(x)) for x in leaves))
-    with _CACHE_LOCK:
-        if key not in _COMPILED:
-            _COMPILED[key] = segment.lower(*args).compile(compiler_options=_loop_options())
-        return _COMPILED[key]
+    if key not in _COMPILED:
+        _COMPILED[key] = segment.lower(*args).compile(compiler_options=_loop_options())
+    return _COMPILED[key]
 
 
 def compile_segment(prep: Prepared, state: LoopState, in_axes=None):

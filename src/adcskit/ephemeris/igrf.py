@@ -14,7 +14,7 @@ are linear in time between the 5-year epochs (secular variation, eq. 3.12), vali
 ``model="IGRF-10"`` takes the thesis's own coefficients (its Appendix D), valid 2005-2010.
 """
 
-from functools import cache
+from functools import cache, wraps
 from importlib import resources
 
 import erfa
@@ -159,6 +159,7 @@ BLOCK_POINTS = 4096
 def _in_blocks(field):
     """``field(r_ecef (N, 3), jd (N,), ...)`` evaluated BLOCK_POINTS points at a time: the same
     values (every point is independent), with temporaries bounded whatever N."""
+    @wraps(field)
     def blocked(r_ecef, jd, *args):
         r_ecef = np.asarray(r_ecef, float)
         jd = np.broadcast_to(np.asarray(jd, float), r_ecef.shape[:1])
@@ -167,8 +168,6 @@ def _in_blocks(field):
         return np.concatenate([field(r_ecef[k:k + BLOCK_POINTS], jd[k:k + BLOCK_POINTS], *args)
                                for k in range(0, len(r_ecef), BLOCK_POINTS)])
 
-    blocked.__doc__ = field.__doc__
-    blocked.__name__ = field.__name__
     return blocked
 
 

@@ -86,6 +86,12 @@ def window_rows(span_s: float, step_s: float) -> int:
     return math.floor(span_s / step_s) + 4
 
 
+def window_bytes(layout: tuple, span_s: float, step_s: float) -> int:
+    """Size [bytes] of the widest key's window over a span: ``window_rows`` float64 rows."""
+    width = max((_width(shape) for _, _, shape in layout), default=1)
+    return 8 * width * window_rows(span_s, step_s)
+
+
 def window(table, layout: tuple, step_s, t0, rows: int) -> EphemerisWindow:
     """The ``rows`` rows of a packed table from the one that holds t0 [s] (the whole table
     when it is shorter)."""
