@@ -83,7 +83,7 @@ def build_model(sc: Scenario, controller=None) -> LoopModel:
         fsw = Estimated(build_estimator(sc, clock), fsw, sc.fsw.mekf.feeds_controller)
     deploy = sc.spacecraft.deploy_time_s
     return LoopModel(
-        inertia=inertia, inertia_inv=jnp.linalg.inv(inertia),
+        inertia=inertia, inertia_inv=host_array(np.linalg.inv(np.stack([I_s, I_d]))),
         euler_tolerance=sc.dynamics.euler_switch_tolerance, sensors=parts["sensor"],
         actuators=parts["actuator"], disturbances=parts["disturbance"], controller=fsw,
         step_s=clock.step_s, ephemeris_step_s=sc.simulation.ephemeris_step_s,
