@@ -12,8 +12,8 @@ missing ones.
 the SHA-256 of every finished chunk. A resume with other parameters is refused; a chunk whose
 bytes, seeds, scenario or history length do not match the record is computed again. A lock
 (``DIR/campaign.lock``) keeps a second campaign from writing into the same folder, the draws of
-every run are validated before the first chunk starts, and worker processes die with their
-parent.
+every run are validated before the first chunk is written (local workers compute meanwhile and
+are stopped if a draw fails), and worker processes die with their parent.
 """
 
 import contextlib
@@ -190,30 +190,61 @@ class CampaignError(ValueError):
 @contextlib.contextmanager
 def _local(workers: int = 1):
     """Chunks in this process, or in ``workers`` spawned processes (one chunk each at a time).
-    The processes start at once and import the loop while the caller checks the draws."""
+    The processes start at once and import the loop; ``run(tasks)`` hands them the chunks at
+    once. Leaving the context by an exception ends the workers, chunks in flight included."""
     if workers <= 1:
         yield lambda tasks: ((task, simulate_chunk(*task[1:])) for task in tasks)
         return
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
-                             initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
-        for _ in range(workers):
-            pool.submit(_import_loop)
+    pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                               initializer=die_with_parent, initargs=(os.getpid(),))
+    for _ in range(workers):
+        pool.submit(_import_loop)
 
-        def run(tasks):
-            futures = {pool.submit(simulate_chunk, *task[1:]): task for task in tasks}
-            for future in as_completed(futures):
-                yield futures[future], future.result()
+    def run(tasks):
+        futures = {pool.submit(simulate_chunk, *task[1:]): task for task in tasks}
+        return ((futures[f], f.result()) for f in as_completed(futures))
 
+    try:
         yield run
+    except BaseException:
+        _stop(pool)
+        raise
+    # every chunk is in: the idle workers exit while this process writes the report
+    pool.shutdown(wait=False)
+
+
+def _stop(pool) -> None:
+    """End ``pool``'s workers now: pending chunks cancelled, running ones killed
+    (ProcessPoolExecutor has no public way to stop a running task before Python 3.14)."""
+    processes = list((pool._processes or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join()
 
 
 def _import_loop() -> None:
-    """A worker's first task: the imports its chunks need."""
+    """A worker's first task: the imports its chunks need. The worker later ends without the
+    interpreter's teardown (XLA's and the modules', ~0.4 s of CPU each, taken from the
+    parent's report): it holds no file, and its results have gone through the pipe."""
+    import atexit
+
     import adcskit.results.metrics  # noqa: F401
     import adcskit.simulate  # noqa: F401
+
+    atexit.register(_exit_at_once)  # last registered, first run
+
+
+def _exit_at_once() -> None:
+    import sys
+
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)
 
 
 def die_with_parent(parent_pid: int) -> None:
@@ -270,7 +301,8 @@ def _dask(address: str | None, tasks) -> Iterator:
 @contextlib.contextmanager
 def executor_map(executor: str, workers: int = 1):
     """A context giving ``run(tasks)``, an iterator of (task, chunk result) in completion
-    order; local workers start when the context opens."""
+    order; local workers start when the context opens and take the tasks when ``run`` is
+    called, the other executors when the iterator is first read."""
     if executor == "local":
         with _local(workers) as run:
             yield run
@@ -290,7 +322,6 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
     ``workers``: processes of the local executor. ``progress(done_runs, total_runs)`` is
     called after each chunk. ``controller``: ``package.module:factory`` of a user's
     controller (``adcskit.Controller``) replacing the scenario's ``[fsw]``."""
-    from adcskit.campaign.report import write_campaign_report
     from adcskit.scenario import load_scenario, realise, to_toml
     from adcskit.scenario.budget import memory_limit_bytes
     from adcskit.scenario.schema import MAX_SEED
@@ -330,10 +361,13 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
                  for k in range(n_chunks)]
         todo = [t for t in tasks if not _chunk_is_sound(out, manifest, t)]
         with executor_map(executor, workers if todo else 1) as run_tasks:
-            if base.dispersions:  # every draw valid before the first chunk starts
+            results = run_tasks(todo)  # local workers start on the chunks now
+            from adcskit.campaign.report import write_campaign_report  # matplotlib: ~0.5 s
+
+            if base.dispersions:  # every draw valid before the first chunk is written
                 for seed in range(seed0, seed0 + runs):
                     realise(base, seed)
-            summary = _compute(out, manifest, tasks, todo, run_tasks, progress)
+            summary = _compute(out, manifest, tasks, todo, results, progress)
     summary.update({"scenario": base.name, "executor": executor, "chunk": chunk})
     write_json(summary, out / "summary.json")
     with xr.open_dataset(out / "campaign.nc", engine="h5netcdf") as ds:
@@ -341,14 +375,14 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
     return summary
 
 
-def _compute(out: Path, manifest: dict, tasks: list, todo: list, run_tasks: Callable,
+def _compute(out: Path, manifest: dict, tasks: list, todo: list, results: Iterator,
              progress: Callable | None) -> dict:
     runs = manifest["runs"]
     done_runs = runs - sum(len(t[2]) for t in todo)
     if progress is not None:
         progress(done_runs, runs)
     t0 = time.perf_counter()
-    for task, result in run_tasks(todo):
+    for task, result in results:
         path = _chunk_path(out, task[0])
         write_netcdf(result, path)
         manifest.setdefault("history_points", result.sizes["history_time"])
