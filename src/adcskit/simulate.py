@@ -6,9 +6,11 @@ chunks of a campaign compile once); ``run`` and ``run_batch`` return ``xarray.Da
 (``adcskit.results``). Long runs go in segments so that a progress bar can follow them.
 """
 
+import contextlib
 import dataclasses
 import functools
 import math
+import os
 import time
 from dataclasses import dataclass
 
@@ -133,8 +135,41 @@ def _compiled(segment, *args):
     leaves, tree = jax.tree_util.tree_flatten(args)
     key = (segment, tree, tuple((jnp.shape(x), jnp.result_type(x)) for x in leaves))
     if key not in _COMPILED:
-        _COMPILED[key] = segment.lower(*args).compile(compiler_options=_loop_options())
+        lowered = segment.lower(*args)
+        with _compiling():
+            _COMPILED[key] = lowered.compile(compiler_options=_loop_options())
     return _COMPILED[key]
+
+
+_compile_lock_path: str | None = None  # set by share_compilations
+
+
+def share_compilations(folder) -> None:
+    """Let the processes that call this with the same ``folder`` (the workers of one
+    campaign) compile each loop program once: XLA's persistent cache in ``folder``, and one
+    compilation at a time across them (a lock file there), so that the second process to
+    reach a program loads the first one's executable (bit for bit the same) instead of
+    compiling it beside it. Lowering (tracing) still happens in each process."""
+    global _compile_lock_path
+    jax.config.update("jax_compilation_cache_dir", str(folder))
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+    _compile_lock_path = os.path.join(folder, "compile.lock")
+
+
+@contextlib.contextmanager
+def _compiling():
+    """Hold the lock of ``share_compilations`` while compiling, if it was called."""
+    if _compile_lock_path is None:
+        yield
+        return
+    import fcntl
+
+    with open(_compile_lock_path, "a") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
 
 
 def compile_segment(prep: Prepared, state: LoopState, in_axes=None):

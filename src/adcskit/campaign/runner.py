@@ -21,6 +21,7 @@ import hashlib
 import json
 import math
 import os
+import tempfile
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -198,22 +199,23 @@ def _local(workers: int = 1):
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
-                               initializer=die_with_parent, initargs=(os.getpid(),))
-    for _ in range(workers):
-        pool.submit(_import_loop)
+    with tempfile.TemporaryDirectory(prefix="adcskit-compile-") as compile_dir:
+        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=_start_worker, initargs=(os.getpid(), compile_dir))
+        for _ in range(workers):  # a process per task submitted to a busy pool: all start now
+            pool.submit(int)
 
-    def run(tasks):
-        futures = {pool.submit(simulate_chunk, *task[1:]): task for task in tasks}
-        return ((futures[f], f.result()) for f in as_completed(futures))
+        def run(tasks):
+            futures = {pool.submit(simulate_chunk, *task[1:]): task for task in tasks}
+            return ((futures[f], f.result()) for f in as_completed(futures))
 
-    try:
-        yield run
-    except BaseException:
-        _stop(pool)
-        raise
-    # every chunk is in: the idle workers exit while this process writes the report
-    pool.shutdown(wait=False)
+        try:
+            yield run
+        except BaseException:
+            _stop(pool)
+            raise
+        # every chunk is in: the idle workers exit while this process writes the report
+        pool.shutdown(wait=False)
 
 
 def _stop(pool) -> None:
@@ -227,15 +229,18 @@ def _stop(pool) -> None:
         process.join()
 
 
-def _import_loop() -> None:
-    """A worker's first task: the imports its chunks need. The worker later ends without the
-    interpreter's teardown (XLA's and the modules', ~0.4 s of CPU each, taken from the
+def _start_worker(parent_pid: int, compile_dir: str) -> None:
+    """A worker's start: it dies with its parent, imports the loop, compiles each program
+    once for the whole campaign (``adcskit.simulate.share_compilations``), and later ends
+    without the interpreter's teardown (XLA's and the modules', ~0.4 s of CPU, taken from the
     parent's report): it holds no file, and its results have gone through the pipe."""
     import atexit
 
+    die_with_parent(parent_pid)
     import adcskit.results.metrics  # noqa: F401
-    import adcskit.simulate  # noqa: F401
+    import adcskit.simulate
 
+    adcskit.simulate.share_compilations(compile_dir)
     atexit.register(_exit_at_once)  # last registered, first run
 
 
