@@ -6,7 +6,9 @@ and an assignment to a loaded scenario (``sc.simulation.step_s = -0.1``) is vali
 the same value in a TOML file would be, raising the same one-line ``ScenarioError``.
 """
 
+import functools
 import math
+import typing
 from datetime import UTC, datetime
 from typing import Annotated
 
@@ -57,17 +59,32 @@ class Strict(BaseModel):
                                 one_line(exc, type(self), self._path)) from None
 
     def label_tables(self, path: str = "", owner: _Owner | None = None) -> None:
-        """Record in every nested table its dotted path and its scenario (for assignments)."""
-        self._path, self._owner = path, owner
+        """Record in every nested table its dotted path and its scenario (for assignments).
+        Written to the private attributes directly and over the fields that can hold tables
+        only: a scenario's validation runs it on every table (half its time otherwise)."""
+        self.__pydantic_private__.update(_path=path, _owner=owner)
         owner = owner or _Owner(self)
-        for name in type(self).model_fields:
-            value = getattr(self, name)
+        for name in _table_fields(type(self)):
+            value = self.__dict__[name]
             children = value.items() if isinstance(value, dict) else enumerate(value) \
                 if isinstance(value, list) else [(None, value)]
             for key, child in children:
                 if isinstance(child, Strict):
                     sub = name if key is None else f"{name}.{key}"
                     child.label_tables(f"{path}.{sub}" if path else sub, owner)
+
+
+@functools.cache
+def _table_fields(cls) -> tuple[str, ...]:
+    """The fields of ``cls`` whose type can hold a table (a Strict model, alone, optional or
+    in a list or dict)."""
+    def holds_table(annotation) -> bool:
+        if isinstance(annotation, type) and issubclass(annotation, Strict):
+            return True
+        return any(holds_table(a) for a in typing.get_args(annotation))
+
+    return tuple(name for name, field in cls.model_fields.items()
+                 if holds_table(field.annotation))
 
 
 def echo(value) -> str:
