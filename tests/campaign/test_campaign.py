@@ -214,30 +214,6 @@ def test_draws_beyond_the_step_are_refused_before_any_chunk(tmp_path):
     assert not list((tmp_path / "chunks").glob("*.nc"))
 
 
-def test_a_failed_draw_ends_the_workers_that_took_the_chunks(tmp_path, monkeypatch):
-    """Local workers take the chunks while this process checks the draws: a draw that fails
-    there (seed 12 of 16, past the first chunks; the workers' own draws are sound) ends
-    them, and no chunk is written."""
-    import multiprocessing
-
-    import adcskit.scenario
-    from adcskit.scenario import ScenarioError
-
-    sound = adcskit.scenario.realise
-
-    def realise(base, seed=None):
-        if seed == 12:
-            raise ScenarioError("dispersions: seed 12: refused by the test")
-        return sound(base, seed)
-
-    monkeypatch.setattr(adcskit.scenario, "realise", realise)
-    earlier = set(multiprocessing.active_children())  # other tests' workers, maybe exiting
-    with pytest.raises(ScenarioError, match="seed 12: refused by the test"):
-        run_campaign(scenario(), 16, tmp_path, chunk=4, workers=2)
-    assert not list((tmp_path / "chunks").glob("*.nc"))
-    assert not set(multiprocessing.active_children()) - earlier
-
-
 def test_resume_with_other_runs_is_refused(reference):
     for runs in (12, 4):
         with pytest.raises(CampaignError, match=rf"runs differs .*\({runs}, was 6\)"):

@@ -12,8 +12,8 @@ missing ones.
 the SHA-256 of every finished chunk. A resume with other parameters is refused; a chunk whose
 bytes, seeds, scenario or history length do not match the record is computed again. A lock
 (``DIR/campaign.lock``) keeps a second campaign from writing into the same folder, the draws of
-every run are validated before the first chunk is written (local workers compute meanwhile and
-are stopped if a draw fails), and worker processes die with their parent.
+every run are validated before the first chunk starts, and worker processes die with their
+parent.
 """
 
 import contextlib
@@ -191,8 +191,7 @@ class CampaignError(ValueError):
 @contextlib.contextmanager
 def _local(workers: int = 1):
     """Chunks in this process, or in ``workers`` spawned processes (one chunk each at a time).
-    The processes start at once and import the loop; ``run(tasks)`` hands them the chunks at
-    once. Leaving the context by an exception ends the workers, chunks in flight included."""
+    The processes start at once and import the loop while the caller checks the draws."""
     if workers <= 1:
         yield lambda tasks: ((task, simulate_chunk(*task[1:])) for task in tasks)
         return
@@ -207,26 +206,16 @@ def _local(workers: int = 1):
 
         def run(tasks):
             futures = {pool.submit(simulate_chunk, *task[1:]): task for task in tasks}
-            return ((futures[f], f.result()) for f in as_completed(futures))
+            for future in as_completed(futures):
+                yield futures[future], future.result()
 
         try:
             yield run
         except BaseException:
-            _stop(pool)
+            pool.shutdown(wait=True, cancel_futures=True)
             raise
         # every chunk is in: the idle workers exit while this process writes the report
         pool.shutdown(wait=False)
-
-
-def _stop(pool) -> None:
-    """End ``pool``'s workers now: pending chunks cancelled, running ones killed
-    (ProcessPoolExecutor has no public way to stop a running task before Python 3.14)."""
-    processes = list((pool._processes or {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
-    for process in processes:
-        process.terminate()
-    for process in processes:
-        process.join()
 
 
 def _start_worker(parent_pid: int, compile_dir: str) -> None:
@@ -306,8 +295,7 @@ def _dask(address: str | None, tasks) -> Iterator:
 @contextlib.contextmanager
 def executor_map(executor: str, workers: int = 1):
     """A context giving ``run(tasks)``, an iterator of (task, chunk result) in completion
-    order; local workers start when the context opens and take the tasks when ``run`` is
-    called, the other executors when the iterator is first read."""
+    order; local workers start when the context opens."""
     if executor == "local":
         with _local(workers) as run:
             yield run
@@ -366,13 +354,13 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
                  for k in range(n_chunks)]
         todo = [t for t in tasks if not _chunk_is_sound(out, manifest, t)]
         with executor_map(executor, workers if todo else 1) as run_tasks:
-            results = run_tasks(todo)  # local workers start on the chunks now
-            from adcskit.campaign.report import write_campaign_report  # matplotlib: ~0.5 s
+            # imported while the local workers start: matplotlib takes ~0.5 s
+            from adcskit.campaign.report import write_campaign_report
 
-            if base.dispersions:  # every draw valid before the first chunk is written
+            if base.dispersions:  # every draw valid before the first chunk starts
                 for seed in range(seed0, seed0 + runs):
                     realise(base, seed)
-            summary = _compute(out, manifest, tasks, todo, results, progress)
+            summary = _compute(out, manifest, tasks, todo, run_tasks(todo), progress)
     summary.update({"scenario": base.name, "executor": executor, "chunk": chunk})
     write_json(summary, out / "summary.json")
     with xr.open_dataset(out / "campaign.nc", engine="h5netcdf") as ds:
