@@ -77,13 +77,13 @@ def build_model(sc: Scenario, controller=None) -> LoopModel:
     I_s = np.asarray(sc.inertia)
     I_d = (np.asarray(sc.spacecraft.inertia_deployed_kg_m2)
            if sc.spacecraft.inertia_deployed_kg_m2 is not None else I_s)
-    inertia = host_array(np.stack([I_s, I_d]))
+    inertia = np.stack([I_s, I_d])
     fsw = build_controller(sc) if controller is None else loop_controller(controller)
     if sc.fsw.estimator == "mekf":
         fsw = Estimated(build_estimator(sc, clock), fsw, sc.fsw.mekf.feeds_controller)
     deploy = sc.spacecraft.deploy_time_s
     return LoopModel(
-        inertia=inertia, inertia_inv=host_array(np.linalg.inv(np.stack([I_s, I_d]))),
+        inertia=host_array(inertia), inertia_inv=host_array(np.linalg.inv(inertia)),
         euler_tolerance=sc.dynamics.euler_switch_tolerance, sensors=parts["sensor"],
         actuators=parts["actuator"], disturbances=parts["disturbance"], controller=fsw,
         step_s=clock.step_s, ephemeris_step_s=sc.simulation.ephemeris_step_s,

@@ -360,7 +360,7 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
             if base.dispersions:  # every draw valid before the first chunk starts
                 for seed in range(seed0, seed0 + runs):
                     realise(base, seed)
-            summary = _compute(out, manifest, tasks, todo, run_tasks(todo), progress)
+            summary = _compute(out, manifest, tasks, todo, run_tasks, progress)
     summary.update({"scenario": base.name, "executor": executor, "chunk": chunk})
     write_json(summary, out / "summary.json")
     with xr.open_dataset(out / "campaign.nc", engine="h5netcdf") as ds:
@@ -368,14 +368,14 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
     return summary
 
 
-def _compute(out: Path, manifest: dict, tasks: list, todo: list, results: Iterator,
+def _compute(out: Path, manifest: dict, tasks: list, todo: list, run_tasks: Callable,
              progress: Callable | None) -> dict:
     runs = manifest["runs"]
     done_runs = runs - sum(len(t[2]) for t in todo)
     if progress is not None:
         progress(done_runs, runs)
     t0 = time.perf_counter()
-    for task, result in results:
+    for task, result in run_tasks(todo):
         path = _chunk_path(out, task[0])
         write_netcdf(result, path)
         manifest.setdefault("history_points", result.sizes["history_time"])
