@@ -201,7 +201,7 @@ def build_controller(sc: Scenario):
             q.gains if isinstance(q.gains, str) else "", None)
         if q.gains is None:
             K = jnp.asarray(default_lqr_gain(sc))
-        K = jnp.asarray(q.gains) if K is None else K
+        K = jnp.asarray(q.gains if K is None else K)
         return MagneticLQR(K, jnp.asarray(q.parasitic_dipole_am2), determination, ts,
                            math.cos(math.radians(q.nadir_cone_deg or 0.0)),  # no outage: unread
                            ideal_attitude=q.attitude == "ideal", outage=q.outage)

@@ -21,15 +21,16 @@
 """
 
 import jax.numpy as jnp
+import numpy as np
 
-K_LQR_COMPASS1 = jnp.array([
+K_LQR_COMPASS1 = np.array([
     [-9.0154, 0.0, 8.9811, -10889.0, 0.0, 5817.2],
     [0.0, -13.595, 0.0, 0.0, -9713.1, 0.0],
     [-9.0466, 0.0, -9.8674, 1534.7, 0.0, -15067.0],
 ])
 """Gießelmann (2006) eq. 7.8 (q = 20000): columns dq1..3, dq1'..3'."""
 
-K_LQR_REDUCED_YAW = jnp.array([
+K_LQR_REDUCED_YAW = np.array([
     [-13.0, 0.0, 0.0, -11000.0, 0.0, 5820.0],
     [0.0, -22.0, 0.0, 0.0, -9720.0, 0.0],
     [0.0, 0.0, -6.0, 1535.0, 0.0, -15070.0],

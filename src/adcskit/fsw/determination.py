@@ -14,10 +14,11 @@ valid = False and the identity quaternion; never NaN.
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from adcskit.dynamics.quaternion import quaternion_from_matrix
 
-_IDENTITY = jnp.array([0.0, 0.0, 0.0, 1.0])
+_IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
 DEGENERACY_TOL = 1e-9
 
 
