@@ -187,3 +187,26 @@ def test_shared_compilations_load_the_first_process_executable(tmp_path):
     assert hits_first == 0 and hits_second >= 1
     assert (tmp_path / "compile.lock").exists()
     np.testing.assert_array_equal(first, second)
+
+
+def test_a_batch_starts_from_each_runs_own_initial_state_bit_for_bit():
+    """``initial_states`` (one compiled call for a batch) against ``initial_state`` of each
+    run, stacked: inertial rates, an attitude relative to the orbit frame, Euler angles."""
+    import jax
+
+    from adcskit.build import initial_state, initial_states
+    from adcskit.scenario import realise
+    from adcskit.simulate import prepare, stack_states
+
+    for name in ("compass1-detumble", "compass1-lqr-ideal", "microsat-mission"):
+        base = load_scenario(name)
+        runs = [realise(base, seed) for seed in (3, 4, 5)]
+        model = prepare(runs[0]).model
+        one_by_one = stack_states([initial_state(model, sc, jax.random.PRNGKey(
+            sc.simulation.seed)) for sc in runs])
+        batch = initial_states(model, runs)
+        assert jax.tree_util.tree_structure(batch) == jax.tree_util.tree_structure(one_by_one)
+        for a, b in zip(jax.tree_util.tree_leaves(one_by_one), jax.tree_util.tree_leaves(batch),
+                        strict=True):
+            assert np.asarray(a).dtype == np.asarray(b).dtype
+            np.testing.assert_array_equal(np.asarray(a), np.asarray(b), err_msg=name)

@@ -5,6 +5,7 @@ The components come from the registry (``adcskit.components``); the mission asse
 scenario leaves them to adcskit (the normalised B-dot gain from the orbit and the inertia).
 """
 
+import dataclasses
 import functools
 import math
 
@@ -419,12 +420,28 @@ def _state(model: LoopModel, q, w0, key):
 
 
 def initial_state(model: LoopModel, sc: Scenario, key) -> LoopState:
-    """The loop state at t = 0 (two compiled calls, so that campaigns build thousands fast)."""
+    """The loop state at t = 0."""
+    return _state(model, *_initial_attitude(sc), key)
+
+
+def initial_states(model: LoopModel, runs: list, model_axis=None) -> LoopState:
+    """The batch state at t = 0 of ``runs`` (a leading run axis, one step counter), each
+    run's key from its seed: ``initial_state`` of every run, with one compiled call for the
+    batch. ``model_axis``: None for one model shared by the runs, 0 for a stacked one."""
+    q, w0 = (np.stack(x) for x in zip(*map(_initial_attitude, runs), strict=True))
+    keys = jax.vmap(jax.random.PRNGKey)(np.array([sc.simulation.seed for sc in runs]))
+    state = jax.vmap(_state, in_axes=(model_axis, 0, 0, 0))(model, q, w0, keys)
+    return dataclasses.replace(state, step=jnp.zeros((), jnp.int64))
+
+
+def _initial_attitude(sc: Scenario):
+    """(q_bn, w_bn) at t = 0 from the [initial] table (as given when it is inertial)."""
     ini = sc.initial
+    q, w = np.asarray(ini.q_bn, float), np.asarray(ini.w_bn_body_rad_s, float)
     relative = ini.relative_to != "inertial"
+    if ini.euler_312_deg is None and not relative:
+        return q, w
     A_on, w_on_o = _orbit_frame_at_epoch(sc) if relative else (np.eye(3), np.zeros(3))
-    q, w0 = _attitude_and_rate(np.asarray(ini.euler_312_deg or [0.0, 0.0, 0.0], float),
-                               np.asarray(ini.q_bn, float), np.asarray(ini.w_bn_body_rad_s, float),
-                               A_on, w_on_o, from_euler=ini.euler_312_deg is not None,
-                               relative=relative)
-    return _state(model, q, w0, key)
+    return _attitude_and_rate(np.asarray(ini.euler_312_deg or [0.0, 0.0, 0.0], float), q, w,
+                              A_on, w_on_o, from_euler=ini.euler_312_deg is not None,
+                              relative=relative)

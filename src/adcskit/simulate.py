@@ -18,7 +18,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from adcskit.build import build_model, initial_state
+from adcskit.build import build_model, initial_state, initial_states
 from adcskit.ephemeris.table import build_ephemeris, pack
 from adcskit.loop import LoopModel, LoopState
 from adcskit.results.dataset import make_dataset
@@ -272,9 +272,7 @@ def run_drawn(base: Scenario, runs: list, controller=None, progress=None):
         eph = _stack([pack(_ephemeris_arrays(sc, duration, layout_keys))[0] for sc in runs])
         eph_axis = 0
     model = models[0] if shared_model else _stack(models)
-    states = [initial_state(models[0 if shared_model else k], sc,
-                            jax.random.PRNGKey(sc.simulation.seed)) for k, sc in enumerate(runs)]
-    state = stack_states(states)
+    state = initial_states(model, runs, None if shared_model else 0)
     prep = dataclasses.replace(prep, scenario=base, model=model, eph=eph)
     _, logs, compile_s, wall_s = execute(prep, state, (None if shared_model else 0, eph_axis),
                                          progress)
