@@ -12,10 +12,15 @@ takes it from the Kepler solution.
     (make bench creates benchmarks/.bsk-venv with bsk==2.12.1)
 
 Prints one table and writes benchmarks/results/vs_basilisk.json. Figures: Basilisk's
-ExecuteSimulation time only (its imports and set-up excluded, which favours it); adcskit's
-compiled execution (compile time reported apart), single run best of --reps, a vmap batch,
+ExecuteSimulation time only (its imports and set-up excluded, which favours it), best of
+--reps; adcskit's compiled execution (compile time reported apart), single run best of --reps,
 and a --campaign-runs campaign through ``run_campaign`` with one worker process per core
-(their start-up and compilation, metrics and files included).
+(their start-up and compilation, metrics, files and report included). The three are measured
+back to back in each of --rounds rounds, so that each ratio divides figures taken seconds
+apart (the machine's speed drifts over minutes); the summary is the median over the rounds.
+Each round also runs the campaign's runs through the minimal loop of the case
+(``minimal_model``, C, one thread per core) and checks that it gives the same settling times.
+A vmap batch of --batch runs is timed once per field against the median Basilisk figure.
 """
 
 import argparse
@@ -102,10 +107,13 @@ def adcskit_campaign(field: str, runs: int, chunk: int) -> dict:
     return timed_campaign(scenario_from_dict(scenario_dict(field, dispersed=True)), runs, chunk)
 
 
-def timed_campaign(sc, runs: int, chunk: int) -> dict:
+def timed_campaign(sc, runs: int, chunk: int, keep: tuple = ()) -> dict:
     """``sc``'s campaign as ``adcskit campaign`` runs it, everything included: one worker
-    process per core, each compiling its own loop; its metrics, files and report."""
+    process per core, each compiling its own loop; its metrics, files and report. ``keep``:
+    per-run variables of campaign.nc returned (read after the timing)."""
     import os
+
+    import xarray as xr
 
     from adcskit.campaign import run_campaign
 
@@ -113,14 +121,95 @@ def timed_campaign(sc, runs: int, chunk: int) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         run_campaign(sc, runs, Path(tmp) / "c", chunk=chunk, workers=workers)
-        return {"runs": runs, "chunk": chunk, "workers": workers,
-                "total_s": time.perf_counter() - t0}
+        out = {"runs": runs, "chunk": chunk, "workers": workers,
+               "total_s": time.perf_counter() - t0}
+        with xr.open_dataset(Path(tmp) / "c" / "campaign.nc", engine="h5netcdf") as ds:
+            out.update({name: ds[name].values for name in keep})
+        return out
+
+
+def minimal_model(field: str, runs: int, campaign: dict | None = None) -> dict:
+    """The minimal loop of this case (``minimal_bdot.c``, compiled here with -O3, one thread
+    per core) on the campaign's runs: its wall time, everything in it included, and how far
+    its settling times are from the campaign's (``campaign``: ``timed_campaign`` keeping
+    ``detumble_time_s``). Empty when there is no C compiler."""
+    import os
+    import shutil
+
+    import jax
+
+    from adcskit.scenario import realise, scenario_from_dict
+    from adcskit.simulate import prepare
+
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        return {}
+    base = scenario_from_dict(scenario_dict(field, dispersed=True))
+    assert np.count_nonzero(base.inertia - np.diag(np.diag(base.inertia))) == 0  # as the C
+    prep = prepare(realise(base, 0))
+    sim, bdot = base.simulation, base.fsw.bdot
+    n_steps = round(base.duration_s / sim.step_s)
+    t = np.arange(2 * n_steps + 1) * (sim.step_s / 2)
+    env = jax.vmap(lambda t: prep.model.environment(prep.eph, t))(t)
+    world = np.concatenate([np.asarray(env["b_eci"]), np.asarray(env["r_eci"])], 1)
+    header = [sim.step_s, n_steps, round(sim.log_interval_s / sim.step_s),
+              round(base.fsw.period_s / sim.step_s), *np.diag(base.inertia), bdot.gain,
+              bdot.cutoff_rad_s, base.fsw.period_s,
+              float(np.max(base.actuators.magnetorquer.max_dipole_am2)),  # one for all axes
+              3.986004418e14, base.metrics.detumble_threshold_rad_s]
+    w0 = np.array([realise(base, base.simulation.seed + k).initial.w_bn_body_rad_s
+                   for k in range(runs)])
+    threads = os.cpu_count() or 1
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        subprocess.run([cc, "-O3", "-march=native", "-pthread", str(HERE / "minimal_bdot.c"),
+                        "-o", str(tmp / "minimal"), "-lm"], check=True)
+        np.concatenate([header, world.ravel()]).astype("<f8").tofile(tmp / "world.bin")
+        w0.astype("<f8").tofile(tmp / "initial.bin")
+        t0 = time.perf_counter()
+        subprocess.run([str(tmp / "minimal"), str(tmp / "world.bin"), str(tmp / "initial.bin"),
+                        str(tmp / "out.bin"), str(threads)], check=True, capture_output=True)
+        total_s = time.perf_counter() - t0
+        out = np.fromfile(tmp / "out.bin", "<f8").reshape(runs, 4)
+    r = {"runs": runs, "threads": threads, "total_s": total_s}
+    if campaign is not None:  # a second implementation of the same runs
+        settle = np.where(out[:, 3] < 0, np.nan, out[:, 3])
+        theirs = campaign["detumble_time_s"]
+        r["settling_times_equal"] = int(np.sum((settle == theirs)
+                                               | (np.isnan(settle) & np.isnan(theirs))))
+        rate = np.linalg.norm(out[:, :3], axis=1)
+        r["final_rate_max_relative_difference"] = float(
+            np.max(np.abs(rate / campaign["final_body_rate_rad_s"] - 1)))
+    return r
+
+
+def one_round(a, field: str) -> dict:
+    """Basilisk and adcskit measured back to back (seconds apart), and their ratios."""
+    r = {"basilisk": basilisk(a.bsk_python, field, a.reps),
+         "adcskit_single": adcskit_single(field, a.reps)}
+    bsk = r["basilisk"]["exec_s"]
+    r["single_speedup"] = bsk / r["adcskit_single"]["exec_s"]
+    if a.campaign_runs:
+        from adcskit.scenario import scenario_from_dict
+
+        keep = ("detumble_time_s", "final_body_rate_rad_s")
+        camp = timed_campaign(scenario_from_dict(scenario_dict(field, dispersed=True)),
+                              a.campaign_runs, a.chunk, keep)
+        minimal = minimal_model(field, a.campaign_runs, camp)
+        r["adcskit_campaign"] = {k: v for k, v in camp.items() if k not in keep}
+        r["campaign_throughput_ratio"] = a.campaign_runs * bsk / camp["total_s"]
+        if minimal:
+            r["minimal_model"] = minimal
+            r["campaign_over_minimal"] = camp["total_s"] / minimal["total_s"]
+    return r
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--bsk-python", default=str(HERE / ".bsk-venv" / "bin" / "python"))
     ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--rounds", type=int, default=3,
+                    help="paired rounds per field (Basilisk, single run, campaign)")
     ap.add_argument("--batch", type=int, default=100)
     ap.add_argument("--campaign-runs", type=int, default=1000)
     ap.add_argument("--chunk", type=int, default=250)
@@ -128,28 +217,33 @@ def main():
     a = ap.parse_args()
     results = {}
     for field in a.fields:
-        r = {"basilisk": basilisk(a.bsk_python, field, a.reps),
-             "adcskit_single": adcskit_single(field, a.reps),
-             "adcskit_batch": adcskit_batch(field, a.batch)}
-        if a.campaign_runs:
-            r["adcskit_campaign"] = adcskit_campaign(field, a.campaign_runs, a.chunk)
-        bsk = r["basilisk"]["exec_s"]
-        r["single_speedup"] = bsk / r["adcskit_single"]["exec_s"]
-        r["batch_throughput_ratio"] = (a.batch / r["adcskit_batch"]["total_s"]) / (1 / bsk)
-        if a.campaign_runs:
-            r["campaign_throughput_ratio"] = (
-                a.campaign_runs / r["adcskit_campaign"]["total_s"]) / (1 / bsk)
+        rounds = [one_round(a, field) for _ in range(a.rounds)]
+        r = {"rounds": rounds, "adcskit_batch": adcskit_batch(field, a.batch)}
+        bsk = float(np.median([x["basilisk"]["exec_s"] for x in rounds]))
+        r["batch_throughput_ratio"] = a.batch * bsk / r["adcskit_batch"]["total_s"]
+        for key in ("single_speedup", "campaign_throughput_ratio", "campaign_over_minimal"):
+            if key in rounds[0]:
+                r[key] = float(np.median([x[key] for x in rounds]))
         results[field] = r
         print(json.dumps({field: r}, indent=1), flush=True)
     out = HERE / "results"
     out.mkdir(exist_ok=True)
     (out / "vs_basilisk.json").write_text(json.dumps(results, indent=1) + "\n")
-    print("\nfield   basilisk exec  adcskit single  speedup  batch ratio  campaign ratio")
+    nan = float("nan")
+    print("\nround  field   basilisk exec  adcskit single  speedup  campaign  ratio  "
+          "minimal model  campaign/minimal")
     for field, r in results.items():
-        bsk, single = r["basilisk"]["exec_s"], r["adcskit_single"]["exec_s"]
-        print(f"{field:7s} {bsk:10.3f} s {single:11.3f} s"
-              f" {r['single_speedup']:8.1f}x {r['batch_throughput_ratio']:10.1f}x"
-              f" {r.get('campaign_throughput_ratio', float('nan')):12.1f}x")
+        for k, x in enumerate(r["rounds"], 1):
+            camp = x.get("adcskit_campaign", {}).get("total_s", nan)
+            print(f"{k:5d}  {field:7s} {x['basilisk']['exec_s']:10.3f} s "
+                  f"{x['adcskit_single']['exec_s']:11.3f} s {x['single_speedup']:8.1f}x "
+                  f"{camp:7.2f} s {x.get('campaign_throughput_ratio', nan):5.1f}x "
+                  f"{x.get('minimal_model', {}).get('total_s', nan):10.2f} s "
+                  f"{x.get('campaign_over_minimal', nan):12.2f}")
+        print(f"median {field:7s} single {r['single_speedup']:.1f}x, campaign "
+              f"{r.get('campaign_throughput_ratio', nan):.1f}x and "
+              f"{r.get('campaign_over_minimal', nan):.2f}x the minimal model, "
+              f"{a.batch}-run batch {r['batch_throughput_ratio']:.1f}x")
 
 
 if __name__ == "__main__":
