@@ -122,3 +122,24 @@ def test_every_public_name_resolves():
     for name in adcskit.__all__:
         assert getattr(adcskit, name) is not None
     assert importlib.import_module("adcskit.simulate").run is adcskit.run
+
+
+def test_the_loop_runs_on_one_xla_thread_unless_the_caller_chose():
+    """XLA's CPU client takes its pool size from PJRT_NPROC (or NPROC) when it starts: one
+    thread after ``import adcskit``, the caller's number when either variable is set."""
+    import os
+
+    code = ("import os, adcskit, adcskit.simulate, jax.numpy as jnp; jnp.ones(2) + 1; "
+            "names = [open(f'/proc/self/task/{t}/comm').read() for t in os.listdir("
+            "'/proc/self/task')] if os.path.isdir('/proc/self/task') else []; "
+            "print(os.environ.get('PJRT_NPROC'), sum('XLAEigen' in n for n in names))")
+    env = {k: v for k, v in os.environ.items() if k not in ("PJRT_NPROC", "NPROC")}
+
+    def run(**extra):
+        return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                              check=True, env={**env, **extra}).stdout.split()
+
+    ours, theirs, nproc = run(), run(PJRT_NPROC="3"), run(NPROC="2")
+    assert ours[0] == "1" and theirs[0] == "3" and nproc[0] == "None"
+    if sys.platform.startswith("linux"):  # the pool's threads
+        assert (ours[1], theirs[1], nproc[1]) == ("1", "3", "2")

@@ -1,7 +1,8 @@
 """adcskit: simulation and design toolkit for small-satellite ADCS.
 
 The public names are imported on first use, so that ``import adcskit`` and ``adcskit --help``
-stay fast; JAX is imported (and set to float64, ``jax_enable_x64``) when a simulation needs it.
+stay fast; JAX is imported (and set to float64, ``jax_enable_x64``) when a simulation needs it,
+and its CPU client runs on one thread unless ``PJRT_NPROC`` says otherwise.
 
 - ``load_scenario``, ``Scenario``, ``ScenarioError``: scenarios from presets, TOML or dicts;
 - ``run``, ``run_batch``, ``prepare``: simulate (``adcskit.simulate``);
@@ -18,6 +19,12 @@ import sys
 os.environ["JAX_ENABLE_X64"] = "1"
 if "jax" in sys.modules:
     sys.modules["jax"].config.update("jax_enable_x64", True)
+# XLA's CPU thread pool of one thread, unless the caller chose its size (PJRT_NPROC or NPROC,
+# read when JAX's CPU client starts, at the first computation): the loop runs its small kernels
+# one after another, and a second pool thread only hands each step's work back and forth (the
+# B-dot benchmark's single run 0.16 -> 0.125 s; a campaign's batches, a worker each, no change)
+if "PJRT_NPROC" not in os.environ and "NPROC" not in os.environ:
+    os.environ["PJRT_NPROC"] = "1"
 
 __version__ = "0.1.0"
 
