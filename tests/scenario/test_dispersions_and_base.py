@@ -121,3 +121,36 @@ def test_every_key_has_a_meaning():
     assert len(rows) > 150
     empty = [row.split("|")[1].strip() for row in rows if row.rstrip().endswith("|  |")]
     assert empty == []
+
+
+def test_a_draw_and_its_retries_leave_the_scenario_data_alone():
+    """``draw_scenario`` copies only the tables on the way to the drawn fields: a rejected
+    draw cannot leak into the next one, and the caller's dict stays as it was."""
+    import copy
+
+    from adcskit.scenario.dispersions import draw_scenario
+
+    sc = dispersed(**{"initial.w_bn_body_rad_s": {"distribution": "uniform", "low": -0.06,
+                                                  "high": 0.06, "apply": "set"},
+                      "spacecraft.inertia_kg_m2": {"distribution": "normal", "sigma": 0.05,
+                                                   "apply": "scale"}})
+    data = sc.model_dump(mode="json", exclude_none=True)
+    data["dispersions"] = {}
+    before = copy.deepcopy(data)
+    seen = []
+
+    def validate(drawn):  # rejects the first three draws, as an invalid scenario would be
+        seen.append(copy.deepcopy(drawn))
+        if len(seen) <= 3:
+            raise ValueError("rejected")
+        return drawn
+
+    drawn = draw_scenario(data, sc.dispersions, 7, validate)
+    assert data == before
+    assert len({str(s["initial"]["w_bn_body_rad_s"]) for s in seen}) == 4  # four draws
+    for s in seen:  # each draw differs from the data at its fields only
+        assert s["spacecraft"]["inertia_kg_m2"] != before["spacecraft"]["inertia_kg_m2"]
+        assert s["simulation"]["seed"] == 7
+        assert {k: v for k, v in s.items() if k not in ("initial", "spacecraft", "simulation")} \
+            == {k: v for k, v in before.items() if k not in ("initial", "spacecraft", "simulation")}
+    assert drawn == seen[-1]

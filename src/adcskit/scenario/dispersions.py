@@ -165,7 +165,7 @@ def draw_scenario(data: dict, dispersions: dict[str, Distribution], seed: int, v
 
 
 def _draw_once(data: dict, dispersions: dict[str, Distribution], rng) -> dict:
-    drawn = _copy_tree(data)
+    drawn = _copy_along(data, [*dispersions, "orbit.tle_line2", "simulation.seed"])
     for path, dist in dispersions.items():
         if path == "epoch_offset_s":
             offset = float(dist.draw(rng, ()))
@@ -185,13 +185,19 @@ def _draw_once(data: dict, dispersions: dict[str, Distribution], rng) -> dict:
     return drawn
 
 
-def _copy_tree(data):
-    """A copy of a scenario's dict of dicts, lists and scalars (what deepcopy does, faster)."""
-    if isinstance(data, dict):
-        return {k: _copy_tree(v) for k, v in data.items()}
-    if isinstance(data, list):
-        return [_copy_tree(v) for v in data]
-    return data
+def _copy_along(data: dict, paths: list[str]) -> dict:
+    """A copy of ``data`` (a dict of dicts) in which the dicts on the way to each path are new
+    and the rest is shared: a draw replaces the values at its paths and leaves ``data`` as it
+    was for the next draw (the validators read their input without changing it)."""
+    top = dict(data)
+    for path in paths:
+        node = top
+        for key in path.split(".")[:-1]:
+            if not isinstance(node.get(key), dict):
+                break
+            node[key] = dict(node[key])
+            node = node[key]
+    return top
 
 
 def _combine(value, dist: Distribution, rng):

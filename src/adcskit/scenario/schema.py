@@ -721,7 +721,8 @@ class Scenario(Strict):
         if self.spacecraft.deploy_time_s is not None and self.spacecraft.inertia_deployed_kg_m2 \
                 is None:
             raise ValueError("spacecraft.deploy_time_s needs spacecraft.inertia_deployed_kg_m2")
-        check_paths(self.dispersions, self.model_dump(mode="json"))
+        if self.dispersions:  # a drawn scenario has none: no dump of it to read
+            check_paths(self.dispersions, self.model_dump(mode="json"))
         lqr = self.fsw.lqr
         if self.fsw.controller == "magnetic-lqr" and (lqr.outage or lqr.attitude == "determined") \
                 and self.sensors.sun is None:
