@@ -180,7 +180,7 @@ def summary(ds: xr.Dataset, scenario) -> "dict | list[dict]":
         out["charge_consumed_c"] = float(ds["charge_c"].values[-1])
     out["disturbance_max_nm"] = {
         var.attrs["source"]: float(np.linalg.norm(var.values, axis=-1).max())
-        for var in ds.data_vars.values() if "source" in var.attrs}
+        for var in ds.variables.values() if "source" in var.attrs}  # Variables: no DataArrays
     if torque_free(scenario):
         out["conservation"] = conservation(ds, scenario.inertia)
     out.update({
