@@ -16,14 +16,25 @@ KEY_METRICS = ("detumble_time_s", "final_body_rate_rad_s", "nadir_error_deg_max"
                "wheel_speed_max_rpm_1", "wheel_speed_max_rpm_2")
 
 
+def _fixed_margins(fig, rows: int, cols: int, top_in: float = 0.35, gap_in: float = 0.7) -> None:
+    """Margins in inches that hold the tick labels and axis labels of these plots (matplotlib's
+    constrained layout, which measures every label, took half of the report's time)."""
+    width, height = fig.get_size_inches()
+    left, right, bottom, wgap = 0.85, 0.15, 0.6, 0.85
+    ax_h = (height - top_in - bottom - gap_in * (rows - 1)) / rows
+    ax_w = (width - left - right - wgap * (cols - 1)) / cols
+    fig.subplots_adjust(left=left / width, right=1 - right / width, bottom=bottom / height,
+                        top=1 - top_in / height, hspace=gap_in / ax_h, wspace=wgap / ax_w)
+
+
 def plot_metric_distributions(ds, path) -> bool:
     ok = ~ds["failed"].values.astype(bool)
     names = [n for n in KEY_METRICS if n in ds and np.isfinite(ds[n].values[ok]).any()]
     unreached = [n for n in KEY_METRICS if n in ds and n not in names]
     if not names:
         return False
-    fig, axes = plt.subplots(len(names), 2, figsize=(10, 2.6 * len(names)),
-                             constrained_layout=True, squeeze=False)
+    fig, axes = plt.subplots(len(names), 2, figsize=(10, 2.6 * len(names)), squeeze=False)
+    _fixed_margins(fig, len(names), 2, top_in=0.7 if unreached else 0.35)
     for (ax_h, ax_c), name in zip(axes, names, strict=True):
         x = ds[name].values[ok]
         x = np.sort(x[np.isfinite(x)])
@@ -43,7 +54,8 @@ def plot_metric_distributions(ds, path) -> bool:
     axes[0, 0].set_title(f"{ok.sum()} runs: histograms")
     if unreached:
         missing = ", ".join(label_from_name(n) for n in unreached)
-        fig.suptitle(f"reached by 0 of {ok.sum()} runs: {missing}", fontsize=9, color="tab:red")
+        fig.suptitle(f"reached by 0 of {ok.sum()} runs: {missing}", fontsize=9, color="tab:red",
+                     y=1 - 0.1 / fig.get_size_inches()[1], va="top")  # above the titles
     axes[0, 1].set_title("empirical CDFs")
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -55,7 +67,8 @@ def plot_envelopes(ds, path) -> None:
     ok = ~ds["failed"].values.astype(bool)
     t = ds["history_time"].values
     fig, axes = plt.subplots(len(names), 1, figsize=(9, 3.3 * len(names)), sharex=True,
-                             constrained_layout=True, squeeze=False)
+                             squeeze=False)
+    _fixed_margins(fig, len(names), 1, gap_in=0.35)
     for ax, name in zip(axes[:, 0], names, strict=True):
         x = ds[name].values[ok]
         p5, p50, p95 = np.percentile(x, [5, 50, 95], axis=0)
