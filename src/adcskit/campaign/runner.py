@@ -335,7 +335,7 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
     if seed0 + runs - 1 > MAX_SEED:
         raise CampaignError(f"--runs {runs}: seeds from {seed0} would pass {MAX_SEED}; "
                             "expected fewer runs or a smaller simulation.seed")
-    in_memory = runs * BYTES_PER_RUN / 2  # campaign.nc is assembled in memory
+    in_memory = runs * BYTES_PER_RUN  # campaign.nc is assembled in memory, beside the chunks
     if in_memory > memory_limit_bytes():
         raise CampaignError(f"--runs {runs}: campaign.nc would need about "
                             f"{in_memory / 2**30:.3g} GiB of memory; expected at most "
@@ -375,6 +375,7 @@ def _compute(out: Path, manifest: dict, tasks: list, todo: list, run_tasks: Call
     if progress is not None:
         progress(done_runs, runs)
     t0 = time.perf_counter()
+    read: dict = {}
     for task, result in run_tasks(todo):
         path = _chunk_path(out, task[0])
         write_netcdf(result, path)
@@ -383,7 +384,7 @@ def _compute(out: Path, manifest: dict, tasks: list, todo: list, run_tasks: Call
                                          "sha256": sha256_file(path)}
         write_json(manifest, out / "campaign.json")
         done_runs += len(task[2])
-        _assemble(out, manifest, tasks)
+        _assemble(out, manifest, tasks, read)
         if progress is not None:
             progress(done_runs, runs)
     if not todo:
@@ -485,13 +486,19 @@ def _chunk_is_sound(out: Path, manifest: dict, task) -> bool:
     return sound
 
 
-def _assemble(out: Path, manifest: dict, tasks: list) -> None:
+def _assemble(out: Path, manifest: dict, tasks: list, read: dict | None = None) -> None:
+    """campaign.nc from the finished chunks' files; ``read`` keeps each chunk as read (by its
+    name and SHA-256), so that assembling after every chunk reads each file once."""
+    read = {} if read is None else read
     parts = []
     for k, *_ in tasks:
         path = _chunk_path(out, k)
         if path.name in manifest["chunks"]:
-            with xr.open_dataset(path, engine="h5netcdf") as d:
-                parts.append(d.load())
+            key = (path.name, manifest["chunks"][path.name]["sha256"])
+            if key not in read:
+                with xr.open_dataset(path, engine="h5netcdf") as d:
+                    read[key] = d.load()
+            parts.append(read[key])
     ds = xr.concat(parts, dim="run", data_vars="all", coords="minimal", compat="override",
                    join="outer", combine_attrs="override")  # variables keep their units
     from adcskit import __version__
