@@ -360,16 +360,16 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
             if base.dispersions:  # every draw valid before the first chunk starts
                 for seed in range(seed0, seed0 + runs):
                     realise(base, seed)
-            summary = _compute(out, manifest, tasks, todo, run_tasks, progress)
+            summary, campaign = _compute(out, manifest, tasks, todo, run_tasks, progress)
     summary.update({"scenario": base.name, "executor": executor, "chunk": chunk})
     write_json(summary, out / "summary.json")
-    with xr.open_dataset(out / "campaign.nc", engine="h5netcdf") as ds:
-        write_campaign_report(ds.load(), summary, scenario_toml, out)
+    write_campaign_report(campaign, summary, scenario_toml, out)
     return summary
 
 
 def _compute(out: Path, manifest: dict, tasks: list, todo: list, run_tasks: Callable,
-             progress: Callable | None) -> dict:
+             progress: Callable | None) -> tuple[dict, xr.Dataset]:
+    """Compute and write the chunks still to do; (summary, campaign.nc as read back)."""
     runs = manifest["runs"]
     done_runs = runs - sum(len(t[2]) for t in todo)
     if progress is not None:
@@ -390,10 +390,11 @@ def _compute(out: Path, manifest: dict, tasks: list, todo: list, run_tasks: Call
     if not todo:
         _assemble(out, manifest, tasks)
     with xr.open_dataset(out / "campaign.nc", engine="h5netcdf") as ds:
-        summary = campaign_summary(ds.load())
+        campaign = ds.load()
+    summary = campaign_summary(campaign)
     summary.update({"wall_time_s_this_session": time.perf_counter() - t0,
                     "runs_computed_this_session": sum(len(t[2]) for t in todo)})
-    return summary
+    return summary, campaign
 
 
 def _warn_if_extrapolated(base) -> None:
