@@ -24,6 +24,7 @@ A vmap batch of --batch runs is timed once per field against the median Basilisk
 """
 
 import argparse
+import functools
 import json
 import subprocess
 import sys
@@ -101,10 +102,11 @@ def adcskit_batch(field: str, runs: int) -> dict:
             "exec_s": float(ds.attrs["wall_time_s"])}
 
 
-def adcskit_campaign(field: str, runs: int, chunk: int) -> dict:
+def adcskit_campaign(field: str, runs: int, chunk: int, keep: tuple = ()) -> dict:
     from adcskit.scenario import scenario_from_dict
 
-    return timed_campaign(scenario_from_dict(scenario_dict(field, dispersed=True)), runs, chunk)
+    return timed_campaign(scenario_from_dict(scenario_dict(field, dispersed=True)), runs, chunk,
+                          keep)
 
 
 def timed_campaign(sc, runs: int, chunk: int, keep: tuple = ()) -> dict:
@@ -130,42 +132,24 @@ def timed_campaign(sc, runs: int, chunk: int, keep: tuple = ()) -> dict:
 
 def minimal_model(field: str, runs: int, campaign: dict | None = None) -> dict:
     """The minimal loop of this case (``minimal_bdot.c``, compiled here with -O3, one thread
-    per core) on the campaign's runs: its wall time, everything in it included, and how far
-    its settling times are from the campaign's (``campaign``: ``timed_campaign`` keeping
-    ``detumble_time_s``). Empty when there is no C compiler."""
+    per core) on the campaign's runs: its wall time, everything in it included, and, given
+    ``campaign`` (``timed_campaign`` keeping ``detumble_time_s`` and
+    ``final_body_rate_rad_s``), how many settling times equal the campaign's and how far the
+    final rates are. Empty when there is no C compiler."""
     import os
     import shutil
-
-    import jax
-
-    from adcskit.scenario import realise, scenario_from_dict
-    from adcskit.simulate import prepare
 
     cc = shutil.which("cc") or shutil.which("gcc")
     if cc is None:
         return {}
-    base = scenario_from_dict(scenario_dict(field, dispersed=True))
-    assert np.count_nonzero(base.inertia - np.diag(np.diag(base.inertia))) == 0  # as the C
-    prep = prepare(realise(base, 0))
-    sim, bdot = base.simulation, base.fsw.bdot
-    n_steps = round(base.duration_s / sim.step_s)
-    t = np.arange(2 * n_steps + 1) * (sim.step_s / 2)
-    env = jax.vmap(lambda t: prep.model.environment(prep.eph, t))(t)
-    world = np.concatenate([np.asarray(env["b_eci"]), np.asarray(env["r_eci"])], 1)
-    header = [sim.step_s, n_steps, round(sim.log_interval_s / sim.step_s),
-              round(base.fsw.period_s / sim.step_s), *np.diag(base.inertia), bdot.gain,
-              bdot.cutoff_rad_s, base.fsw.period_s,
-              float(np.max(base.actuators.magnetorquer.max_dipole_am2)),  # one for all axes
-              3.986004418e14, base.metrics.detumble_threshold_rad_s]
-    w0 = np.array([realise(base, base.simulation.seed + k).initial.w_bn_body_rad_s
-                   for k in range(runs)])
+    world, w0 = _minimal_inputs(field, runs)
     threads = os.cpu_count() or 1
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         subprocess.run([cc, "-O3", "-march=native", "-pthread", str(HERE / "minimal_bdot.c"),
                         "-o", str(tmp / "minimal"), "-lm"], check=True)
-        np.concatenate([header, world.ravel()]).astype("<f8").tofile(tmp / "world.bin")
-        w0.astype("<f8").tofile(tmp / "initial.bin")
+        world.tofile(tmp / "world.bin")
+        w0.tofile(tmp / "initial.bin")
         t0 = time.perf_counter()
         subprocess.run([str(tmp / "minimal"), str(tmp / "world.bin"), str(tmp / "initial.bin"),
                         str(tmp / "out.bin"), str(threads)], check=True, capture_output=True)
@@ -183,6 +167,34 @@ def minimal_model(field: str, runs: int, campaign: dict | None = None) -> dict:
     return r
 
 
+@functools.cache
+def _minimal_inputs(field: str, runs: int):
+    """(WORLD.bin, INITIAL.bin) of ``minimal_bdot.c`` as little-endian float64 arrays: the
+    case's parameters and adcskit's orbit and field at the RK4 stage times, and the initial
+    rates of the campaign's runs (the same for every round)."""
+    import jax
+
+    from adcskit.scenario import realise, scenario_from_dict
+    from adcskit.simulate import prepare
+
+    base = scenario_from_dict(scenario_dict(field, dispersed=True))
+    assert np.count_nonzero(base.inertia - np.diag(np.diag(base.inertia))) == 0  # as the C
+    prep = prepare(realise(base, 0))
+    sim, bdot = base.simulation, base.fsw.bdot
+    n_steps = round(base.duration_s / sim.step_s)
+    t = np.arange(2 * n_steps + 1) * (sim.step_s / 2)
+    env = jax.vmap(lambda t: prep.model.environment(prep.eph, t))(t)
+    world = np.concatenate([np.asarray(env["b_eci"]), np.asarray(env["r_eci"])], 1)
+    header = [sim.step_s, n_steps, round(sim.log_interval_s / sim.step_s),
+              round(base.fsw.period_s / sim.step_s), *np.diag(base.inertia), bdot.gain,
+              bdot.cutoff_rad_s, base.fsw.period_s,
+              float(np.max(base.actuators.magnetorquer.max_dipole_am2)),  # one for all axes
+              3.986004418e14, base.metrics.detumble_threshold_rad_s]
+    w0 = np.array([realise(base, base.simulation.seed + k).initial.w_bn_body_rad_s
+                   for k in range(runs)])
+    return np.concatenate([header, world.ravel()]).astype("<f8"), w0.astype("<f8")
+
+
 def one_round(a, field: str) -> dict:
     """Basilisk and adcskit measured back to back (seconds apart), and their ratios."""
     r = {"basilisk": basilisk(a.bsk_python, field, a.reps),
@@ -190,11 +202,8 @@ def one_round(a, field: str) -> dict:
     bsk = r["basilisk"]["exec_s"]
     r["single_speedup"] = bsk / r["adcskit_single"]["exec_s"]
     if a.campaign_runs:
-        from adcskit.scenario import scenario_from_dict
-
         keep = ("detumble_time_s", "final_body_rate_rad_s")
-        camp = timed_campaign(scenario_from_dict(scenario_dict(field, dispersed=True)),
-                              a.campaign_runs, a.chunk, keep)
+        camp = adcskit_campaign(field, a.campaign_runs, a.chunk, keep)
         minimal = minimal_model(field, a.campaign_runs, camp)
         r["adcskit_campaign"] = {k: v for k, v in camp.items() if k not in keep}
         r["campaign_throughput_ratio"] = a.campaign_runs * bsk / camp["total_s"]
