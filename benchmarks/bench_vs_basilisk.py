@@ -14,8 +14,9 @@ takes it from the Kepler solution.
 Prints one table and writes benchmarks/results/vs_basilisk.json. Figures: Basilisk's
 ExecuteSimulation time only (its imports and set-up excluded, which favours it), best of
 --reps; adcskit's compiled execution (compile time reported apart), single run best of --reps,
-and a --campaign-runs campaign through ``run_campaign`` with one worker process per core
-(their start-up and compilation, metrics, files and report included). The three are measured
+and a --campaign-runs campaign through ``run_campaign`` in a fresh process that has imported
+``adcskit.campaign``, with one worker process per core (their start-up and compilation,
+metrics, files and report included). The three are measured
 back to back in each of --rounds rounds, so that each ratio divides figures taken seconds
 apart (the machine's speed drifts over minutes); the summary is the median over the rounds.
 Each round also runs the campaign's runs through the minimal loop of the case
@@ -109,25 +110,44 @@ def adcskit_campaign(field: str, runs: int, chunk: int, keep: tuple = ()) -> dic
                           keep)
 
 
+#: the timed campaign's process: a fresh Python that has imported ``adcskit.campaign``, as the
+#: ``adcskit campaign`` command has when it starts the campaign (XLA not started, so that its
+#: workers are forked); prints the wall time of ``run_campaign``
+_CAMPAIGN = """
+import sys, time
+from pathlib import Path
+from adcskit.campaign import run_campaign
+from adcskit.scenario import load_scenario
+toml, runs, chunk, out, workers = sys.argv[1:]
+t0 = time.perf_counter()
+run_campaign(load_scenario(toml), int(runs), Path(out), chunk=int(chunk), workers=int(workers))
+print(time.perf_counter() - t0)
+"""
+
+
 def timed_campaign(sc, runs: int, chunk: int, keep: tuple = ()) -> dict:
     """``sc``'s campaign as ``adcskit campaign`` runs it, everything included: one worker
-    process per core, each compiling its own loop; its metrics, files and report. ``keep``:
-    per-run variables of campaign.nc returned (read after the timing)."""
+    process per core, each compiling its own loop; its metrics, files and report (the
+    interpreter's start and ``import adcskit.campaign`` excluded). ``keep``: per-run
+    variables of campaign.nc returned (read after the timing)."""
     import os
 
     import xarray as xr
 
-    from adcskit.campaign import run_campaign
+    from adcskit.scenario import to_toml
 
     workers = os.cpu_count() or 1
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        run_campaign(sc, runs, Path(tmp) / "c", chunk=chunk, workers=workers)
-        out = {"runs": runs, "chunk": chunk, "workers": workers,
-               "total_s": time.perf_counter() - t0}
-        with xr.open_dataset(Path(tmp) / "c" / "campaign.nc", engine="h5netcdf") as ds:
-            out.update({name: ds[name].values for name in keep})
-        return out
+        toml, out = Path(tmp) / "s.toml", Path(tmp) / "c"
+        toml.write_text(to_toml(sc))
+        done = subprocess.run([sys.executable, "-c", _CAMPAIGN, str(toml), str(runs),
+                               str(chunk), str(out), str(workers)],
+                              capture_output=True, text=True, check=True)
+        result = {"runs": runs, "chunk": chunk, "workers": workers,
+                  "total_s": float(done.stdout.split()[-1])}
+        with xr.open_dataset(out / "campaign.nc", engine="h5netcdf") as ds:
+            result.update({name: ds[name].values for name in keep})
+        return result
 
 
 def minimal_model(field: str, runs: int, campaign: dict | None = None) -> dict:

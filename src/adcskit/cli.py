@@ -213,23 +213,33 @@ def campaign(
     columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                TextColumn("runs, {task.fields[rate]}"), TimeElapsedColumn(),
                TimeRemainingColumn())
-    with Progress(*columns, disable=quiet) as bar:
-        task = bar.add_task(sc.name, total=runs, rate="-")
-        start = {}
+    # the bar (and its refresh thread) starts with the first chunks, once the local workers
+    # are running: a process without other threads may fork them (see adcskit.campaign)
+    bar = Progress(*columns, disable=quiet)
+    task = bar.add_task(sc.name, total=runs, rate="-")
+    start = {}
 
-        def progress(done, total):
-            start.setdefault("done", done)
-            elapsed = time.perf_counter() - t0
-            rate = (done - start["done"]) / elapsed if elapsed > 0 else 0.0
-            bar.update(task, completed=done, total=total, rate=f"{rate:.1f} runs/s")
+    def progress(done, total):
+        if not start:
+            bar.start()
+            start["done"] = done
+        elapsed = time.perf_counter() - t0
+        rate = (done - start["done"]) / elapsed if elapsed > 0 else 0.0
+        bar.update(task, completed=done, total=total, rate=f"{rate:.1f} runs/s")
 
-        try:
-            summ = run_campaign(sc, runs, out, chunk=chunk, executor=executor, resume=resume,
-                                progress=progress,
-                                workers=(os.cpu_count() or 1) if workers is None else workers,
-                                controller=controller)
-        except (CampaignError, ScenarioError, OutputError) as exc:
-            _fail(str(exc))
+    summ, refused = None, None
+    try:
+        summ = run_campaign(sc, runs, out, chunk=chunk, executor=executor, resume=resume,
+                            progress=progress,
+                            workers=(os.cpu_count() or 1) if workers is None else workers,
+                            controller=controller)
+    except (CampaignError, ScenarioError, OutputError) as exc:
+        refused = str(exc)
+    finally:
+        if start:
+            bar.stop()
+    if refused is not None:
+        _fail(refused)
     if not quiet:
         table = Table(title=f"{summ['runs']} runs, {summ['failed']} failed")
         for col in ("metric", "unit", "runs", "p50", "p95", "p99", "max"):

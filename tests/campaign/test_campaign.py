@@ -104,6 +104,50 @@ def test_local_worker_processes_give_the_same_numbers(reference, tmp_path):
     assert_same_runs(load(reference[0]), load(tmp_path))
 
 
+FORKED_CAMPAIGN = """
+import fcntl, os, sys, time
+from pathlib import Path
+from adcskit.campaign import runner
+from adcskit.scenario import load_scenario
+
+toml, out = sys.argv[1], Path(sys.argv[2])
+assert runner._start_method() == "fork", runner._start_method()  # a fresh process
+runner.run_campaign(load_scenario(toml), 6, out / "campaign", chunk=2, workers=2)
+# a forked worker closes its copy of the campaign lock: the lock ends with the campaign
+with runner._locked(out):
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        runner._start_worker(os.getppid(), str(out))
+        os.write(w, b"1")
+        time.sleep(60)
+        os._exit(0)
+    os.read(r, 1)
+fd = os.open(out / "campaign.lock", os.O_RDWR)
+try:
+    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    print("lock free")
+except BlockingIOError:
+    print("lock held by the worker")
+os.kill(pid, 9)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="forks only on Linux")
+def test_forked_workers_give_the_same_numbers_and_keep_no_lock(reference, tmp_path):
+    """A process that has not started XLA forks its workers (they begin with its imports);
+    the runs are those of one process, and no worker keeps the campaign's lock."""
+    from adcskit.scenario import to_toml
+
+    toml = tmp_path / "s.toml"
+    toml.write_text(to_toml(scenario()))
+    done = subprocess.run([sys.executable, "-c", FORKED_CAMPAIGN, str(toml), str(tmp_path)],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split("\n")[-2] == "lock free"
+    assert_same_runs(load(reference[0]), load(tmp_path / "campaign"))
+
+
 def test_dask_local_cluster_gives_the_same_numbers(reference, tmp_path):
     pytest.importorskip("dask.distributed")
     run_campaign(scenario(), 6, tmp_path, chunk=3, executor="dask")
@@ -204,14 +248,19 @@ def test_epoch_and_raan_dispersions_give_each_run_its_own_ephemeris():
     assert not np.allclose(batch["r_eci"].values[0], batch["r_eci"].values[1])
 
 
-def test_draws_beyond_the_step_are_refused_before_any_chunk(tmp_path):
+@pytest.mark.parametrize("workers", [1, 2])
+def test_draws_beyond_the_step_are_refused_before_any_chunk(tmp_path, workers):
+    """Refused before a chunk is written, and with worker processes, none is left running."""
+    import multiprocessing
+
     from adcskit.scenario import ScenarioError
 
     wild = {"initial.w_bn_body_rad_s": {"distribution": "normal", "sigma": 40.0,
                                         "apply": "set"}}
     with pytest.raises(ScenarioError, match="100 draws in a row.*rad per step"):
-        run_campaign(scenario(**wild), 8, tmp_path, chunk=4)
+        run_campaign(scenario(**wild), 8, tmp_path, chunk=4, workers=workers)
     assert not list((tmp_path / "chunks").glob("*.nc"))
+    assert not multiprocessing.active_children()
 
 
 def test_resume_with_other_runs_is_refused(reference):

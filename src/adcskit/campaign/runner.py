@@ -12,7 +12,7 @@ missing ones.
 the SHA-256 of every finished chunk. A resume with other parameters is refused; a chunk whose
 bytes, seeds, scenario or history length do not match the record is computed again. A lock
 (``DIR/campaign.lock``) keeps a second campaign from writing into the same folder, the draws of
-every run are validated before the first chunk starts, and worker processes die with their
+every run are validated before the first chunk is written, and worker processes die with their
 parent.
 """
 
@@ -190,42 +190,74 @@ class CampaignError(ValueError):
 
 @contextlib.contextmanager
 def _local(workers: int = 1):
-    """Chunks in this process, or in ``workers`` spawned processes (one chunk each at a time).
-    The processes start at once and import the loop while the caller checks the draws."""
+    """Chunks in this process, or in ``workers`` processes (one chunk each at a time) that
+    start at once: forked where ``_start_method`` finds it safe (they begin with this
+    process's imports), spawned otherwise (they import the loop while the caller checks the
+    draws). ``run(tasks)`` hands all the chunks to the workers at once and returns their
+    results in completion order; on an error the workers end at once, running chunks too."""
     if workers <= 1:
         yield lambda tasks: ((task, simulate_chunk(*task[1:])) for task in tasks)
         return
     import multiprocessing
+    import sys
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
+    method = _start_method()
+    if method == "fork":
+        xr.Dataset({"x": ("x", np.zeros(1))})  # xarray's first Dataset imports dask.array if
+        # installed (0.4 s): here once, not in every worker
+        sys.stdout.flush()  # a child would write out what is still buffered a second time
+        sys.stderr.flush()
     with tempfile.TemporaryDirectory(prefix="adcskit-compile-") as compile_dir:
-        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context(method),
                                    initializer=_start_worker, initargs=(os.getpid(), compile_dir))
         for _ in range(workers):  # a process per task submitted to a busy pool: all start now
             pool.submit(int)
 
         def run(tasks):
             futures = {pool.submit(simulate_chunk, *task[1:]): task for task in tasks}
-            for future in as_completed(futures):
-                yield futures[future], future.result()
+            return ((futures[f], f.result()) for f in as_completed(futures))
 
         try:
             yield run
         except BaseException:
+            for process in list(getattr(pool, "_processes", {}).values()):
+                process.terminate()  # a refused or interrupted campaign waits for no chunk
             pool.shutdown(wait=True, cancel_futures=True)
             raise
         # every chunk is in: the idle workers exit while this process writes the report
         pool.shutdown(wait=False)
 
 
+def _start_method() -> str:
+    """How the local workers start: "fork" on Linux when it is safe, so that they begin with
+    this process's imports instead of 2.3 s of CPU each; "spawn" otherwise. Safe means no
+    other thread of this process runs Python and XLA has not started here (its client is
+    multithreaded; a fork copies only the forking thread)."""
+    import sys
+    import threading
+
+    if not sys.platform.startswith("linux") or threading.active_count() > 1:
+        return "spawn"
+    try:
+        from jax._src.xla_bridge import backends_are_initialized
+    except ImportError:  # another JAX: do not guess
+        return "spawn"
+    return "spawn" if backends_are_initialized() else "fork"
+
+
 def _start_worker(parent_pid: int, compile_dir: str) -> None:
-    """A worker's start: it dies with its parent, imports the loop, compiles each program
-    once for the whole campaign (``adcskit.simulate.share_compilations``), and later ends
-    without the interpreter's teardown (XLA's and the modules', ~0.4 s of CPU, taken from the
-    parent's report): it holds no file, and its results have gone through the pipe."""
+    """A worker's start: it dies with its parent, closes the campaign locks a fork copied,
+    imports the loop (a forked worker has it), compiles each program once for the whole
+    campaign (``adcskit.simulate.share_compilations``), and later ends without the
+    interpreter's teardown (XLA's and the modules', ~0.4 s of CPU, taken from the parent's
+    report): it holds no file, and its results have gone through the pipe."""
     import atexit
 
     die_with_parent(parent_pid)
+    for fd in _HELD_LOCKS:
+        os.close(fd)
+    _HELD_LOCKS.clear()
     import adcskit.results.metrics  # noqa: F401
     import adcskit.simulate
 
@@ -354,29 +386,32 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
                  for k in range(n_chunks)]
         todo = [t for t in tasks if not _chunk_is_sound(out, manifest, t)]
         with executor_map(executor, workers if todo else 1) as run_tasks:
-            # imported while the local workers start: matplotlib takes ~0.5 s
+            results = run_tasks(todo)  # the local workers start on the first chunks
+            # meanwhile: the report's import (matplotlib, ~0.5 s) and the check that every
+            # draw is valid before the first chunk is written
             from adcskit.campaign.report import write_campaign_report
 
-            if base.dispersions:  # every draw valid before the first chunk starts
+            if base.dispersions:
                 for seed in range(seed0, seed0 + runs):
                     realise(base, seed)
-            summary, campaign = _compute(out, manifest, tasks, todo, run_tasks, progress)
+            summary, campaign = _compute(out, manifest, tasks, todo, results, progress)
     summary.update({"scenario": base.name, "executor": executor, "chunk": chunk})
     write_json(summary, out / "summary.json")
     write_campaign_report(campaign, summary, scenario_toml, out)
     return summary
 
 
-def _compute(out: Path, manifest: dict, tasks: list, todo: list, run_tasks: Callable,
+def _compute(out: Path, manifest: dict, tasks: list, todo: list, results: Iterator,
              progress: Callable | None) -> tuple[dict, xr.Dataset]:
-    """Compute and write the chunks still to do; (summary, campaign.nc as read back)."""
+    """Write the chunks still to do as ``results`` gives them ((task, chunk) pairs);
+    (summary, campaign.nc as read back)."""
     runs = manifest["runs"]
     done_runs = runs - sum(len(t[2]) for t in todo)
     if progress is not None:
         progress(done_runs, runs)
     t0 = time.perf_counter()
     read: dict = {}
-    for task, result in run_tasks(todo):
+    for task, result in results:
         path = _chunk_path(out, task[0])
         write_netcdf(result, path)
         manifest.setdefault("history_points", result.sizes["history_time"])
@@ -429,9 +464,16 @@ def _locked(out: Path):
         except BlockingIOError:
             raise CampaignError(f"{out}: another campaign is writing into it (campaign.lock "
                                 "is held); expected one campaign per folder") from None
+        _HELD_LOCKS.add(fd)
         yield
     finally:
+        _HELD_LOCKS.discard(fd)
         os.close(fd)
+
+
+#: descriptors of the campaign locks this process holds: a forked worker closes its copies,
+#: which would otherwise hold the lock on after the campaign (flock follows the descriptor)
+_HELD_LOCKS: set[int] = set()
 
 
 def _manifest(out: Path, wanted: dict, resume: bool) -> dict:
