@@ -111,7 +111,9 @@ from adcskit.campaign import runner
 from adcskit.scenario import load_scenario
 
 toml, out = sys.argv[1], Path(sys.argv[2])
-assert runner._start_method() == "fork", runner._start_method()  # a fresh process
+assert "jax" not in sys.modules and runner._start_method() == "fork"
+import jax
+assert runner._start_method() == "fork"  # imported, XLA not started
 runner.run_campaign(load_scenario(toml), 6, out / "campaign", chunk=2, workers=2)
 # a forked worker closes its copy of the campaign lock: the lock ends with the campaign
 with runner._locked(out):
@@ -130,6 +132,8 @@ try:
 except BlockingIOError:
     print("lock held by the worker")
 os.kill(pid, 9)
+jax.numpy.zeros(1)
+assert runner._start_method() == "spawn"  # XLA's threads are running
 """
 
 

@@ -239,6 +239,8 @@ def _start_method() -> str:
 
     if not sys.platform.startswith("linux") or threading.active_count() > 1:
         return "spawn"
+    if "jax" not in sys.modules:  # not even imported (the command line's case): the workers
+        return "fork"  # import it themselves, side by side
     try:
         from jax._src.xla_bridge import backends_are_initialized
     except ImportError:  # another JAX: do not guess
