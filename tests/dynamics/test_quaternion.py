@@ -63,3 +63,13 @@ def test_kinematics_match_matrix_exponential():
         q = q + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     expected = expm(-np.asarray(cross_matrix(jnp.asarray(w))) * h * n) @ np.asarray(A0)
     np.testing.assert_allclose(attitude_matrix(q), expected, atol=1e-12)
+
+
+def test_host_arrays_are_computed_in_numpy_with_the_same_bits():
+    """Without a JAX argument attitude_matrix and cross_matrix compute in NumPy (no kernel to
+    compile while a model is built), and give the bits of the JAX computation."""
+    q = random_quaternions(1000)
+    for f, x in [(attitude_matrix, q), (cross_matrix, q[:, :3])]:
+        host, device = f(x), f(jnp.asarray(x))
+        assert type(host) is np.ndarray and not isinstance(device, np.ndarray), f.__name__
+        np.testing.assert_array_equal(host, np.asarray(device), err_msg=f.__name__)

@@ -8,23 +8,35 @@ the attitude matrix ``A_BN`` that maps inertial components to body components
 
 with the cross-product matrix ``[a x] b = a x b`` (Gießelmann 2006, eq. 2.12). The kinematics
 (Gießelmann 2006, eq. 2.14-2.15) are ``q' = 1/2 Omega(w) q`` with ``w = w_bn_body``. Every
-function accepts leading batch dimensions.
+function accepts leading batch dimensions. ``cross_matrix`` and ``attitude_matrix`` compute in
+NumPy when their argument is not a JAX array (constants of the model as it is built, metrics
+of logged results), with the same bits: an eager JAX operation compiles a kernel the first
+time a process meets its shape, ~40 ms each. (Division and norms would not keep the bits:
+XLA rounds them differently from NumPy in the last place.)
 """
 
+import jax
 import jax.numpy as jnp
+import numpy as np
 
 from adcskit._linalg import mv
 
 
+def _xp(*arrays):
+    """jax.numpy if any argument is a JAX array (a tracer inside the loop), else NumPy."""
+    return jnp if any(isinstance(a, jax.Array) for a in arrays) else np
+
+
 def cross_matrix(a):
     """[a x], so that ``cross_matrix(a) @ b == cross(a, b)`` (Gießelmann 2006, eq. 2.12)."""
+    xp = _xp(a)
     a1, a2, a3 = a[..., 0], a[..., 1], a[..., 2]
-    z = jnp.zeros_like(a1)
-    return jnp.stack(
+    z = xp.zeros_like(a1)
+    return xp.stack(
         [
-            jnp.stack([z, -a3, a2], -1),
-            jnp.stack([a3, z, -a1], -1),
-            jnp.stack([-a2, a1, z], -1),
+            xp.stack([z, -a3, a2], -1),
+            xp.stack([a3, z, -a1], -1),
+            xp.stack([-a2, a1, z], -1),
         ],
         -2,
     )
@@ -32,10 +44,11 @@ def cross_matrix(a):
 
 def attitude_matrix(q):
     """A_BN(q) = (q4^2 - |q_v|^2) I + 2 q_v q_v^T - 2 q4 [q_v x]  (Gießelmann 2006, eq. 2.11)."""
+    xp = _xp(q)
     qv, q4 = q[..., :3], q[..., 3]
-    eye = jnp.eye(3, dtype=q.dtype)
+    eye = xp.eye(3, dtype=q.dtype)
     return (
-        (q4**2 - jnp.sum(qv**2, -1))[..., None, None] * eye
+        (q4**2 - xp.sum(qv**2, -1))[..., None, None] * eye
         + 2.0 * qv[..., :, None] * qv[..., None, :]
         - 2.0 * q4[..., None, None] * cross_matrix(qv)
     )

@@ -119,4 +119,4 @@ class Guidance:
 
 def inertial_frame(q_target):
     """A_RN of a fixed quaternion (scalar last)."""
-    return attitude_matrix(jnp.asarray(q_target, float))
+    return attitude_matrix(np.asarray(q_target, float))

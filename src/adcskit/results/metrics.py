@@ -52,12 +52,10 @@ def target_frame(scenario) -> str:
 
 
 def attitude_matrices(ds: xr.Dataset) -> np.ndarray:
-    """A_BN (n, 3, 3) of the logged quaternions."""
-    import jax.numpy as jnp
-
+    """A_BN (n, 3, 3) of the logged quaternions (computed in NumPy)."""
     from adcskit.dynamics.quaternion import attitude_matrix
 
-    return np.asarray(attitude_matrix(jnp.asarray(ds["q_bn"].values)))
+    return attitude_matrix(ds["q_bn"].values)
 
 
 def attitude_error(ds: xr.Dataset, frame: str) -> np.ndarray:
