@@ -188,7 +188,7 @@ def campaign(
 ):
     """Monte Carlo campaign: run i has the seed simulation.seed + i (its dispersions and
     noise). Writes OUT/campaign.nc (per-run metrics, decimated histories; rewritten
-    atomically after each chunk), OUT/summary.json (p50/p95/p99/max, failed seeds),
+    atomically as chunks finish), OUT/summary.json (p50/p95/p99/max, failed seeds),
     plots and report.html. A killed campaign continues with --resume."""
     import os
     import time

@@ -158,6 +158,23 @@ def test_dask_local_cluster_gives_the_same_numbers(reference, tmp_path):
     assert_same_runs(load(reference[0]), load(tmp_path))
 
 
+@pytest.mark.parametrize(("every_s", "assemblies"), [(0.0, 3), (1e9, 1)])
+def test_campaign_file_follows_the_chunks_at_most_every_interval(reference, tmp_path,
+                                                                  monkeypatch, every_s,
+                                                                  assemblies):
+    """campaign.nc is assembled after the last chunk, and before it only once the interval
+    has passed since the last assembly; the runs are the same either way."""
+    from adcskit.campaign import runner
+
+    calls = []
+    assemble = runner._assemble
+    monkeypatch.setattr(runner, "ASSEMBLE_EVERY_S", every_s)
+    monkeypatch.setattr(runner, "_assemble", lambda *a: calls.append(1) or assemble(*a))
+    run_campaign(scenario(), 6, tmp_path, chunk=2)
+    assert len(calls) == assemblies
+    assert_same_runs(load(reference[0]), load(tmp_path))
+
+
 def test_a_campaign_run_is_the_single_run_of_its_seed(reference):
     from adcskit import run
 

@@ -4,9 +4,10 @@ Run ``i`` of a campaign has the seed ``simulation.seed + i``: its dispersions an
 come from that seed alone, so it is the single run ``adcskit run SCENARIO --seed S``. A chunk
 is the runs ``[k K, (k + 1) K)``; it is computed by ``simulate_chunk`` wherever the executor
 puts it and written by this process to ``DIR/chunks/chunk-K.nc`` (temporary file, then
-rename). After each chunk ``DIR/campaign.nc`` is assembled anew from the finished chunks, again
-atomically, so a crash loses at most the chunks in flight and ``--resume`` computes only the
-missing ones.
+rename). As chunks finish ``DIR/campaign.nc`` is assembled anew from the finished chunks, again
+atomically: after the last one, and before it at most every ``ASSEMBLE_EVERY_S`` (a growing
+file rewritten after every chunk would cost the campaign time quadratic in its chunks). A
+crash loses at most the chunks in flight, and ``--resume`` computes only the missing ones.
 
 ``DIR/campaign.json`` records the campaign (scenario, its SHA-256, runs, chunk, first seed) and
 the SHA-256 of every finished chunk. A resume with other parameters is refused; a chunk whose
@@ -38,6 +39,7 @@ from adcskit.results.dataset import (
 )
 
 HISTORY_POINTS = 200
+ASSEMBLE_EVERY_S = 10.0  # campaign.nc follows the finished chunks at most this often
 BYTES_PER_RUN = 2 * (2 * HISTORY_POINTS + 100) * 8  # histories and metrics, chunk + campaign.nc
 MANIFEST_FORMAT = 1
 
@@ -411,9 +413,9 @@ def _compute(out: Path, manifest: dict, tasks: list, todo: list, results: Iterat
     done_runs = runs - sum(len(t[2]) for t in todo)
     if progress is not None:
         progress(done_runs, runs)
-    t0 = time.perf_counter()
+    t0 = assembled = time.perf_counter()
     read: dict = {}
-    for task, result in results:
+    for k, (task, result) in enumerate(results, 1):
         path = _chunk_path(out, task[0])
         write_netcdf(result, path)
         manifest.setdefault("history_points", result.sizes["history_time"])
@@ -421,7 +423,9 @@ def _compute(out: Path, manifest: dict, tasks: list, todo: list, results: Iterat
                                          "sha256": sha256_file(path)}
         write_json(manifest, out / "campaign.json")
         done_runs += len(task[2])
-        _assemble(out, manifest, tasks, read)
+        if k == len(todo) or time.perf_counter() - assembled >= ASSEMBLE_EVERY_S:
+            _assemble(out, manifest, tasks, read)
+            assembled = time.perf_counter()
         if progress is not None:
             progress(done_runs, runs)
     if not todo:
