@@ -158,21 +158,26 @@ import numpy as np
 from adcskit.scenario import load_scenario
 from adcskit.simulate import run_batch, share_compilations
 
-hits = []
+import adcskit.simulate as S
+
+hits, builds = [], []
 jax.monitoring.register_event_listener(
     lambda event, **_: hits.append(event) if event.endswith("cache_hits") else None)
+build = S._ephemeris_arrays
+S._ephemeris_arrays = lambda *a: builds.append(1) or build(*a)
 share_compilations(sys.argv[1])
 sc = load_scenario("compass1-detumble-ideal")
 sc.simulation.duration_s = 60.0
 ds = run_batch(sc, [0, 1])
 np.save(sys.argv[2], ds["w_bn_body"].values)
-print(len(hits))
+print(len(builds), len(hits))
 """
 
 
 def test_shared_compilations_load_the_first_process_executable(tmp_path):
     """Two processes with one share_compilations folder: the second compiles nothing of the
-    loop (XLA's persistent cache hits) and its runs are the first one's, bit for bit."""
+    loop (XLA's persistent cache hits) and builds no ephemeris (it loads the first one's),
+    and its runs are the first one's, bit for bit."""
     import subprocess
     import sys
 
@@ -180,11 +185,13 @@ def test_shared_compilations_load_the_first_process_executable(tmp_path):
         out = subprocess.run([sys.executable, "-c", SHARED_RUN, str(tmp_path),
                               str(tmp_path / name)], capture_output=True, text=True,
                              check=True)
-        return int(out.stdout.split()[-1]), np.load(tmp_path / name)
+        builds, hits = map(int, out.stdout.split()[-2:])
+        return builds, hits, np.load(tmp_path / name)
 
-    hits_first, first = one("a.npy")
-    hits_second, second = one("b.npy")
+    builds_first, hits_first, first = one("a.npy")
+    builds_second, hits_second, second = one("b.npy")
     assert hits_first == 0 and hits_second >= 1
+    assert (builds_first, builds_second) == (1, 0) and len(list(tmp_path.glob("arrays-*"))) == 1
     assert (tmp_path / "compile.lock").exists()
     np.testing.assert_array_equal(first, second)
 

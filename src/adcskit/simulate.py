@@ -48,9 +48,12 @@ class Prepared:
         return initial_state(self.model, self.scenario, jax.random.PRNGKey(seed))
 
 
-def prepare(scenario, controller=None, segment_s: float = 600.0) -> Prepared:
+def prepare(scenario, controller=None, segment_s: float = 600.0, *,
+            share_ephemeris: bool = False) -> Prepared:
     """``scenario`` (a concrete Scenario, preset name or TOML path; dispersions are drawn by
-    ``realise`` beforehand) ready for ``execute``; ``controller`` replaces its ``[fsw]``."""
+    ``realise`` beforehand) ready for ``execute``; ``controller`` replaces its ``[fsw]``.
+    ``share_ephemeris``: build the ephemeris once across the processes of
+    ``share_compilations`` (saved in its folder: for runs that read the same one)."""
     scenario = load_scenario(scenario)
     model = build_model(scenario, controller)
     T = scenario.duration_s
@@ -59,7 +62,8 @@ def prepare(scenario, controller=None, segment_s: float = 600.0) -> Prepared:
     seg = max(1, min(n_log, round(segment_s / dt_log)))
     n_segments = math.ceil(n_log / seg)
     # the ephemeris covers every padded interval of the last segment
-    arrays = _loop_ephemeris(scenario, n_segments * seg * dt_log, tuple(model.needed_ephemeris()))
+    arrays = _loop_ephemeris(scenario, n_segments * seg * dt_log, tuple(model.needed_ephemeris()),
+                             share_ephemeris)
     model, eph = model.with_ephemeris(arrays)
     return Prepared(scenario, model, eph, n_log, seg, n_segments, signal_table(model))
 
@@ -67,20 +71,47 @@ def prepare(scenario, controller=None, segment_s: float = 600.0) -> Prepared:
 _EPHEMERIS: dict = {}
 
 
-def _loop_ephemeris(scenario, duration: float, keys: tuple) -> dict:
+def _loop_ephemeris(scenario, duration: float, keys: tuple, share: bool = False) -> dict:
     """The loop's ephemeris arrays, kept for the last few scenarios with the same orbit,
-    epoch and environment (the chunks of a campaign build it once)."""
+    epoch and environment (the chunks of a campaign build it once; with ``share``, its
+    workers too)."""
     key = (_ephemeris_key(scenario), duration, keys)
     if key not in _EPHEMERIS:
         if len(_EPHEMERIS) >= 4:
             _EPHEMERIS.pop(next(iter(_EPHEMERIS)))
-        _EPHEMERIS[key] = _ephemeris_arrays(scenario, duration, keys)
+
+        def build():
+            return _ephemeris_arrays(scenario, duration, keys)
+
+        _EPHEMERIS[key] = _shared_arrays(repr(key), build) if share else build()
     return _EPHEMERIS[key]
 
 
 def _ephemeris_arrays(scenario, duration: float, keys: tuple) -> dict:
     eph = build_ephemeris(scenario, duration).loop_arrays()
     return {k: eph[k] for k in keys}
+
+
+def _shared_arrays(key: str, build) -> dict:
+    """``build()`` (a dict of numpy arrays) once across the processes of
+    ``share_compilations``: the first to need ``key`` builds and saves it in the folder, the
+    others load it (the same bits); without the folder, ``build()``."""
+    if _compile_lock_path is None:
+        return build()
+    import fcntl
+    import hashlib
+
+    folder = os.path.dirname(_compile_lock_path)
+    path = os.path.join(folder, f"arrays-{hashlib.sha256(key.encode()).hexdigest()}.npz")
+    with open(os.path.join(folder, "arrays.lock"), "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if os.path.exists(path):
+            with np.load(path) as saved:
+                return {k: saved[k] for k in saved.files}
+        arrays = build()
+        np.savez(path + ".tmp.npz", **arrays)
+        os.replace(path + ".tmp.npz", path)
+        return arrays
 
 
 @functools.cache
@@ -149,7 +180,9 @@ def share_compilations(folder) -> None:
     campaign) compile each loop program once: XLA's persistent cache in ``folder``, and one
     compilation at a time across them (a lock file there), so that the second process to
     reach a program loads the first one's executable (bit for bit the same) instead of
-    compiling it beside it. Lowering (tracing) still happens in each process."""
+    compiling it beside it. Lowering (tracing) still happens in each process. An ephemeris
+    that all the runs of a batch read is built once between them too (``prepare``'s
+    ``share_ephemeris``, saved in ``folder``)."""
     global _compile_lock_path
     jax.config.update("jax_compilation_cache_dir", str(folder))
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
@@ -252,7 +285,8 @@ def run_batch(scenario, seeds, controller=None, progress=None):
 def run_drawn(base: Scenario, runs: list, controller=None, progress=None):
     """``run_batch`` of runs already drawn from ``base`` (``realise(base, seed)`` each)."""
     seeds = [sc.simulation.seed for sc in runs]
-    prep = prepare(runs[0], controller)
+    keys = {_ephemeris_key(sc) for sc in runs}
+    prep = prepare(runs[0], controller, share_ephemeris=len(keys) == 1)
     shared_model = all(path.startswith(STATE_ONLY) for path in base.dispersions)
     models = [prep.model] if shared_model else [
         dataclasses.replace(build_model(sc, controller), eph_layout=prep.model.eph_layout)
@@ -263,7 +297,6 @@ def run_drawn(base: Scenario, runs: list, controller=None, progress=None):
             raise ValueError(f"dispersions: run {sc.simulation.seed} changes the structure of "
                              "the loop (a switch or an array size), not only its values; "
                              "expected dispersions of numeric values")
-    keys = {_ephemeris_key(sc) for sc in runs}
     if len(keys) == 1:
         eph, eph_axis = prep.eph, None
     else:
