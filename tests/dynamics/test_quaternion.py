@@ -65,11 +65,14 @@ def test_kinematics_match_matrix_exponential():
     np.testing.assert_allclose(attitude_matrix(q), expected, atol=1e-12)
 
 
-def test_host_arrays_are_computed_in_numpy_with_the_same_bits():
-    """Without a JAX argument attitude_matrix and cross_matrix compute in NumPy (no kernel to
-    compile while a model is built), and give the bits of the JAX computation."""
+def test_host_vectors_are_computed_in_numpy_with_the_same_bits():
+    """A single quaternion or vector that is not a JAX array goes through NumPy (no kernel to
+    compile while a model is built) and gives the bits of the JAX computation; arrays of
+    them stay JAX."""
     q = random_quaternions(1000)
-    for f, x in [(attitude_matrix, q), (cross_matrix, q[:, :3])]:
-        host, device = f(x), f(jnp.asarray(x))
-        assert type(host) is np.ndarray and not isinstance(device, np.ndarray), f.__name__
-        np.testing.assert_array_equal(host, np.asarray(device), err_msg=f.__name__)
+    for f, xs in [(attitude_matrix, q), (cross_matrix, q[:, :3])]:
+        assert not isinstance(f(xs), np.ndarray), f.__name__
+        for x in xs:
+            host, device = f(x), f(jnp.asarray(x))
+            assert type(host) is np.ndarray and not isinstance(device, np.ndarray)
+            np.testing.assert_array_equal(host, np.asarray(device), err_msg=f.__name__)

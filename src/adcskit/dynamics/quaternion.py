@@ -8,23 +8,23 @@ the attitude matrix ``A_BN`` that maps inertial components to body components
 
 with the cross-product matrix ``[a x] b = a x b`` (Gießelmann 2006, eq. 2.12). The kinematics
 (Gießelmann 2006, eq. 2.14-2.15) are ``q' = 1/2 Omega(w) q`` with ``w = w_bn_body``. Every
-function accepts leading batch dimensions. ``cross_matrix`` and ``attitude_matrix`` compute in
-NumPy when their argument is not a JAX array (constants of the model as it is built, metrics
-of logged results), with the same bits: an eager JAX operation compiles a kernel the first
-time a process meets its shape, ~40 ms each. (Division and norms would not keep the bits:
-XLA rounds them differently from NumPy in the last place.)
+function accepts leading batch dimensions. ``cross_matrix`` and ``attitude_matrix`` of a single
+vector that is not a JAX array (a constant of the model as it is built) compute in NumPy, with
+XLA's bits: an eager JAX operation compiles a kernel the first time a process meets its shape,
+~40 ms each. (Arrays of thousands of rows would not keep the bits, XLA's kernels for them
+round differently in the last place; nor would division and norms.)
 """
 
-import jax
 import jax.numpy as jnp
 import numpy as np
 
 from adcskit._linalg import mv
 
 
-def _xp(*arrays):
-    """jax.numpy if any argument is a JAX array (a tracer inside the loop), else NumPy."""
-    return jnp if any(isinstance(a, jax.Array) for a in arrays) else np
+def _xp(a):
+    """NumPy for a single vector that is not a JAX array, else jax.numpy (in the loop: a
+    tracer)."""
+    return np if isinstance(a, np.ndarray) and a.ndim == 1 else jnp
 
 
 def cross_matrix(a):

@@ -52,10 +52,12 @@ def target_frame(scenario) -> str:
 
 
 def attitude_matrices(ds: xr.Dataset) -> np.ndarray:
-    """A_BN (n, 3, 3) of the logged quaternions (computed in NumPy)."""
+    """A_BN (n, 3, 3) of the logged quaternions."""
+    import jax.numpy as jnp
+
     from adcskit.dynamics.quaternion import attitude_matrix
 
-    return attitude_matrix(ds["q_bn"].values)
+    return np.asarray(attitude_matrix(jnp.asarray(ds["q_bn"].values)))
 
 
 def attitude_error(ds: xr.Dataset, frame: str) -> np.ndarray:
