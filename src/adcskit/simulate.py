@@ -96,15 +96,12 @@ def _shared_arrays(key: str, build) -> dict:
     """``build()`` (a dict of numpy arrays) once across the processes of
     ``share_compilations``: the first to need ``key`` builds and saves it in the folder, the
     others load it (the same bits); without the folder, ``build()``."""
-    if _compile_lock_path is None:
+    if _shared_folder is None:
         return build()
-    import fcntl
     import hashlib
 
-    folder = os.path.dirname(_compile_lock_path)
-    path = os.path.join(folder, f"arrays-{hashlib.sha256(key.encode()).hexdigest()}.npz")
-    with open(os.path.join(folder, "arrays.lock"), "a") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
+    path = os.path.join(_shared_folder, f"arrays-{hashlib.sha256(key.encode()).hexdigest()}.npz")
+    with _holding("arrays.lock"):
         if os.path.exists(path):
             with np.load(path) as saved:
                 return {k: saved[k] for k in saved.files}
@@ -167,12 +164,12 @@ def _compiled(segment, *args):
     key = (segment, tree, tuple((jnp.shape(x), jnp.result_type(x)) for x in leaves))
     if key not in _COMPILED:
         lowered = segment.lower(*args)
-        with _compiling():
+        with _holding("compile.lock"):
             _COMPILED[key] = lowered.compile(compiler_options=_loop_options())
     return _COMPILED[key]
 
 
-_compile_lock_path: str | None = None  # set by share_compilations
+_shared_folder: str | None = None  # set by share_compilations
 
 
 def share_compilations(folder) -> None:
@@ -183,21 +180,22 @@ def share_compilations(folder) -> None:
     compiling it beside it. Lowering (tracing) still happens in each process. An ephemeris
     that all the runs of a batch read is built once between them too (``prepare``'s
     ``share_ephemeris``, saved in ``folder``)."""
-    global _compile_lock_path
+    global _shared_folder
     jax.config.update("jax_compilation_cache_dir", str(folder))
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
-    _compile_lock_path = os.path.join(folder, "compile.lock")
+    _shared_folder = str(folder)
 
 
 @contextlib.contextmanager
-def _compiling():
-    """Hold the lock of ``share_compilations`` while compiling, if it was called."""
-    if _compile_lock_path is None:
+def _holding(lock_name: str):
+    """Hold the lock file ``lock_name`` of the ``share_compilations`` folder, if it was
+    called (one process at a time across the folder's processes)."""
+    if _shared_folder is None:
         yield
         return
     import fcntl
 
-    with open(_compile_lock_path, "a") as f:
+    with open(os.path.join(_shared_folder, lock_name), "a") as f:
         fcntl.flock(f, fcntl.LOCK_EX)
         try:
             yield
