@@ -1,6 +1,8 @@
 import json
+import tomllib
 
 import numpy as np
+import pytest
 import xarray as xr
 
 from adcskit import run, run_batch
@@ -217,3 +219,19 @@ def test_a_batch_starts_from_each_runs_own_initial_state_bit_for_bit():
                         strict=True):
             assert np.asarray(a).dtype == np.asarray(b).dtype
             np.testing.assert_array_equal(np.asarray(a), np.asarray(b), err_msg=name)
+
+
+@pytest.mark.parametrize("preset", ["cubesat-3u-mekf", "compass1-lqr-outage"])
+def test_a_runs_bits_do_not_depend_on_the_batch_it_runs_in(preset):
+    """A batch is padded to simulate.BATCH_MULTIPLE runs: without it, vectorised kernels leave
+    the last runs of an odd batch to their scalar remainder, which rounds differently (these
+    two presets' runs moved in the last bits between batches of 3 and 11)."""
+    data = tomllib.loads(to_toml(load_scenario(preset)))
+    data["simulation"].pop("duration_orbits", None)
+    data["simulation"]["duration_s"] = 20.0
+    data["dispersions"] = {"initial.w_bn_body_rad_s": {"distribution": "normal", "sigma": 0.002,
+                                                        "apply": "add"}}
+    sc = scenario_from_dict(data)
+    few, many = run_batch(sc, [0, 1, 2]), run_batch(sc, range(11))
+    for name in few.data_vars:
+        np.testing.assert_array_equal(few[name].values, many[name].values[:3], err_msg=name)

@@ -141,31 +141,47 @@ def _batch_axes(state: LoopState) -> LoopState:
 
 _COMPILED: dict = {}
 
-#: How XLA compiles the loop on a CPU. Its fusion emitters (the default) generate slower code
-#: for the loop's many small fused kernels than its elemental emitter; vectors of two float64
-#: keep every run's bits independent of the batch it runs in (wider vectors round the runs in
-#: their scalar remainder differently); without the YNNPACK library fusions a batch's small
-#: matrix products (the MEKF's 6x6) stay XLA loops. Measured on a 2-core x86 machine: a 250-run
-#: B-dot batch 13.3 -> 9.1 ms per run (7.5 with the widest vectors), a 250-run MEKF batch
-#: 91 -> 41-46 ms per run, a single run unchanged, compilation 0.9 -> 0.7 s (MEKF 3.5 ->
-#: 2.0 s); results move by round-off (1e-11 relative after 600 s of closed loop).
+#: How XLA compiles a single run's loop on a CPU. Its fusion emitters (the default) generate
+#: slower code for the loop's many small fused kernels than its elemental emitter; without the
+#: YNNPACK library fusions a batch's small matrix products (the MEKF's 6x6) stay XLA loops;
+#: vectors of two float64. Measured on a 2-core x86 machine: a 250-run B-dot batch 13.3 ->
+#: 9.1 ms per run, a 250-run MEKF batch 91 -> 41-46 ms per run, a single run unchanged,
+#: compilation 0.9 -> 0.7 s (MEKF 3.5 -> 2.0 s); results move by round-off (1e-11 relative
+#: after 600 s of closed loop).
 CPU_LOOP_OPTIONS = {"xla_cpu_use_fusion_emitters": False, "xla_cpu_prefer_vector_width": 128,
                     "xla_cpu_experimental_ynn_fusion_type": ""}
 
+#: A batch's loop (vectorised along its runs) with the widest vectors, eight float64 where the
+#: CPU has them: on a 2-core AVX-512 x86 machine, a B-dot batch 9.6-10.1 -> 8.2-8.3 ms per run,
+#: the ideal three-wheel pointing case 12.7 -> 10.5, its MEKF variant 30.0 -> 29.6. (A single
+#: run gains nothing measurable from them and keeps its bits with ``CPU_LOOP_OPTIONS``.)
+CPU_BATCH_OPTIONS = {**CPU_LOOP_OPTIONS, "xla_cpu_prefer_vector_width": 512}
 
-def _loop_options() -> dict:
-    return CPU_LOOP_OPTIONS if jax.default_backend() == "cpu" else {}
+#: A batch is run padded to a multiple of this many runs (copies of its last run, dropped
+#: from the results): a vectorised loop whose length is not a multiple of its vectors leaves
+#: the last runs to a scalar remainder, which rounds some operations differently, so that a
+#: run's last bits would depend on the batch it runs in. Measured on the 23 presets with
+#: dispersed initial rates: the runs of 15 depended on it (batches of 3, 9 and 16), of 5 with
+#: two-float64 vectors in even batches, of none padded to multiples of 8 (8, 16, 24 runs).
+BATCH_MULTIPLE = 8
 
 
-def _compiled(segment, *args):
-    """Ahead-of-time compilation of ``segment`` for these arguments, cached on the function
-    and the arguments' structure, shapes and dtypes (campaign chunks compile once)."""
+def _loop_options(batch: bool) -> dict:
+    if jax.default_backend() != "cpu":
+        return {}
+    return CPU_BATCH_OPTIONS if batch else CPU_LOOP_OPTIONS
+
+
+def _compiled(segment, *args, batch: bool = False):
+    """Ahead-of-time compilation of ``segment`` for these arguments (``batch``: a batch's
+    loop), cached on the function and the arguments' structure, shapes and dtypes (campaign
+    chunks compile once)."""
     leaves, tree = jax.tree_util.tree_flatten(args)
     key = (segment, tree, tuple((jnp.shape(x), jnp.result_type(x)) for x in leaves))
     if key not in _COMPILED:
         lowered = segment.lower(*args)
         with _holding("compile.lock"):
-            _COMPILED[key] = lowered.compile(compiler_options=_loop_options())
+            _COMPILED[key] = lowered.compile(compiler_options=_loop_options(batch))
     return _COMPILED[key]
 
 
@@ -207,7 +223,8 @@ def compile_segment(prep: Prepared, state: LoopState, in_axes=None):
     """(compiled segment, compile_s): the loop's segment compiled for this state's shapes,
     or taken from the cache (compile_s then ~0)."""
     t0 = time.perf_counter()
-    compiled = _compiled(_segment_fn(prep.segment_logs, in_axes), prep.model, state, prep.eph)
+    compiled = _compiled(_segment_fn(prep.segment_logs, in_axes), prep.model, state, prep.eph,
+                         batch=in_axes is not None)
     return compiled, time.perf_counter() - t0
 
 
@@ -300,11 +317,18 @@ def run_drawn(base: Scenario, runs: list, controller=None, progress=None):
     else:
         duration = prep.n_segments * prep.segment_logs * prep.scenario.simulation.log_interval_s
         layout_keys = tuple(key for key, _, _ in prep.model.eph_layout)
-        eph = _stack([pack(_ephemeris_arrays(sc, duration, layout_keys))[0] for sc in runs])
+        eph = _stack(_padded([pack(_ephemeris_arrays(sc, duration, layout_keys))[0]
+                              for sc in runs]))
         eph_axis = 0
-    model = models[0] if shared_model else _stack(models)
-    state = initial_states(model, runs, None if shared_model else 0)
+    model = models[0] if shared_model else _stack(_padded(models))
+    state = initial_states(model, _padded(runs), None if shared_model else 0)
     prep = dataclasses.replace(prep, scenario=base, model=model, eph=eph)
     _, logs, compile_s, wall_s = execute(prep, state, (None if shared_model else 0, eph_axis),
                                          progress)
+    logs = {k: v[: len(runs)] for k, v in logs.items()}
     return make_dataset(prep, logs, compile_s=compile_s, wall_s=wall_s, seeds=seeds)
+
+
+def _padded(items: list) -> list:
+    """``items`` with copies of its last to a multiple of ``BATCH_MULTIPLE``."""
+    return items + items[-1:] * (-len(items) % BATCH_MULTIPLE)

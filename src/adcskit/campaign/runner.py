@@ -130,12 +130,9 @@ def simulate_chunk(scenario_toml: str, seeds: list[int], controller: str | None 
     base = scenario_from_dict(tomllib.loads(scenario_toml))
     t0 = time.perf_counter()
     drawn = [realise(base, s) for s in seeds]
-    # XLA compiles a batch of one differently (last bits, measured 2e-15 relative): a lone run
-    # is batched with a copy of itself, so that every chunk size gives the same bits
     with warnings.catch_warnings():  # run_campaign says it once, not each worker
         warnings.simplefilter("ignore", EarthOrientationExtrapolated)
-        ds = run_drawn(base, drawn if len(drawn) > 1 else drawn * 2,
-                       None if controller is None else load_controller(controller))
+        ds = run_drawn(base, drawn, None if controller is None else load_controller(controller))
     n_time = ds.sizes["time"]
     stride = max(1, math.ceil(n_time / HISTORY_POINTS))
     frame = target_frame(base)
