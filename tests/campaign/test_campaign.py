@@ -284,6 +284,42 @@ def test_draws_beyond_the_step_are_refused_before_any_chunk(tmp_path, workers):
     assert not multiprocessing.active_children()
 
 
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="a thread's own priority")
+def test_the_draw_check_runs_at_the_lowest_priority_until_taken_over(monkeypatch):
+    """The check's thread runs at nice 19; finish() checks the seeds left at its caller's."""
+    import threading
+
+    from adcskit.campaign.runner import _DrawCheck
+
+    seen = {}
+
+    def realise(base, seed):
+        seen[seed] = (threading.current_thread() is threading.main_thread(),
+                      os.getpriority(os.PRIO_PROCESS, threading.get_native_id()))
+        time.sleep(0.005)
+
+    monkeypatch.setattr("adcskit.scenario.realise", realise)
+    check = _DrawCheck(None, range(200))
+    time.sleep(0.1)
+    check.finish()
+    assert sorted(seen) == list(range(200))
+    assert {p for main, p in seen.values() if not main} == {19}
+    assert {p for main, p in seen.values() if main} == {os.getpriority(os.PRIO_PROCESS, 0)}
+
+
+def test_the_draw_check_raises_the_first_invalid_seed(monkeypatch):
+    from adcskit.campaign.runner import _DrawCheck
+    from adcskit.scenario import ScenarioError
+
+    def realise(base, seed):
+        if seed in (11, 5, 17):
+            raise ScenarioError(f"seed {seed} refused")
+
+    monkeypatch.setattr("adcskit.scenario.realise", realise)
+    with pytest.raises(ScenarioError, match="seed 5 refused"):
+        _DrawCheck(None, range(30)).finish()
+
+
 def test_resume_with_other_runs_is_refused(reference):
     for runs in (12, 4):
         with pytest.raises(CampaignError, match=rf"runs differs .*\({runs}, was 6\)"):

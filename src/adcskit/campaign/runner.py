@@ -348,7 +348,7 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
     ``workers``: processes of the local executor. ``progress(done_runs, total_runs)`` is
     called after each chunk. ``controller``: ``package.module:factory`` of a user's
     controller (``adcskit.Controller``) replacing the scenario's ``[fsw]``."""
-    from adcskit.scenario import load_scenario, realise, to_toml
+    from adcskit.scenario import load_scenario, to_toml
     from adcskit.scenario.budget import memory_limit_bytes
     from adcskit.scenario.schema import MAX_SEED
 
@@ -388,18 +388,76 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
         todo = [t for t in tasks if not _chunk_is_sound(out, manifest, t)]
         with executor_map(executor, workers if todo else 1) as run_tasks:
             results = run_tasks(todo)  # the local workers start on the first chunks
-            # meanwhile: the report's import (matplotlib, ~0.5 s) and the check that every
-            # draw is valid before the first chunk is written
+            # meanwhile: the check that every draw is valid, finished before the first chunk
+            # is written, and the report's import (matplotlib, ~0.5 s)
+            check = _DrawCheck(base, range(seed0, seed0 + runs) if base.dispersions else ())
             from adcskit.campaign.report import write_campaign_report
 
-            if base.dispersions:
-                for seed in range(seed0, seed0 + runs):
-                    realise(base, seed)
-            summary, campaign = _compute(out, manifest, tasks, todo, results, progress)
+            summary, campaign = _compute(out, manifest, tasks, todo,
+                                         check.before_first(results), progress)
     summary.update({"scenario": base.name, "executor": executor, "chunk": chunk})
     write_json(summary, out / "summary.json")
     write_campaign_report(campaign, summary, scenario_toml, out)
     return summary
+
+
+class _DrawCheck:
+    """``realise(base, seed)`` of every seed, begun in a thread at the lowest CPU priority
+    (Linux: the thread's nice value 19) so that it runs in the time the cores would idle,
+    while the workers wait for the compilation they share, instead of beside them; ``finish``
+    checks the seeds that thread has not reached yet, at its caller's priority."""
+
+    def __init__(self, base, seeds):
+        import threading
+
+        self._base, self._seeds, self._lock = base, iter(seeds), threading.Lock()
+        self._errors: list = []  # (seed, exception)
+        self._thread = threading.Thread(target=self._lowest_priority, daemon=True)
+        self._thread.start()
+
+    def _lowest_priority(self):
+        import sys
+        import threading
+
+        if sys.platform.startswith("linux"):  # there a thread's own id: this thread alone
+            with contextlib.suppress(OSError):
+                os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), 19)
+        self._check()
+
+    def _check(self):
+        from adcskit.scenario import realise
+
+        while not self._errors:
+            with self._lock:
+                seed = next(self._seeds, None)
+            if seed is None:
+                return
+            try:
+                realise(self._base, seed)
+            except Exception as exc:  # raised by finish()
+                self._errors.append((seed, exc))
+
+    def finish(self) -> None:
+        """Check the seeds left here, and raise the error of the first invalid draw."""
+        self._check()
+        self._thread.join()
+        if self._errors:
+            raise min(self._errors, key=lambda e: e[0])[1]
+
+    def before_first(self, results: Iterator) -> Iterator:
+        """``results``, the check finished before the first is given (a chunk whose
+        computation failed on a draw the check refuses gives the check's error)."""
+        try:
+            first = next(results)
+        except StopIteration:
+            self.finish()
+            return
+        except Exception:
+            self.finish()
+            raise
+        self.finish()
+        yield first
+        yield from results
 
 
 def _compute(out: Path, manifest: dict, tasks: list, todo: list, results: Iterator,
