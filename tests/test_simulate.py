@@ -1,6 +1,7 @@
 import json
 import tomllib
 
+import jax
 import numpy as np
 import pytest
 import xarray as xr
@@ -235,3 +236,38 @@ def test_a_runs_bits_do_not_depend_on_the_batch_it_runs_in(preset):
     few, many = run_batch(sc, [0, 1, 2]), run_batch(sc, range(11))
     for name in few.data_vars:
         np.testing.assert_array_equal(few[name].values, many[name].values[:3], err_msg=name)
+
+
+def test_a_process_that_finds_the_ephemeris_being_built_works_meanwhile(tmp_path, monkeypatch):
+    """``_shared_arrays``: while another holder has the lock, ``while_busy`` runs first, then
+    the arrays come from the folder; not called when the lock is free. A batch's initial
+    state computed then (from the model before its table) is the same bit for bit."""
+    import fcntl
+    import threading
+
+    from adcskit import simulate
+    from adcskit.build import build_model, initial_states
+    from adcskit.scenario import realise
+
+    monkeypatch.setattr(simulate, "_shared_folder", str(tmp_path))
+    calls = []
+    arrays = {"x": np.arange(3.0)}
+    assert simulate._shared_arrays("k", lambda: arrays, lambda: calls.append("free")) is arrays
+    assert calls == []
+    busy = threading.Event()
+    with open(tmp_path / "arrays.lock", "a") as other:  # another holder (its own descriptor)
+        fcntl.flock(other, fcntl.LOCK_EX)
+        got = []
+        waiter = threading.Thread(target=lambda: got.append(simulate._shared_arrays(
+            "k", lambda: {"x": np.zeros(3)}, busy.set)))
+        waiter.start()
+        assert busy.wait(10.0)
+        fcntl.flock(other, fcntl.LOCK_UN)
+        waiter.join(10.0)
+    np.testing.assert_array_equal(got[0]["x"], arrays["x"])  # loaded, not built again
+    runs = [realise(load_scenario("compass1-detumble"), seed) for seed in (3, 4)]
+    before = initial_states(build_model(runs[0]), runs)
+    after = initial_states(simulate.prepare(runs[0]).model, runs)
+    for a, b in zip(jax.tree_util.tree_leaves(before), jax.tree_util.tree_leaves(after),
+                    strict=True):
+        np.testing.assert_array_equal(a, b)

@@ -49,11 +49,13 @@ class Prepared:
 
 
 def prepare(scenario, controller=None, segment_s: float = 600.0, *,
-            share_ephemeris: bool = False) -> Prepared:
+            share_ephemeris: bool = False, while_waiting=None) -> Prepared:
     """``scenario`` (a concrete Scenario, preset name or TOML path; dispersions are drawn by
     ``realise`` beforehand) ready for ``execute``; ``controller`` replaces its ``[fsw]``.
     ``share_ephemeris``: build the ephemeris once across the processes of
-    ``share_compilations`` (saved in its folder: for runs that read the same one)."""
+    ``share_compilations`` (saved in its folder: for runs that read the same one);
+    ``while_waiting(model)``, if given, is called while another of them builds it (work
+    done then instead of waiting idle; the model is the one returned, before its table)."""
     scenario = load_scenario(scenario)
     model = build_model(scenario, controller)
     T = scenario.duration_s
@@ -63,7 +65,7 @@ def prepare(scenario, controller=None, segment_s: float = 600.0, *,
     n_segments = math.ceil(n_log / seg)
     # the ephemeris covers every padded interval of the last segment
     arrays = _loop_ephemeris(scenario, n_segments * seg * dt_log, tuple(model.needed_ephemeris()),
-                             share_ephemeris)
+                             share_ephemeris, while_waiting and (lambda: while_waiting(model)))
     model, eph = model.with_ephemeris(arrays)
     return Prepared(scenario, model, eph, n_log, seg, n_segments, signal_table(model))
 
@@ -71,7 +73,8 @@ def prepare(scenario, controller=None, segment_s: float = 600.0, *,
 _EPHEMERIS: dict = {}
 
 
-def _loop_ephemeris(scenario, duration: float, keys: tuple, share: bool = False) -> dict:
+def _loop_ephemeris(scenario, duration: float, keys: tuple, share: bool = False,
+                    while_busy=None) -> dict:
     """The loop's ephemeris arrays, kept for the last few scenarios with the same orbit,
     epoch and environment (the chunks of a campaign build it once; with ``share``, its
     workers too)."""
@@ -83,7 +86,7 @@ def _loop_ephemeris(scenario, duration: float, keys: tuple, share: bool = False)
         def build():
             return _ephemeris_arrays(scenario, duration, keys)
 
-        _EPHEMERIS[key] = _shared_arrays(repr(key), build) if share else build()
+        _EPHEMERIS[key] = _shared_arrays(repr(key), build, while_busy) if share else build()
     return _EPHEMERIS[key]
 
 
@@ -92,16 +95,17 @@ def _ephemeris_arrays(scenario, duration: float, keys: tuple) -> dict:
     return {k: eph[k] for k in keys}
 
 
-def _shared_arrays(key: str, build) -> dict:
+def _shared_arrays(key: str, build, while_busy=None) -> dict:
     """``build()`` (a dict of numpy arrays) once across the processes of
     ``share_compilations``: the first to need ``key`` builds and saves it in the folder, the
-    others load it (the same bits); without the folder, ``build()``."""
+    others load it (the same bits; ``while_busy()`` first if one is building it); without
+    the folder, ``build()``."""
     if _shared_folder is None:
         return build()
     import hashlib
 
     path = os.path.join(_shared_folder, f"arrays-{hashlib.sha256(key.encode()).hexdigest()}.npz")
-    with _holding("arrays.lock"):
+    with _holding("arrays.lock", while_busy):
         if os.path.exists(path):
             with np.load(path) as saved:
                 return {k: saved[k] for k in saved.files}
@@ -203,16 +207,22 @@ def share_compilations(folder) -> None:
 
 
 @contextlib.contextmanager
-def _holding(lock_name: str):
+def _holding(lock_name: str, while_busy=None):
     """Hold the lock file ``lock_name`` of the ``share_compilations`` folder, if it was
-    called (one process at a time across the folder's processes)."""
+    called (one process at a time across the folder's processes); ``while_busy()`` is
+    called before waiting for it if another process holds it."""
     if _shared_folder is None:
         yield
         return
     import fcntl
 
     with open(os.path.join(_shared_folder, lock_name), "a") as f:
-        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            if while_busy is not None:
+                while_busy()
+            fcntl.flock(f, fcntl.LOCK_EX)
         try:
             yield
         finally:
@@ -301,8 +311,14 @@ def run_drawn(base: Scenario, runs: list, controller=None, progress=None):
     """``run_batch`` of runs already drawn from ``base`` (``realise(base, seed)`` each)."""
     seeds = [sc.simulation.seed for sc in runs]
     keys = {_ephemeris_key(sc) for sc in runs}
-    prep = prepare(runs[0], controller, share_ephemeris=len(keys) == 1)
     shared_model = all(path.startswith(STATE_ONLY) for path in base.dispersions)
+    early = []  # the batch's initial state, computed while another process builds the table
+
+    def initial_state_early(model):
+        early.append(initial_states(model, _padded(runs)))
+
+    prep = prepare(runs[0], controller, share_ephemeris=len(keys) == 1,
+                   while_waiting=initial_state_early if shared_model else None)
     models = [prep.model] if shared_model else [
         dataclasses.replace(build_model(sc, controller), eph_layout=prep.model.eph_layout)
         for sc in runs]
@@ -321,7 +337,8 @@ def run_drawn(base: Scenario, runs: list, controller=None, progress=None):
                               for sc in runs]))
         eph_axis = 0
     model = models[0] if shared_model else _stack(_padded(models))
-    state = initial_states(model, _padded(runs), None if shared_model else 0)
+    state = early[0] if early else initial_states(model, _padded(runs),
+                                                  None if shared_model else 0)
     prep = dataclasses.replace(prep, scenario=base, model=model, eph=eph)
     _, logs, compile_s, wall_s = execute(prep, state, (None if shared_model else 0, eph_axis),
                                          progress)
