@@ -64,8 +64,9 @@ def prepare(scenario, controller=None, segment_s: float = 600.0, *,
     seg = max(1, min(n_log, round(segment_s / dt_log)))
     n_segments = math.ceil(n_log / seg)
     # the ephemeris covers every padded interval of the last segment
+    busy = None if while_waiting is None else (lambda: while_waiting(model))
     arrays = _loop_ephemeris(scenario, n_segments * seg * dt_log, tuple(model.needed_ephemeris()),
-                             share_ephemeris, while_waiting and (lambda: while_waiting(model)))
+                             share_ephemeris, busy)
     model, eph = model.with_ephemeris(arrays)
     return Prepared(scenario, model, eph, n_log, seg, n_segments, signal_table(model))
 

@@ -447,17 +447,16 @@ class _DrawCheck:
     def before_first(self, results: Iterator) -> Iterator:
         """``results``, the check finished before the first is given (a chunk whose
         computation failed on a draw the check refuses gives the check's error)."""
+        end = object()
         try:
-            first = next(results)
-        except StopIteration:
-            self.finish()
-            return
+            first = next(results, end)
         except Exception:
             self.finish()
             raise
         self.finish()
-        yield first
-        yield from results
+        if first is not end:
+            yield first
+            yield from results
 
 
 def _compute(out: Path, manifest: dict, tasks: list, todo: list, results: Iterator,
