@@ -237,6 +237,8 @@ def campaign(
         refused = str(exc)
     finally:
         if start:
+            if refused is not None:  # refused before its first chunk: the error line alone
+                bar.remove_task(task)
             bar.stop()
     if refused is not None:
         _fail(refused)

@@ -227,3 +227,17 @@ def test_every_preset_loads_and_round_trips(name):
     sc = load_scenario(name)
     assert sc.name == name and sc.description
     assert scenario_from_dict(tomllib.loads(to_toml(sc))) == sc
+
+
+def test_cli_campaign_with_refused_draws_exits_2_with_the_error_line_alone(tmp_path):
+    """Refused at the draw check after the workers started: no progress bar left behind."""
+    path = tmp_path / "wild.toml"
+    path.write_text('base = "compass1-detumble-ideal"\n[simulation]\nduration_s = 60.0\n'
+                    '[dispersions."initial.w_bn_body_rad_s"]\n'
+                    'distribution = "normal"\nsigma = 40.0\napply = "set"\n')
+    proc = _cli("campaign", str(path), "--runs", "4", "--chunk", "2", "--workers", "2",
+                "--out", str(tmp_path / "out"))
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: dispersions: seed 0: 100 draws")
+    assert proc.stdout.strip() == ""
