@@ -16,3 +16,8 @@ def mv(A, x):
 def mm(A, B):
     """A B for (..., n, k) @ (..., k, m)."""
     return jnp.sum(jnp.expand_dims(A, -1) * jnp.expand_dims(B, -3), -2)
+
+
+def vee(W):
+    """[.]^V for (..., 3, 3): the vector of a skew-symmetric matrix, inverse of [. x]."""
+    return jnp.stack([W[..., 2, 1], W[..., 0, 2], W[..., 1, 0]], -1)

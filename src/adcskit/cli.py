@@ -152,7 +152,7 @@ def presets():
 def show(scenario: str = typer.Argument(..., help="preset name or TOML file")):
     """Print the fully resolved scenario as TOML (accepted back by `adcskit run`); values
     that no file or preset gave end with `# default`."""
-    from adcskit.build import computed_gains
+    from adcskit.components import computed_gains
     from adcskit.scenario import to_toml
 
     sc = _load(scenario)

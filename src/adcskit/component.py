@@ -67,6 +67,16 @@ class LoopClock:
     fsw_period_s: float
     fsw_phase_steps: int = 0  # the flight software runs this many steps into each period
 
+    @classmethod
+    def of(cls, scenario) -> "LoopClock":
+        """The schedule of a scenario's loop: its step, the flight-software period, and the
+        phase at the end of the coils' multiplexing window. Without flight software (no
+        fsw.period_s) the period is one step, so that sensors without a rate_hz sample every
+        step."""
+        h = scenario.simulation.step_s
+        return cls(h, h if scenario.fsw.period_s is None else scenario.fsw.period_s,
+                   round(scenario.actuators.magnetorquer.measurement_window_s / h))
+
     def steps(self, period_s: float) -> int:
         """A period [s] as a whole number of integration steps (at least one)."""
         return max(1, round(period_s / self.step_s))

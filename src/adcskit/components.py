@@ -1,22 +1,34 @@
-"""Which component each scenario table builds: the registry of the loop's components.
+"""Which component each scenario table builds: the registries of the loop's parts.
 
-A registration names the scenario path whose value switches the component on (a table, or a
+A component's registration names the scenario path whose value switches it on (a table, or a
 boolean flag whose parent table is then the component's table) and the component class. The
 loop runs sensors, actuators and disturbances in registration order (the order fixes the sum
-of the torques, hence the bits of a run). ``register`` adds a component of the user's:
+of the torques, hence the bits of a run). The flight-software laws are registered by name
+beside them (``CONTROLLERS``, ``ESTIMATORS``: the name ``fsw.controller`` or ``fsw.estimator``
+gives, its ``adcskit.controller.Law`` class). ``register`` adds a part of the user's:
 
     register("sensor", "sensors.star_tracker", StarTracker, table=StarTrackerTable)
+    register("controller", "fsw.mylaw", MyLaw, table=MyLawTable)   # fsw.controller = "mylaw"
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from adcskit.actuators.magnetorquer import Magnetorquers
 from adcskit.actuators.reaction_wheel import ReactionWheels
 from adcskit.component import Actuator, Disturbance, LoopClock, Sensor
+from adcskit.controller import Law
 from adcskit.disturbances.drag import AerodynamicDrag
 from adcskit.disturbances.gravity_gradient import GravityGradient
 from adcskit.disturbances.magnetic import ResidualDipole
 from adcskit.disturbances.srp import SolarRadiationPressure
+from adcskit.fsw.bdot import BDotController
+from adcskit.fsw.detumble_track import DetumbleTrack
+from adcskit.fsw.estimation import MEKF
+from adcskit.fsw.idle import Idle
+from adcskit.fsw.magnetic_lqr import MagneticLQR
+from adcskit.fsw.pointing import PointingController
+from adcskit.fsw.sequence import SequenceController
+from adcskit.scenario import laws
 from adcskit.scenario.extensions import add_table, remove_table
 from adcskit.sensors.gyro import Gyro
 from adcskit.sensors.horizon import HorizonSensor
@@ -25,7 +37,8 @@ from adcskit.sensors.star_tracker import StarTracker
 from adcskit.sensors.sun_sensor import SunSensorHeads
 from adcskit.sensors.tachometer import WheelTachometer
 
-KINDS = {"sensor": Sensor, "actuator": Actuator, "disturbance": Disturbance}
+KINDS = {"sensor": Sensor, "actuator": Actuator, "disturbance": Disturbance,
+         "controller": Law, "estimator": Law}
 
 
 @dataclass(frozen=True)
@@ -51,25 +64,72 @@ REGISTRY: list[Registration] = [
 ]
 
 
+#: the flight-software laws by the name the scenario gives them
+CONTROLLERS: dict[str, type[Law]] = {cls.rules.name: cls for cls in (
+    BDotController, Idle, DetumbleTrack, MagneticLQR, PointingController, SequenceController)}
+ESTIMATORS: dict[str, type[Law]] = {MEKF.rules.name: MEKF}
+LAW_CLASSES = {"controller": CONTROLLERS, "estimator": ESTIMATORS}
+
+
 def register(kind: str, path: str, cls: type, table=None) -> None:
-    """Add a component class, switched on by the scenario value at ``path``; ``table`` (a
-    pydantic model) makes ``path`` a new optional table of the schema."""
-    if kind not in KINDS or not issubclass(cls, KINDS[kind]):
-        raise TypeError(f"{cls.__name__}: expected a subclass of adcskit.component."
-                        f"{KINDS.get(kind, Sensor).__name__} for kind {kind!r}")
+    """Add a component class, switched on by the scenario value at ``path``, or (kind
+    ``"controller"`` or ``"estimator"``, ``path`` = ``"fsw.<name>"``) a law the scenario names
+    ``<name>``, with its rules (``cls.rules``, ``adcskit.scenario.laws.LawRules``; default:
+    none but its table). ``table`` (a pydantic model, ``adcskit.scenario.common.Strict`` for
+    one-line errors) makes ``path`` a new optional table of the schema."""
+    if kind not in KINDS or not isinstance(cls, type) or not issubclass(cls, KINDS[kind]):
+        module = "controller" if kind in LAW_CLASSES else "component"
+        raise TypeError(f"{getattr(cls, '__name__', cls)}: expected a subclass of adcskit."
+                        f"{module}.{KINDS.get(kind, Sensor).__name__} for kind {kind!r}")
+    section, _, name = path.partition(".")
+    if kind in LAW_CLASSES:
+        _register_law(kind, section, name, cls, table)
+    elif Registration(kind, path, cls) not in REGISTRY:
+        REGISTRY.append(Registration(kind, path, cls))
     if table is not None:
-        section, _, name = path.partition(".")
         add_table(section, name, table)
-    entry = Registration(kind, path, cls)
-    if entry not in REGISTRY:
-        REGISTRY.append(entry)
+
+
+def _register_law(kind: str, section: str, name: str, cls: type, table) -> None:
+    if section != "fsw" or not name or "." in name:
+        raise ValueError(f"fsw.{name or '?'}: a {kind} registers at \"fsw.<name>\"")
+    if LAW_CLASSES[kind].get(name, cls) is not cls:
+        raise ValueError(f"fsw.{kind} = \"{name}\" is already a {kind} of adcskit")
+    rules = getattr(cls, "rules", None) or laws.LawRules(name)
+    rules = replace(rules, name=name, table=name if table is not None else rules.table)
+    cls.rules = rules
+    LAW_CLASSES[kind][name] = cls
+    laws.LAWS[kind][name] = rules
 
 
 def unregister(path: str) -> None:
-    """Remove the components registered at ``path`` and the table ``register`` added there."""
+    """Remove the components or the laws registered at ``path`` and the table ``register``
+    added there."""
     REGISTRY[:] = [entry for entry in REGISTRY if entry.path != path]
     section, _, name = path.partition(".")
+    if section == "fsw":
+        for kind in LAW_CLASSES:
+            LAW_CLASSES[kind].pop(name, None)
+            laws.LAWS[kind].pop(name, None)
     remove_table(section, name)
+
+
+def build_law(kind: str, scenario, clock: LoopClock):
+    """The scenario's ``fsw.<kind>`` law built from its table (None for a law that runs no
+    flight software)."""
+    name = getattr(scenario.fsw, kind)
+    rules = laws.LAWS[kind][name]
+    if not rules.runs:
+        return None
+    table = getattr(scenario.fsw, rules.table) if rules.table else None
+    return LAW_CLASSES[kind][name].from_config(table, clock, scenario)
+
+
+def computed_gains(scenario) -> dict:
+    """The gains the run computes because the scenario gives none: {field path: value}."""
+    return {path: value for kind in LAW_CLASSES
+            for path, value in LAW_CLASSES[kind].get(getattr(scenario.fsw, kind), Law)
+            .computed_gains(scenario).items()}
 
 
 def _lookup(scenario, path: str):

@@ -19,3 +19,13 @@ T_PER_NT = 1e-9
 RAD_S_PER_RPM = 2 * math.pi / 60
 RAD_S_PER_DEG_H = math.radians(1.0) / 3600.0
 RAD_PER_ARCSEC = math.radians(1.0) / 3600.0
+
+
+def rad_per_sqrt_s(deg_per_sqrt_h: float) -> float:
+    """An angle random walk in deg/sqrt(h) as rad/sqrt(s) (sqrt(1 h) = 60 sqrt(s))."""
+    return math.radians(deg_per_sqrt_h) / 60.0
+
+
+def rad_per_s_sqrt_s(deg_per_h_per_sqrt_h: float) -> float:
+    """A rate random walk in deg/h/sqrt(h) as rad/s^1.5 (1 h^1.5 = 216000 s^1.5)."""
+    return math.radians(deg_per_h_per_sqrt_h) / 216000.0

@@ -1,15 +1,20 @@
-"""The flight-software contract: what ``adcskit.run(..., controller=...)`` accepts.
+"""The flight-software contract: what ``adcskit.run(..., controller=...)`` accepts, and the
+laws a scenario names.
 
 A controller is any object with ``init()`` and ``step(state, readings, refs)``, traced into the
 same compiled program as the rest of the loop (write it in JAX: ``jnp`` and ``jax.lax``, no
-Python ``if`` on values). The built-in ones are in ``adcskit.fsw``.
+Python ``if`` on values). A ``Law`` is a controller (or an estimator) that builds itself from
+its scenario table, the controller twin of ``adcskit.component.Component``: the built-in ones
+are in ``adcskit.fsw``, one file each, and ``adcskit.register`` adds a user's.
 """
 
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import jax
 
 from adcskit._pytree import pytree_dataclass, static
+from adcskit.component import LoopClock, Signal
+from adcskit.scenario.laws import LawRules
 
 #: the on-board reference columns a controller gets when it does not say which it needs
 ONBOARD_REFERENCES = ("onboard_r_eci", "onboard_v_eci", "onboard_sun_eci", "onboard_b_eci",
@@ -37,6 +42,41 @@ class Controller(Protocol):
     def init(self) -> Any: ...
 
     def step(self, state, readings: dict, refs: dict) -> tuple[Any, dict]: ...
+
+
+class Law:
+    """A flight-software law named by ``fsw.controller`` (or ``fsw.estimator``), built from its
+    table: the controller twin of ``adcskit.component.Component``.
+
+    - ``rules``: its scenario side (``adcskit.scenario.laws.LawRules``): its table, the values
+      it requires where it runs, its checks, its metrics' target frame;
+    - ``from_config(table, clock, scenario) -> law`` (``table``: ``[fsw.<rules.table>]``;
+      unit conversion happens here);
+    - ``computed_gains(scenario) -> {path: value}``: the gains it computes because the
+      scenario leaves them out (printed by ``adcskit show``);
+    - ``signals``: what it logs through its optional ``estimates(state)``;
+      ``ephemeris_needs``: the on-board reference columns it reads;
+    - ``init() -> state``; ``step(state, readings, refs) -> (state, commands)`` (an estimator:
+      ``(state, knowledge)``), as ``Controller``.
+    """
+
+    rules: ClassVar[LawRules]
+    signals: ClassVar[tuple[Signal, ...]] = ()
+    ephemeris_needs: ClassVar[tuple[str, ...]] = ONBOARD_REFERENCES
+
+    @classmethod
+    def from_config(cls, table, clock: LoopClock, scenario) -> "Law":
+        raise NotImplementedError
+
+    @classmethod
+    def computed_gains(cls, scenario) -> dict:
+        return {}
+
+    def init(self) -> Any:
+        raise NotImplementedError
+
+    def step(self, state, readings: dict, refs: dict) -> tuple[Any, Any]:
+        raise NotImplementedError
 
 
 @pytree_dataclass

@@ -16,6 +16,13 @@ from adcskit.constants import R_EARTH_EQUATORIAL
 ORBIT_FRAMES = ("compass1", "nadir-x")
 
 
+def unit_or_zero(v):
+    """v / |v| along the last axis, and 0 for a zero vector (the guarded division: neither
+    branch makes a NaN, so gradients stay finite)."""
+    n = jnp.linalg.norm(v, axis=-1, keepdims=True)
+    return v / jnp.where(n > 0, n, 1.0)
+
+
 def orbit_frame(r_eci, v_eci, convention: str = "compass1"):
     """A_ON (..., 3, 3) of the orbit frame ``convention`` (see the module docstring)."""
     if convention == "compass1":

@@ -39,21 +39,23 @@ def _without(name, table, key):
 
 
 def test_a_scenario_without_lqr_gains_gets_them_from_its_own_orbit():
-    """The hook of build_controller: the Compass-1 scenario with its gains removed gets K
+    """The hook of the law's from_config: the Compass-1 scenario with its gains removed gets K
     synthesised from its IGRF field at epoch, again eq. 7.8 to 0.5 %."""
-    from adcskit.build import build_controller, computed_gains
+    from adcskit.component import LoopClock
+    from adcskit.components import build_law, computed_gains
 
     sc = _without("compass1-lqr-ideal", "lqr", "gains")
-    K = np.asarray(build_controller(sc).K)
+    K = np.asarray(build_law("controller", sc, LoopClock.of(sc)).K)
     published = np.asarray(K_LQR_COMPASS1)
     np.testing.assert_allclose(K[published != 0], published[published != 0], rtol=5e-3)
     assert computed_gains(sc) == {"fsw.lqr.gains": K.tolist()}
 
 
 def test_a_scenario_without_bdot_gain_gets_the_bound():
-    """The hook of build_controller: eq. 7.3 with this scenario's m_max, |w0| and perigee, and
+    """The hook of the law's from_config: eq. 7.3 with this scenario's m_max, |w0| and perigee, and
     the document's IGRF-10 dipole B0 = 30036.74 nT of 2005 (§3.3.3; IGRF-14 agrees to 1e-3)."""
-    from adcskit.build import build_controller
+    from adcskit.component import LoopClock
+    from adcskit.components import build_law
     from adcskit.constants import MU_EARTH
     from adcskit.ephemeris.orbit import parse_tle
 
@@ -62,4 +64,5 @@ def test_a_scenario_without_bdot_gain_gets_the_bound():
     a = (MU_EARTH / (tle.no_kozai / 60.0) ** 2) ** (1 / 3)
     b_max = 2 * 30036.74e-9 * (6371.2e3 / (a * (1 - tle.ecco))) ** 3
     expected = -0.052 / (np.linalg.norm(sc.initial.w_bn_body_rad_s) * b_max)
-    assert float(build_controller(sc).gain) == pytest.approx(expected, rel=1e-3)
+    gain = build_law("controller", sc, LoopClock.of(sc)).gain
+    assert float(gain) == pytest.approx(expected, rel=1e-3)

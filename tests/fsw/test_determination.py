@@ -221,7 +221,7 @@ def test_scenario_method_quest_sum_of_weights_reaches_the_solver():
     """fsw.determination.method = "quest-sum-of-weights" runs QUEST with lambda0 = sum w:
     the same attitude as calling quest(..., eigenvalue="sum-of-weights"), and with noisy
     vectors not the same as "quest"."""
-    from adcskit.fsw.modes import VectorDetermination
+    from adcskit.fsw.vector_determination import VectorDetermination
 
     b, r, _ = small_rotation_case(0.02, n_cases=1)
     refs = {"b_eci": jnp.asarray(r[0, 0]), "sun_eci": jnp.asarray(r[0, 1])}

@@ -184,7 +184,8 @@ def test_magnetic_lqr_on_perfect_knowledge_is_the_ideal_attitude_case():
     import dataclasses
     import tomllib
 
-    from adcskit.build import build_controller
+    from adcskit.component import LoopClock
+    from adcskit.components import build_law
     from adcskit.fsw.estimation import Estimated
     from adcskit.scenario import load_scenario, to_toml
 
@@ -192,7 +193,7 @@ def test_magnetic_lqr_on_perfect_knowledge_is_the_ideal_attitude_case():
     data["simulation"].pop("duration_orbits", None)
     data["simulation"]["duration_s"] = 120.0
     sc = scenario_from_dict(data)
-    ideal = build_controller(sc)
+    ideal = build_law("controller", sc, LoopClock.of(sc))
     assert ideal.ideal_attitude
     fed = Estimated(TruthKnowledge(), dataclasses.replace(ideal, ideal_attitude=False))
     a, b = adcskit.run(sc), adcskit.run(sc, controller=fed)

@@ -6,9 +6,9 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from adcskit.build import pointing_guidance
 from adcskit.constants import MU_EARTH
 from adcskit.dynamics.quaternion import quaternion_from_axis_angle
+from adcskit.fsw.guidance import Guidance
 from adcskit.simulate import execute, prepare
 
 
@@ -44,7 +44,7 @@ def test_nadir_reference_turns_at_the_mean_motion_about_the_orbit_normal(wheel_s
     sc = wheel_sat(**pointing(target="nadir", boresight_body=[0, 0, 1], secondary_body=[1, 0, 0],
                               secondary_target="velocity"))
     refs, n = circular_refs(sc)
-    A, w, w_dot = jax.jit(pointing_guidance(sc).reference)(refs, 0.0)
+    A, w, w_dot = jax.jit(Guidance.from_config(sc.fsw.pointing.guidance, sc).reference)(refs, 0.0)
     np.testing.assert_allclose(np.asarray(A).T @ [0, 0, 1], -refs["r_eci"] / np.linalg.norm(
         refs["r_eci"]), atol=1e-15)
     np.testing.assert_allclose(w, [0.0, -n, 0.0], rtol=0, atol=1e-15)
@@ -54,7 +54,7 @@ def test_nadir_reference_turns_at_the_mean_motion_about_the_orbit_normal(wheel_s
 def test_ground_target_reference_puts_the_boresight_on_the_point(wheel_sat):
     sc = wheel_sat(**pointing(target="target", latitude_deg=45.0, longitude_deg=10.0,
                               altitude_m=200.0))
-    guide = pointing_guidance(sc)
+    guide = Guidance.from_config(sc.fsw.pointing.guidance, sc)
     refs, _ = circular_refs(sc)
     for t in (0.0, 1234.5):
         A, _, _ = guide.reference(refs, t)
@@ -217,8 +217,9 @@ def test_the_attitude_knowledge_is_pluggable(wheel_sat):
     # error it sees, so the true error settles at those 2 deg, within the second-order
     # envelope 2 deg e^(-zeta wn t) / sqrt(1 - zeta^2) = 6e-4 deg at t = 120 s.
     from adcskit._pytree import pytree_dataclass
-    from adcskit.build import pointing_controller
+    from adcskit.component import LoopClock
     from adcskit.dynamics.quaternion import quaternion_multiply
+    from adcskit.fsw.pointing import PointingController
 
     @pytree_dataclass
     class OffsetEstimator:
@@ -233,7 +234,8 @@ def test_the_attitude_knowledge_is_pluggable(wheel_sat):
 
     sc = wheel_sat(**pointing(0.1, 0.7, target="inertial"), **{"simulation.duration_s": 120.0})
     offset = quaternion_from_axis_angle(np.array([1.0, 0.0, 0.0]), np.radians(2.0))
-    prep = prepare(sc, pointing_controller(sc, knowledge=OffsetEstimator(offset)))
+    prep = prepare(sc, PointingController.from_config(
+        sc.fsw.pointing, LoopClock.of(sc), sc, knowledge=OffsetEstimator(offset)))
     final, logs, _, _ = execute(prep, prep.initial_state(0))
     envelope = 2.0 * np.exp(-0.07 * 120.0) / np.sqrt(1 - 0.7**2)
     assert logs["attitude_error_deg"][-1] == pytest.approx(2.0, abs=envelope)

@@ -100,12 +100,12 @@ def test_no_mission_values_are_inherited():
 
 
 def test_no_flight_software_needs_no_period_and_samples_every_step():
-    from adcskit.build import loop_clock
+    from adcskit.component import LoopClock
 
     sc = scenario_from_dict({**CUBE3U, "fsw": {"controller": "none"},
                              "actuators": {"magnetorquer": {}}})
     assert sc.fsw.period_s is None and sc.actuators.magnetorquer.max_dipole_am2 is None
-    clock = loop_clock(sc)
+    clock = LoopClock.of(sc)
     assert clock.fsw_period_s == sc.simulation.step_s and clock.fsw_period_steps == 1
 
 
@@ -154,14 +154,16 @@ def test_a_users_controller_needs_the_coil_limit_only_to_command_the_coils():
 
 
 def _weights(**tables):
-    from adcskit.build import determination_weights
+    from adcskit.component import LoopClock
+    from adcskit.fsw.vector_determination import determination_weights
 
     fsw = {"controller": "detumble-track", "period_s": 0.5,
            "tracking": {"k1": 1e-4, "k2": 0.01, "filters": False,
                           "wheel_threshold_t": 1e-5},
            "detumble": {"derivative_cutoff_rad_s": 0.1, "exit_rate_per_s": 0.003,
                         "min_time_s": 60.0}, **tables.pop("fsw", {})}
-    return determination_weights(scenario_from_dict(_with(fsw=fsw, **tables)))
+    sc = scenario_from_dict(_with(fsw=fsw, **tables))
+    return determination_weights(sc, LoopClock.of(sc))
 
 
 def test_wahba_weights_are_the_normalised_inverse_variances():
@@ -243,7 +245,9 @@ def test_show_of_a_scenario_lacking_a_required_value_exits_2_in_one_line(tmp_pat
 
 
 def test_show_lists_the_computed_wahba_weights():
-    from adcskit.build import computed_gains, determination_weights
+    from adcskit.component import LoopClock
+    from adcskit.components import computed_gains
+    from adcskit.fsw.vector_determination import determination_weights
 
     sc = scenario_from_dict(_with(
         fsw={"controller": "detumble-track", "period_s": 0.5, "initial_mode": "track",
@@ -253,5 +257,5 @@ def test_show_lists_the_computed_wahba_weights():
         sensors={"sun": {**SUN, "accuracy_deg": 0.5}}))
     computed = computed_gains(sc)
     assert "fsw.determination.weights_no_horizon" not in computed  # given: not computed
-    assert computed["fsw.determination.weights"] == determination_weights(sc)[0]
-    assert determination_weights(sc)[1] == [0.7, 0.3, 0.0]
+    assert computed["fsw.determination.weights"] == determination_weights(sc, LoopClock.of(sc))[0]
+    assert determination_weights(sc, LoopClock.of(sc))[1] == [0.7, 0.3, 0.0]

@@ -16,8 +16,7 @@ from adcskit.dynamics.quaternion import (
     quaternion_from_matrix,
     quaternion_multiply,
 )
-from adcskit.scenario.hardware import Gyro as GyroTable
-from adcskit.scenario.hardware import StarTracker as StarTrackerTable
+from adcskit.scenario.hardware import GyroTable, StarTrackerTable
 from adcskit.sensors.gyro import Gyro
 from adcskit.sensors.noise import misalignment_matrix
 from adcskit.sensors.star_tracker import StarTracker

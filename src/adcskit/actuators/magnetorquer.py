@@ -29,7 +29,7 @@ from adcskit._linalg import mv
 from adcskit._pytree import host_array, pytree_dataclass, static
 from adcskit.component import Actuator, Signal
 from adcskit.scenario.common import ScenarioError
-from adcskit.scenario.schema import missing_message
+from adcskit.scenario.required import MAX_DIPOLE
 from adcskit.sensors.noise import quantise
 
 
@@ -94,8 +94,7 @@ class Magnetorquers(Actuator):
 
     def command(self, state, request, key, dt):
         if not self.limited:  # at trace time, before the run: a user's controller sent m_req
-            raise ScenarioError(missing_message(
-                "actuators.magnetorquer.max_dipole_am2", "the controller commands the coils"))
+            raise ScenarioError(MAX_DIPOLE.message("the controller commands the coils"))
         return {**state, "m_cmd": self.dipole_command(request, key, state["m_cmd"], dt)}
 
     def advance(self, state, spin, step, h):

@@ -21,9 +21,9 @@ import math
 
 import numpy as np
 
-from adcskit.build import build_estimator, loop_clock
+from adcskit.component import LoopClock
 from adcskit.constants import MU_EARTH, R_EARTH_IGRF
-from adcskit.fsw.estimation import farrenkopf_steady_state
+from adcskit.fsw.estimation import MEKF, farrenkopf_steady_state
 
 B0_T = 29_404.8e-9  # |g10| of IGRF-13 (2020): the axial dipole's field at the equator surface
 
@@ -43,8 +43,8 @@ def _budget(sigma_v, sigma_u, sigma_n, period_s):
 def knowledge_budget(sc) -> dict:
     """{"gyro": sigma_v, sigma_u; "star_tracker": per-axis budget (if the scenario has one);
     "magnetometer_sun": per-axis budget (if it has sun sensors)}."""
-    clock = loop_clock(sc)
-    f = build_estimator(sc, clock)
+    clock = LoopClock.of(sc)
+    f = MEKF.from_config(sc.fsw.mekf, clock, sc)
     out = {"gyro": {"sigma_v_rad_per_sqrt_s": f.sigma_v, "sigma_u_rad_per_s_sqrt_s": f.sigma_u}}
     st = sc.sensors.star_tracker
     if st is not None:

@@ -23,9 +23,16 @@ any Ts. The filter state starts at zero, as in the document, so the first sample
 derivative (w_c B); ``engage_delay_s`` holds the command at zero meanwhile (§7.2.4: 5 s).
 """
 
+import math
+
 import jax.numpy as jnp
+import numpy as np
 
 from adcskit._pytree import pytree_dataclass, static
+from adcskit.controller import Law
+from adcskit.design.default_gains import bdot_gain
+from adcskit.ephemeris.table import dipole_b0_t, perigee_radius_m
+from adcskit.scenario.laws import BDOT
 
 
 @pytree_dataclass
@@ -48,14 +55,37 @@ class StateVariableFilter:
         return a * b_hat + (1.0 - a) * b, (1.0 - a) / self.sample_time_s * (b - b_hat)
 
 
+def default_gain(sc) -> float:
+    """fsw.bdot.gain not given: the bound -m_max / (|w_0| B_max) of Gießelmann eq. 7.3 for
+    this spacecraft (``adcskit.design.default_gains.bdot_gain``)."""
+    return bdot_gain(sc.actuators.magnetorquer.max_dipole_am2,
+                     float(np.linalg.norm(sc.initial.w_bn_body_rad_s)),
+                     2 * math.pi / sc.orbit.period_s, dipole_b0_t(sc), perigee_radius_m(sc))
+
+
 @pytree_dataclass
-class BDotController:
+class BDotController(Law):
     """m = C dB/dt from magnetometer samples (Gießelmann 2006, eq. 5.9-5.13)."""
 
     gain: float
     filter: StateVariableFilter
     engage_delay_samples: int = static(0)
+    rules = BDOT
     ephemeris_needs = ()  # the magnetometer alone
+
+    @classmethod
+    def from_config(cls, table, clock, scenario):
+        """``[fsw.bdot]``; the gain the scenario leaves out is ``default_gain``'s."""
+        ts = clock.fsw_period_s
+        return cls(gain=table.gain if table.gain is not None else default_gain(scenario),
+                   filter=StateVariableFilter(table.cutoff_rad_s, ts, table.discretisation),
+                   engage_delay_samples=math.ceil(table.engage_delay_s / ts - 1e-9))
+
+    @classmethod
+    def computed_gains(cls, scenario):
+        if scenario.fsw.bdot.gain is None:
+            return {"fsw.bdot.gain": default_gain(scenario)}
+        return {}
 
     def init(self):
         return {"b_hat": self.filter.init(), "samples": jnp.zeros((), jnp.int64)}

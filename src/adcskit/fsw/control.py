@@ -23,6 +23,8 @@
 import jax.numpy as jnp
 import numpy as np
 
+from adcskit._linalg import vee
+
 K_LQR_COMPASS1 = np.array([
     [-9.0154, 0.0, 8.9811, -10889.0, 0.0, 5817.2],
     [0.0, -13.595, 0.0, 0.0, -9713.1, 0.0],
@@ -46,11 +48,6 @@ def normalised_bdot_gain(mean_motion_rad_s, xi_rad, inertia_min_kg_m2):
 def normalised_bdot_dipole(b_hat_dot, b_norm, k_w):
     """D = -(k_w / |B|) d(B/|B|)/dt  (Pareschi et al. 2024, eq. 33)."""
     return -k_w / jnp.where(b_norm > 0, b_norm, 1.0)[..., None] * b_hat_dot
-
-
-def vee(W):
-    """[.]^V: the vector of a skew-symmetric matrix, inverse of [. x]."""
-    return jnp.stack([W[..., 2, 1], W[..., 0, 2], W[..., 1, 0]], -1)
 
 
 def pd_tracking_torque(A_bl, w_bn_body, w_ln_l, k1, k2):

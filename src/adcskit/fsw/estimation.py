@@ -48,6 +48,8 @@ import numpy as np
 from adcskit._linalg import mm, mv
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.component import Signal
+from adcskit.constants import RAD_S_PER_DEG_H, rad_per_s_sqrt_s, rad_per_sqrt_s
+from adcskit.controller import Law
 from adcskit.dynamics.quaternion import (
     attitude_matrix,
     cross_matrix,
@@ -57,6 +59,10 @@ from adcskit.dynamics.quaternion import (
     quaternion_multiply,
 )
 from adcskit.fsw import determination as det
+from adcskit.fsw.vector_determination import magnetometer_sigma_t, sun_sigma_rad
+from adcskit.geometry import unit_or_zero
+from adcskit.scenario.laws import MEKF as MEKF_RULES
+from adcskit.sensors.star_tracker import StarTracker
 
 MEASUREMENTS = ("star_tracker", "magnetometer", "sun", "horizon")
 
@@ -130,13 +136,8 @@ def _small_rotation(dtheta):
     return normalize(jnp.concatenate([0.5 * dtheta, jnp.ones(1)]))
 
 
-def _unit(v):
-    n = jnp.linalg.norm(v)
-    return v / jnp.where(n > 0, n, 1.0)
-
-
 @pytree_dataclass
-class MEKF:
+class MEKF(Law):
     sample_time_s: float  # the flight-software period, the propagation step
     sigma_v: float  # rad/sqrt(s), angle random walk the filter assumes
     sigma_u: float  # rad/s^1.5, rate random walk (bias drift) the filter assumes
@@ -150,6 +151,7 @@ class MEKF:
     reset_nis: float
     reset_samples: int = static(5)
     measurements: tuple = static(MEASUREMENTS)  # the ones this spacecraft has and uses
+    rules = MEKF_RULES
 
     signals = (
         Signal("q_est", "1", "MEKF estimate of A_BN, scalar last"),
@@ -165,9 +167,44 @@ class MEKF:
                "estimate, body axes (2 vec(q_bn q_est^-1))"),
     )
 
-    @property
-    def ephemeris_needs(self):
-        return ("onboard_r_eci", "onboard_sun_eci", "onboard_b_eci")
+    ephemeris_needs = ("onboard_r_eci", "onboard_sun_eci", "onboard_b_eci")
+
+    @classmethod
+    def from_config(cls, table, clock, scenario):
+        """``[fsw.mekf]``: the noise it assumes from the sensors' own models unless the table
+        gives it (the gyro's ARW and RRW, a bias instability's drift 2 sigma_b^2 / tau added to
+        sigma_u^2; the star tracker's arcsec in its frame; the magnetometer's sigma, or
+        peak / sqrt(3); the sun heads' and horizon sensor's accuracy)."""
+        cfg, sensors = table, scenario.sensors
+        gyro = sensors.gyro
+        sigma_v = rad_per_sqrt_s(cfg.sigma_v_deg_per_sqrt_h
+                                 if cfg.sigma_v_deg_per_sqrt_h is not None
+                                 else gyro.arw_deg_per_sqrt_h)
+        if cfg.sigma_u_deg_per_h_per_sqrt_h is not None:
+            sigma_u = rad_per_s_sqrt_s(cfg.sigma_u_deg_per_h_per_sqrt_h)
+        else:
+            sigma_b = gyro.bias_instability_deg_per_h * RAD_S_PER_DEG_H
+            sigma_u = math.sqrt(rad_per_s_sqrt_s(gyro.rrw_deg_per_h_per_sqrt_h) ** 2
+                                + 2 * sigma_b**2 / gyro.bias_correlation_s)
+        P0 = (np.asarray(cfg.initial_covariance) if cfg.initial_covariance is not None
+              else np.diag([math.radians(cfg.initial_attitude_sigma_deg) ** 2] * 3
+                           + [(cfg.initial_bias_sigma_deg_per_h * RAD_S_PER_DEG_H) ** 2] * 3))
+        present = {"star_tracker": sensors.star_tracker is not None, "magnetometer": True,
+                   "sun": sensors.sun is not None, "horizon": sensors.horizon is not None}
+        R_st = np.zeros((3, 3))
+        if sensors.star_tracker is not None:
+            st = StarTracker.from_config(sensors.star_tracker, clock, scenario)
+            R_st = st.frame @ np.diag(np.asarray(st.sigma_sensor_rad) ** 2) @ st.frame.T
+        return cls(
+            sample_time_s=clock.fsw_period_s, sigma_v=sigma_v, sigma_u=sigma_u,
+            P0=jnp.asarray(P0), R_star_tracker=jnp.asarray(R_st),
+            magnetometer_sigma_t=magnetometer_sigma_t(scenario, clock),
+            field_model_sigma_rad=math.radians(cfg.field_model_sigma_deg),
+            sun_sigma_rad=sun_sigma_rad(scenario, clock),
+            horizon_sigma_rad=math.radians(sensors.horizon.accuracy_deg) if sensors.horizon
+            else 0.0, vector_sigma_floor_rad=math.radians(cfg.vector_sigma_floor_deg),
+            reset_nis=cfg.reset_nis, reset_samples=cfg.reset_samples,
+            measurements=tuple(m for m in cfg.measurements if present[m]))
 
     def init(self):
         return {"q": jnp.array([0.0, 0.0, 0.0, 1.0]), "b": jnp.zeros(3), "P": self.P0,
@@ -211,13 +248,13 @@ class MEKF:
             norm = jnp.linalg.norm(b)
             sigma = jnp.sqrt((self.magnetometer_sigma_t / jnp.where(norm > 0, norm, 1.0)) ** 2
                              + self.field_model_sigma_rad**2 + floor**2)
-            obs.append((_unit(b), refs["b_eci"], norm > 0, sigma))
+            obs.append((unit_or_zero(b), refs["b_eci"], norm > 0, sigma))
         if "sun" in self.measurements:
             obs.append((readings["sun_meas"], refs["sun_eci"], readings["sun_valid"],
                         jnp.hypot(self.sun_sigma_rad, floor)))
         if "horizon" in self.measurements:
-            obs.append((readings["nadir_meas"], -_unit(refs["r_eci"]), readings["nadir_valid"],
-                        jnp.hypot(self.horizon_sigma_rad, floor)))
+            obs.append((readings["nadir_meas"], -unit_or_zero(refs["r_eci"]),
+                        readings["nadir_valid"], jnp.hypot(self.horizon_sigma_rad, floor)))
         return obs
 
     def single_frame(self, readings, refs, st_fresh):

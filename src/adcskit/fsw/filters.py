@@ -18,6 +18,7 @@
 import jax.numpy as jnp
 import numpy as np
 
+from adcskit._linalg import vee
 from adcskit._pytree import pytree_dataclass
 from adcskit.dynamics.quaternion import cross_matrix
 from adcskit.fsw.bdot import StateVariableFilter
@@ -71,14 +72,10 @@ def orthonormalise(A):
     return jnp.einsum("...ij,...j,...jk->...ik", U, D, Vt)
 
 
-def _vee(W):
-    return jnp.stack([W[..., 2, 1], W[..., 0, 2], W[..., 1, 0]], -1)
-
-
 def rate_from_attitude_matrices(A_prev, A, sample_time_s):
     """w_bn_body from two attitude matrices Ts apart (Pareschi et al. 2024, eq. 39)."""
     W = -(A - A_prev) @ jnp.swapaxes(A, -1, -2) / sample_time_s
-    return _vee(0.5 * (W - jnp.swapaxes(W, -1, -2)))
+    return vee(0.5 * (W - jnp.swapaxes(W, -1, -2)))
 
 
 def rate_from_quaternions(q_prev, q, sample_time_s):

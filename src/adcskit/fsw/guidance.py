@@ -22,10 +22,13 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from adcskit._linalg import mm, mv
+from adcskit._linalg import mm, mv, vee
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.constants import MU_EARTH, OMEGA_EARTH
 from adcskit.dynamics.quaternion import attitude_matrix
+from adcskit.ephemeris.time import gcrs_to_itrs_matrix, time_scales
+from adcskit.geometry import unit_or_zero
+from adcskit.scenario.common import parse_epoch
 
 #: WGS-84 ellipsoid
 WGS84_A_M = 6378137.0
@@ -42,21 +45,11 @@ def geodetic_to_ecef(latitude_deg, longitude_deg, altitude_m):
                      (n * (1 - e2) + altitude_m) * np.sin(lat)])
 
 
-def _unit(v):
-    n = jnp.linalg.norm(v, axis=-1, keepdims=True)
-    return v / jnp.where(n > 0, n, 1.0)
-
-
 def triad(v1, v2):
     """(3, 3) with columns v1, v1 x v2, v1 x (v1 x v2), normalised."""
-    t1 = _unit(v1)
-    t2 = _unit(jnp.cross(t1, v2))
+    t1 = unit_or_zero(v1)
+    t2 = unit_or_zero(jnp.cross(t1, v2))
     return jnp.stack([t1, t2, jnp.cross(t1, t2)], -1)
-
-
-def vee(W):
-    """[.]^V: the vector of a skew-symmetric matrix."""
-    return jnp.stack([W[2, 1], W[0, 2], W[1, 0]])
 
 
 @pytree_dataclass
@@ -70,6 +63,19 @@ class Guidance:
     gcrs_to_itrs_start: jnp.ndarray  # (3, 3) C0
     target: str = static("nadir")
     secondary_target: str = static("velocity")
+
+    @classmethod
+    def from_config(cls, table, scenario) -> "Guidance":
+        """A guidance table (``[fsw.pointing.guidance]`` or a sequence mode's): the body axes
+        normalised, the ground point in ITRS and the GCRS -> ITRS matrix at epoch."""
+        C0 = gcrs_to_itrs_matrix(time_scales(parse_epoch(scenario.epoch_utc), np.zeros(1)))[0]
+        boresight, secondary = (np.asarray(v, float) / np.linalg.norm(v)
+                                for v in (table.boresight_body, table.secondary_body))
+        return cls(jnp.asarray(boresight), jnp.asarray(secondary),
+                   inertial_frame(table.q_target),
+                   jnp.asarray(geodetic_to_ecef(table.latitude_deg, table.longitude_deg,
+                                                table.altitude_m)),
+                   jnp.asarray(C0), target=table.target, secondary_target=table.secondary_target)
 
     def target_eci(self, t):
         """The ground point in GCRS at t [s from the start]: C0^T Rz(w_E t) p_ITRS."""
@@ -112,7 +118,7 @@ class Guidance:
         the boresight's reference direction A_RN^T b1)."""
         x = (refs["r_eci"], refs["v_eci"], refs["sun_eci"], self.target_eci(t))
         goal = (mv(self.A_rn_inertial.T, self.boresight_body) if self.target == "inertial"
-                else _unit(self.direction(self.target, x)))
+                else unit_or_zero(self.direction(self.target, x)))
         b = mv(A_bn.T, self.boresight_body)
         return jnp.degrees(jnp.arctan2(jnp.linalg.norm(jnp.cross(b, goal)), jnp.sum(b * goal)))
 

@@ -42,8 +42,23 @@ import numpy as np
 from adcskit._linalg import mm, mv
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.component import Signal
+from adcskit.constants import RAD_S_PER_RPM
+from adcskit.controller import Law
 from adcskit.dynamics.quaternion import attitude_matrix, quaternion_from_matrix
 from adcskit.fsw.guidance import Guidance
+from adcskit.scenario.laws import POINTING, estimate_feeds_controller
+
+
+def pointing_gains(inertia, pointing):
+    """(Kp, Kd, Ki) 3x3: Kp = 2 wn^2 I, Kd = 2 zeta wn I from the modal form, or the diagonal
+    gains given."""
+    if pointing.natural_frequency_rad_s is not None:
+        wn, zeta = pointing.natural_frequency_rad_s, pointing.damping_ratio
+        kp, kd = 2 * wn**2 * inertia, 2 * zeta * wn * inertia
+    else:
+        kp = np.diag(np.broadcast_to(pointing.kp_nm, 3)).astype(float)
+        kd = np.diag(np.broadcast_to(pointing.kd_nm_s, 3)).astype(float)
+    return kp, kd, np.diag(np.broadcast_to(pointing.ki_nm_per_s, 3)).astype(float)
 
 
 @pytree_dataclass
@@ -144,7 +159,7 @@ class MomentumDumping:
 
 
 @pytree_dataclass
-class PointingController:
+class PointingController(Law):
     """Guidance, quaternion-feedback PD (with slew limit) and wheel allocation; optional
     dumping. ``mode`` logs 3 (pointing)."""
 
@@ -163,6 +178,7 @@ class PointingController:
     gyroscopic_compensation: bool = static(True)
     feed_forward: bool = static(True)
 
+    rules = POINTING
     ephemeris_needs = ("onboard_r_eci", "onboard_v_eci", "onboard_sun_eci", "onboard_b_eci")
     signals: ClassVar = (
         Signal("pointing_error_deg", "deg", "angle between the boresight and its target"),
@@ -170,6 +186,47 @@ class PointingController:
         Signal("q_ref", "1", "reference attitude A_RN, scalar last"),
         Signal("dipole_dumping", "A m^2", "momentum-dumping dipole command, body axes"),
     )
+
+    @classmethod
+    def from_config(cls, table, clock, scenario, *, guidance=None, dumping: bool | None = None,
+                    knowledge=None):
+        """``[fsw.pointing]`` with the wheels the flight software knows (the failed ones
+        excluded from the allocation) and the coils' limit for dumping; ``guidance`` (a
+        guidance table) and ``dumping`` (on/off) replace the table's (a sequence's modes),
+        ``knowledge`` (an object with init/step) the scenario's: the estimate of an estimator
+        that feeds the controller, else the ideal sensor."""
+        p, wheels = table, scenario.actuators.wheels
+        n = len(wheels.axes)
+        axes = np.asarray(wheels.axes, float)
+        axes = axes / np.linalg.norm(axes, axis=1, keepdims=True)
+        inertia = np.asarray(scenario.spacecraft.inertia_deployed_kg_m2
+                             or scenario.spacecraft.inertia_kg_m2, float)
+        inertia = np.diag(inertia) if inertia.ndim == 1 else inertia
+        kp, kd, ki = pointing_gains(inertia, p)
+        bias = None if p.null_space_speed_rpm is None else p.null_space_speed_rpm * RAD_S_PER_RPM
+        axes[wheels.failed] = 0.0  # the flight software allocates to the working wheels only
+        allocation = WheelAllocation.of(
+            axes, np.broadcast_to(wheels.rotor_inertia_kg_m2, n).astype(float),
+            np.broadcast_to(wheels.max_torque_nm, n).astype(float), bias,
+            p.null_space_gain_per_s,
+            *(np.broadcast_to(f, n).astype(float) * p.friction_compensation
+              for f in (wheels.coulomb_friction_nm, wheels.viscous_friction_nm_s_per_rad)))
+        d = p.dumping
+        dumper = MomentumDumping(d.gain_per_s, jnp.asarray(d.target_momentum_nms), d.start_nms,
+                                 d.stop_nms, scenario.actuators.magnetorquer.max_dipole_am2) \
+            if (d.enabled if dumping is None else dumping) else None
+        if knowledge is None:
+            knowledge = (EstimatorKnowledge() if estimate_feeds_controller(scenario)
+                         else IdealKnowledge())
+        return cls(
+            guidance=Guidance.from_config(p.guidance if guidance is None else guidance,
+                                          scenario),
+            allocation=allocation, knowledge=knowledge, inertia=jnp.asarray(inertia),
+            kp=jnp.asarray(kp), kd=jnp.asarray(kd), kd_inv=jnp.asarray(np.linalg.inv(kd)),
+            ki=jnp.asarray(ki), rate_limit_rad_s=p.rate_limit_rad_s or float("inf"),
+            sample_time_s=clock.fsw_period_s,
+            start_time_s=clock.fsw_phase_steps * clock.step_s, dumping=dumper,
+            gyroscopic_compensation=p.gyroscopic_compensation, feed_forward=p.feed_forward)
 
     def init(self):
         z = jnp.zeros(3)

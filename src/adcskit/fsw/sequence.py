@@ -21,20 +21,14 @@ import jax.numpy as jnp
 
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.component import Signal
+from adcskit.controller import Law
+from adcskit.fsw.bdot import BDotController
+from adcskit.fsw.idle import Idle
+from adcskit.fsw.pointing import PointingController
+from adcskit.scenario.laws import SEQUENCE
 
 CONDITIONS = ("rate-below", "sun-visible", "eclipse", "timer", "error-below",
               "estimate-converged")
-
-
-@pytree_dataclass
-class Idle:
-    """No command."""
-
-    def init(self):
-        return {}
-
-    def step(self, state, readings, refs):
-        return state, {}
 
 
 @pytree_dataclass
@@ -47,33 +41,65 @@ class TransitionRule:
 
 
 @pytree_dataclass
-class SequenceController:
+class SequenceController(Law):
     laws: tuple  # one per mode: BDotController, PointingController or Idle
-    rules: tuple  # of TransitionRule
+    transitions: tuple  # of TransitionRule
     command_modes: jnp.ndarray  # (C,) int
     command_windows_s: jnp.ndarray  # (C, 2) [start, end)
     initial_mode: int
     sample_time_s: float
     start_time_s: float
     mode_names: tuple = static(())
+    rules = SEQUENCE
     ephemeris_needs = ("onboard_r_eci", "onboard_v_eci", "onboard_sun_eci", "onboard_b_eci",
                        "onboard_eclipse")
+
+    @classmethod
+    def from_config(cls, table, clock, scenario):
+        """``[fsw.sequence]``: each mode's law built from its table (B-dot from [fsw.bdot],
+        pointing from [fsw.pointing] with the mode's guidance and dumping), the transitions'
+        holds in samples, the commands' windows."""
+        seq, ts = table, clock.fsw_period_s
+
+        def law(mode):
+            if mode.law == "bdot":
+                return BDotController.from_config(scenario.fsw.bdot, clock, scenario)
+            if mode.law == "pointing":
+                return PointingController.from_config(scenario.fsw.pointing, clock, scenario,
+                                                      guidance=mode.guidance,
+                                                      dumping=mode.dumping)
+            return Idle()
+
+        transitions = tuple(
+            TransitionRule(i, seq.index(tr.to), (tr.threshold_rad_s if tr.when == "rate-below"
+                                                 else tr.threshold_deg or 0.0),
+                           round(tr.for_s / ts), condition=tr.when)
+            for i, m in enumerate(seq.modes) for tr in m.transitions)
+        return cls(
+            laws=tuple(law(m) for m in seq.modes), transitions=transitions,
+            command_modes=jnp.asarray([seq.index(c.mode) for c in seq.commands], jnp.int64),
+            command_windows_s=jnp.asarray([[c.start_s, c.end_s] for c in seq.commands],
+                                          float).reshape(-1, 2),
+            initial_mode=seq.index(seq.initial_mode), sample_time_s=ts,
+            start_time_s=clock.fsw_phase_steps * clock.step_s,
+            mode_names=tuple(m.name for m in seq.modes))
 
     @property
     def signals(self):
         names = ", ".join(f"{i} {n}" for i, n in enumerate(self.mode_names))
-        pointing = next((law.signals for law in self.laws if hasattr(law, "signals")), ())
+        pointing = next((law.signals for law in self.laws
+                         if isinstance(law, PointingController)), ())
         return (Signal("mode", "1", f"active mode: {names}"),) + tuple(pointing)
 
     def _pointing_indices(self):
-        return [i for i, law in enumerate(self.laws) if hasattr(law, "estimates")]
+        return [i for i, law in enumerate(self.laws) if isinstance(law, PointingController)]
 
     def init(self):
         forced, command_mode = self.commanded(jnp.asarray(self.start_time_s, float))
         return {"laws": tuple(law.init() for law in self.laws),
                 "mode": jnp.where(forced, command_mode, self.initial_mode),
                 "autonomous": jnp.asarray(self.initial_mode, jnp.int64),
-                "held": jnp.zeros(len(self.rules), jnp.int64),
+                "held": jnp.zeros(len(self.transitions), jnp.int64),
                 "t": jnp.asarray(self.start_time_s, float)}
 
     def condition(self, rule, readings, refs, errors):
@@ -110,7 +136,7 @@ class SequenceController:
         # transitions of the autonomous mode; a condition's hold is counted in samples
         auto = s["autonomous"]
         held, fired, target = [], jnp.array(False), auto
-        for k, rule in enumerate(self.rules):
+        for k, rule in enumerate(self.transitions):
             ok = (auto == rule.source) & self.condition(rule, readings, refs, errors)
             count = jnp.where(ok, s["held"][k] + 1, 0)
             fire = ok & (count >= jnp.maximum(rule.hold_samples, 1)) & ~fired

@@ -24,6 +24,7 @@ from adcskit.results.dataset import (  # noqa: E402
     write_netcdf,
 )
 from adcskit.results.metrics import BORESIGHTS, finite_samples, target_frame  # noqa: E402
+from adcskit.scenario.laws import controller_rules  # noqa: E402
 
 RUN_FILES = ("results.nc", "summary.json", "rates.png", "attitude.png", "disturbances.png",
              "actuators.png", "ground_track.png", "knowledge.png", "pointing.png", "report.html")
@@ -45,8 +46,7 @@ def write_run(ds, scenario, summary: dict, out: Path) -> list[str]:
     write_json(summary, out / "summary.json")
     if summary["diverged"]:
         ds = ds.isel(time=slice(0, max(1, finite_samples(ds))))
-    detumbles = scenario.fsw.controller == "bdot" or (
-        scenario.fsw.controller == "detumble-track" and scenario.fsw.initial_mode == "detumble")
+    detumbles = controller_rules(scenario).detumbles(scenario)
     plots = {"rates.png": lambda p: plot_rate_and_dipole(
         ds, p, summary["detumble_threshold_rad_s"],
         summary["detumble_time_s"] if detumbles else None, inertia=scenario.inertia)}

@@ -24,6 +24,8 @@
 import numpy as np
 import xarray as xr
 
+from adcskit.scenario.laws import controller_rules
+
 BORESIGHTS = {"compass1-orbit": [0.0, 0.0, 1.0], "nadir-x-orbit": [1.0, 0.0, 0.0]}
 CONSERVATION_BOUND = 1e-3  # relative drift of |H| and E: 0.1 %, a drift that shows on a plot
 
@@ -45,10 +47,7 @@ def body_rate_norm(ds: xr.Dataset) -> np.ndarray:
 def target_frame(scenario) -> str:
     """The attitude target of the metrics: the preset's, or the controller's natural one."""
     frame = scenario.metrics.target_frame
-    if frame is None:
-        frame = {"detumble-track": "nadir-x-orbit", "magnetic-lqr": "compass1-orbit"}.get(
-            scenario.fsw.controller, "none")
-    return frame
+    return controller_rules(scenario).target_frame(scenario) if frame is None else frame
 
 
 def attitude_matrices(ds: xr.Dataset) -> np.ndarray:
@@ -101,7 +100,7 @@ def finite_samples(ds: xr.Dataset) -> int:
 
 def torque_free(scenario) -> bool:
     env = scenario.environment
-    return (scenario.fsw.controller == "none" and scenario.actuators.wheels is None
+    return (not controller_rules(scenario).runs and scenario.actuators.wheels is None
             and not (env.gravity_gradient or env.drag or env.srp or env.residual_dipole)
             and scenario.spacecraft.inertia_deployed_kg_m2 is None)
 

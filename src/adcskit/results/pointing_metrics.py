@@ -15,13 +15,12 @@ With a requirement r (``metrics.pointing_requirement_deg``) on ``pointing_error_
 import numpy as np
 import xarray as xr
 
+from adcskit.scenario.laws import controller_rules
+
 
 def pointing_modes(scenario) -> list[int] | None:
     """Mode indices that point (None: every sample, a controller without modes)."""
-    fsw = scenario.fsw
-    if fsw.controller == "sequence":
-        return [i for i, m in enumerate(fsw.sequence.modes) if m.law == "pointing"]
-    return None
+    return controller_rules(scenario).pointing_modes(scenario)
 
 
 def _segments(mode: np.ndarray):

@@ -93,13 +93,7 @@ def _check_budget(sc) -> None:
             f"simulation.step_s = {sim.step_s:g}: the initial rate {rate:.4g} rad/s turns the "
             f"body {rate * sim.step_s:.3g} rad per step; expected step_s at most "
             f"{MAX_ROTATION_PER_STEP_RAD / rate:.3g} s ({MAX_ROTATION_PER_STEP_RAD} rad per step)")
-    bdot = sc.fsw.bdot
-    if sc.fsw.controller == "bdot" and bdot.discretisation == "forward-euler" and \
-            bdot.cutoff_rad_s * sc.fsw.period_s >= 2:
-        raise ValueError(
-            f"fsw.bdot.cutoff_rad_s = {bdot.cutoff_rad_s:g}: w_c Ts = "
-            f"{bdot.cutoff_rad_s * sc.fsw.period_s:.3g} makes the forward-Euler filter unstable; "
-            "expected w_c fsw.period_s < 2 or discretisation = \"exact\"")
+
 
 
 def check_sgp4(line1: str, line2: str, epoch_utc: str, duration_s: float, key: str) -> None:

@@ -8,10 +8,12 @@ errors, ``adcskit show`` prints it, and the scenario round-trips.
 from pydantic import BaseModel
 from pydantic.fields import FieldInfo
 
+from adcskit.scenario.flight_software import FlightSoftware
 from adcskit.scenario.hardware import Actuators, Sensors
 from adcskit.scenario.schema import Environment, Scenario
 
-SECTIONS = {"sensors": Sensors, "actuators": Actuators, "environment": Environment}
+SECTIONS = {"sensors": Sensors, "actuators": Actuators, "environment": Environment,
+            "fsw": FlightSoftware}
 
 
 def add_table(section: str, name: str, model: type[BaseModel]) -> None:

@@ -79,7 +79,7 @@ class Geometry(Strict):
         return self
 
 
-class Magnetometer(Strict):
+class MagnetometerTable(Strict):
     rate_hz: PositiveFloat | None = Field(None, description="default: the flight-software rate")
     noise_density_nt_per_sqrt_hz: NonNegative | None = None
     """white noise as a density [nT/sqrt(Hz)], sigma = NSD sqrt(rate)"""
@@ -137,7 +137,7 @@ class SunSensors(Strict):
         return self
 
 
-class HorizonSensor(Strict):
+class HorizonSensorTable(Strict):
     boresight: Vector3 = Field(description="boresight, body axes (nominally nadir)")
     fov_deg: FOV
     accuracy_deg: NonNegative = 0.0
@@ -153,7 +153,7 @@ class HorizonSensor(Strict):
         return nonzero_vector(v, "the boresight direction (body axes)")
 
 
-class Gyro(Strict):
+class GyroTable(Strict):
     rate_hz: PositiveFloat | None = None
     """sample rate [Hz] (default: the flight-software rate)"""
     arw_deg_per_sqrt_h: NonNegative = 0.0
@@ -174,7 +174,7 @@ class Gyro(Strict):
     range_deg_s: PositiveFloat | None = Field(None, description="output clipped to +-range")
 
 
-class StarTracker(Strict):
+class StarTrackerTable(Strict):
     """Star tracker: body quaternion with datasheet noise, exclusions and latency."""
 
     rate_hz: PositiveFloat | None = Field(None, description="default: the flight-software rate")
@@ -202,15 +202,15 @@ class StarTracker(Strict):
 
 
 class Sensors(Strict):
-    magnetometer: Magnetometer = Magnetometer()
+    magnetometer: MagnetometerTable = MagnetometerTable()
     """three-axis magnetometer (always present)"""
     sun: SunSensors | None = None
     """sun sensor heads (none: no sun sensors)"""
-    horizon: HorizonSensor | None = None
+    horizon: HorizonSensorTable | None = None
     """horizon (Earth) sensor (none: no horizon sensor)"""
-    gyro: Gyro | None = None
+    gyro: GyroTable | None = None
     """rate gyro (none: no gyro)"""
-    star_tracker: StarTracker | None = None
+    star_tracker: StarTrackerTable | None = None
     """star tracker (none: no star tracker)"""
 
 

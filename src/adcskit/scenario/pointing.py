@@ -22,7 +22,7 @@ def _nonzero(v, what):
     return v if v is None else nonzero_vector(v, what)
 
 
-class Guidance(Strict):
+class GuidanceTable(Strict):
     """What the boresight points at, and which way the second body axis turns."""
 
     target: Literal["inertial", "nadir", "sun", "target", "velocity"] = Field(
@@ -92,7 +92,7 @@ class Pointing(Strict):
     """Quaternion-feedback PD on reaction wheels (Wie, Weiss & Arapostathis 1989): gains from
     natural_frequency_rad_s and damping_ratio (Kp = 2 wn^2 I, Kd = 2 zeta wn I) or given."""
 
-    guidance: Guidance = Guidance()
+    guidance: GuidanceTable = GuidanceTable()
     """the reference attitude: target and constrained axes"""
     natural_frequency_rad_s: PositiveFloat | None = None
     """wn of the small-angle response: Kp = 2 wn^2 I"""
@@ -181,7 +181,7 @@ class Mode(Strict):
     """the mode's name (logged as its index in mode)"""
     law: Literal["bdot", "pointing", "none"]
     """its control law: B-dot, the pointing controller, or none"""
-    guidance: Guidance | None = Field(None, description="pointing: default fsw.pointing's")
+    guidance: GuidanceTable | None = Field(None, description="pointing: default fsw.pointing's")
     dumping: bool = Field(False, description="pointing: dump momentum ([fsw.pointing.dumping])")
     transitions: list[Transition] = []
     """the ways out of this mode, tried in order"""

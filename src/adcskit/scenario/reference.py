@@ -9,9 +9,8 @@ import typing
 from pydantic import BaseModel
 
 from adcskit.scenario.dispersions import Distribution
-from adcskit.scenario.schema import REQUIRED, Scenario
-
-REQUIRED_WHERE_USED = {path for path, _, _ in REQUIRED}
+from adcskit.scenario.required import required_paths
+from adcskit.scenario.schema import Scenario
 
 
 def _type_name(annotation) -> str:
@@ -34,7 +33,7 @@ def _type_name(annotation) -> str:
 def _default(field, path: str = "") -> str:
     if field.is_required():
         return "**required**"
-    if path in REQUIRED_WHERE_USED:
+    if path in required_paths():
         return "**required** where used"
     value = field.default
     if isinstance(value, BaseModel):

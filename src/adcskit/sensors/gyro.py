@@ -19,7 +19,6 @@ discrete noise is Farrenkopf's model of a gyro that averages the rate over the s
 so that the filter's sigma_v, sigma_u mean what the simulated gyro does.
 """
 
-import math
 from typing import ClassVar
 
 import jax
@@ -29,7 +28,7 @@ import numpy as np
 from adcskit._linalg import mv
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.component import Sensor, Signal
-from adcskit.constants import RAD_S_PER_DEG_H
+from adcskit.constants import RAD_S_PER_DEG_H, rad_per_s_sqrt_s, rad_per_sqrt_s
 from adcskit.sensors.noise import misalignment_matrix, quantise
 
 
@@ -60,12 +59,12 @@ class Gyro(Sensor):
     def from_config(cls, table, clock, scenario):
         """``[sensors.gyro]``: ARW deg/sqrt(h) -> rad/sqrt(s), RRW deg/h/sqrt(h) -> rad/s^1.5,
         bias in deg/h -> rad/s; the rate defaults to the flight software's."""
-        rate = clock.sample_rate_hz(table.rate_hz)  # RRW: 1 / h^1.5 = 1 / (216000 s^1.5)
+        rate = clock.sample_rate_hz(table.rate_hz)
         return cls(misalignment_matrix(np.radians(table.misalignment_deg)),
-                   math.radians(table.arw_deg_per_sqrt_h) / 60.0,
+                   rad_per_sqrt_s(table.arw_deg_per_sqrt_h),
                    table.bias_instability_deg_per_h * RAD_S_PER_DEG_H, table.bias_correlation_s,
                    jnp.asarray(table.initial_bias_deg_per_h) * RAD_S_PER_DEG_H, 1 / rate,
-                   rrw_rad_per_s_sqrt_s=math.radians(table.rrw_deg_per_h_per_sqrt_h) / 216000.0,
+                   rrw_rad_per_s_sqrt_s=rad_per_s_sqrt_s(table.rrw_deg_per_h_per_sqrt_h),
                    scale_factor=jnp.asarray(table.scale_factor),
                    quantisation_rad_s=np.radians(table.quantisation_deg_s),
                    range_rad_s=np.radians(table.range_deg_s) if table.range_deg_s else np.inf,

@@ -1,0 +1,247 @@
+"""The flight-software tables of a scenario: ``[fsw]`` and the tables of its laws.
+
+Keys carry their unit where it is not SI (``cutoff_rad_s`` is SI and says so; the MEKF's noise
+in deg/h and deg/sqrt(h), converted where the filter is built, ``adcskit.fsw.estimation``).
+Which law runs is ``controller`` (and ``estimator``): a name of ``adcskit.scenario.laws``,
+where each law's required values and checks are, or of a law added with
+``adcskit.register``, whose own table then sits beside these as ``[fsw.<name>]``.
+"""
+
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import Field, field_validator, model_validator
+
+from adcskit.scenario.common import NonNegative, PositiveFloat, Strict, Vector3
+from adcskit.scenario.laws import known_law
+from adcskit.scenario.pointing import Pointing, Sequence
+from adcskit.scenario.tle import require_tle
+
+
+class BDot(Strict):
+    gain: Annotated[float, Field(lt=0)] | None = Field(
+        None, description="C of m = C dB/dt [A m^2 s/T], negative; none: the bound "
+        "-m_max / (|w_0| B_max) of Gießelmann eq. 7.3 for this spacecraft "
+        "(adcskit.design.default_gains)")
+    cutoff_rad_s: PositiveFloat | None = Field(
+        None, description="state-variable filter w_c [rad/s] of the field rate, required "
+        "where B-dot runs (Gießelmann: 2.0)")
+    discretisation: Literal["forward-euler", "exact"] = Field(
+        "forward-euler", description="forward-euler (Gießelmann eq. 5.13) or exact exp(-w_c Ts)")
+    engage_delay_s: Annotated[float, Field(ge=0)] = 0.0
+    """no command for this long after the start (filter settling) [s]"""
+
+
+class OnboardModels(Strict):
+    """What the flight computer uses as references (Gießelmann §6.3): truth or on-board."""
+
+    orbit: Literal["truth", "tle", "tle-sgp"] = Field(
+        "truth", description="the on-board orbit: truth, or the stored TLE propagated by SGP4 "
+        "(tle) or by SGP, Spacetrack Report No. 3 (tle-sgp), as Gießelmann §6.3.1 does")
+    tle_line1: str | None = None
+    """orbit = tle: first line of the on-board TLE"""
+    tle_line2: str | None = None
+    """orbit = tle: second line of the on-board TLE"""
+    sun: Literal["truth", "low-precision"] = "truth"
+    """on-board Sun: the truth, or the low-precision model (Gießelmann eq. 6.27-6.32)"""
+    sun_constants: Literal["thesis", "almanac"] = "almanac"
+    """low-precision Sun: the Astronomical Almanac's constants (the published standard) or the
+    ones Gießelmann 2006 prints (thesis)"""
+    field: Literal["truth", "map"] = "truth"
+    """on-board field: the truth, or a latitude-argument map of the IGRF (Gießelmann §6.3)"""
+    map_step_deg: PositiveFloat | None = None
+    """field = map: grid step of the map [deg]"""
+
+    @model_validator(mode="after")
+    def _tle(self):
+        if self.orbit != "truth":
+            require_tle(self, f"orbit '{self.orbit}'")
+        return self
+
+
+class Determination(Strict):
+    """Weights of [magnetometer, Sun, horizon]; when not given, the normalised inverse variances
+    of the three directions, a_i = sigma_i^-2 / sum_j sigma_j^-2 (the QUEST measurement model,
+    Shuster & Oh 1981; Markley & Crassidis 2014, ch. 5), from the sensors' own noise (see
+    ``adcskit.fsw.vector_determination.determination_weights``)."""
+
+    method: Literal["svd", "quest", "quest-sum-of-weights", "q-method", "triad"] = Field(
+        "svd", description="quest-sum-of-weights: QUEST with the thesis's lambda ~ sum w "
+        "(Gießelmann 2006, eq. 6.22) in place of the Newton-refined eigenvalue")
+    weights: Vector3 | None = Field(
+        None, description="weights of the magnetometer, Sun and horizon vectors; none: from "
+        "the sensors' noise (inverse variance, normalised)")
+    weights_no_horizon: Vector3 | None = Field(
+        None, description="the weights while the horizon sensor sees no Earth; none: from the "
+        "magnetometer's and Sun sensors' noise")
+
+
+class Detumble(Strict):
+    """Normalised B-dot D = -(k_w/|B|) d(B/|B|)/dt (Pareschi eq. 33-36)."""
+
+    gain_kw: PositiveFloat | None = Field(
+        None, description="k_w [kg m^2/s]; default 2 n (1 + sin xi) I_min (eq. 36)")
+    xi_deg: float | None = Field(
+        None, description="orbit inclination to the magnetic equator; default from the IGRF "
+        "dipole axis at epoch")
+    derivative_order: Annotated[int, Field(ge=1, le=8)] = 1
+    """order of the Butterworth filter of the field derivative"""
+    derivative_cutoff_rad_s: PositiveFloat | None = Field(
+        None, description="cutoff of that filter [rad/s]; required when detumble-track starts "
+        "in detumble (Pareschi: 0.06)")
+    exit_rate_per_s: PositiveFloat | None = Field(
+        None, description="leave detumble when the norm of the filtered d(B/norm B)/dt falls "
+        "below this [1/s]; required unless exit_time_s is given (Pareschi: 0.003)")
+    exit_time_s: PositiveFloat | None = Field(
+        None, description="exit by timer instead (Giesselmann §7.5: one orbit)")
+    min_time_s: Annotated[float, Field(ge=0)] | None = Field(
+        None, description="stay in detumble at least this long (derivative filter settling) "
+        "[s]; required with exit_rate_per_s (Pareschi: 60)")
+
+
+class Tracking(Strict):
+    """Nonlinear PD tracking of LVLH (Pareschi eq. 37-40) and its allocation."""
+
+    k1: PositiveFloat | None = Field(
+        None, description="proportional gain k1 of M = -k1 eps - k2 w_BL [N m] (Pareschi eq. "
+        "40, eps of eq. 37), required for detumble-track (Pareschi: 0.001)")
+    k2: PositiveFloat | None = Field(
+        None, description="derivative gain k2 [N m s] (Pareschi eq. 40), required for "
+        "detumble-track (Pareschi: 0.6)")
+    filters: bool = Field(True, description="Butterworth filters on the determined attitude")
+    gyroscopic_compensation: bool = Field(
+        False, description="add w x (I w + h_w) to the PD torque (not in the document: without "
+        "it a wheel's momentum h costs a steady error of about n h / (2 k1))")
+    reference_rate: Literal["mean-motion", "orbit"] = Field(
+        "mean-motion", description="w_LN as n z_L (eq. 38) or |r x v| / r^2 z_L (exact "
+        "for a Keplerian orbit)")
+    attitude_filter_order: Annotated[int, Field(ge=1, le=8)] = 2
+    """order of the Butterworth filter on the determined attitude"""
+    attitude_cutoff_rad_s: PositiveFloat | None = Field(
+        None, description="its cutoff [rad/s], required with filters (Pareschi: 0.5)")
+    rate_filter_order: Annotated[int, Field(ge=1, le=8)] = 1
+    """order of the Butterworth filter on the rate estimate"""
+    rate_cutoff_rad_s: PositiveFloat | None = Field(
+        None, description="its cutoff [rad/s], required with filters (Pareschi: 1.0)")
+    rate_source: Literal["attitude", "gyro"] = "attitude"
+    """rate from differentiated attitudes, or from the gyro"""
+    allocation: Literal["magnetorquers-wheels", "magnetorquers"] = "magnetorquers-wheels"
+    """share the torque between torquers and wheels (Pareschi eq. 45-48), or torquers only"""
+    wheel_threshold_t: PositiveFloat | None = None
+    """magnetorquers-wheels: use the x wheel while |B_x| >= this, else the y wheel [T]
+    (Pareschi eq. 45-48)"""
+
+
+class LQR(Strict):
+    """Magnetic LQR m = u x B - m_p, u = -K x (Giesselmann eq. 5.20, 7.8, 7.9); outage
+    (§7.3.10): no command in eclipse or while the Sun is unseen or inside the cone of
+    ``nadir_cone_deg`` about the payload boresight +b3 (needs sun sensors)."""
+
+    gains: Literal["compass1", "reduced-yaw"] | list[list[float]] | None = Field(
+        None, description="compass1 (eq. 7.8), reduced-yaw (eq. 7.9), a 3x6 matrix, or none: "
+        "synthesised for this inertia and orbit as in eq. 5.31-5.44 "
+        "(adcskit.design.default_gains)")
+    parasitic_dipole_am2: Vector3 = [0.0, 0.0, 0.0]
+    """known parasitic dipole m_p subtracted from the command, body axes [A m^2] (§7.3.7)"""
+    attitude: Literal["determined", "ideal"] = "determined"
+    """feed back the determined attitude, or the true one (ideal)"""
+    outage: bool = False
+    """no command in eclipse, with the Sun unseen or near the payload boresight (§7.3.10)"""
+    nadir_cone_deg: Annotated[float, Field(ge=0, lt=90)] | None = Field(
+        None, description="half-angle of the outage cone about +b3 [deg], required with outage "
+        "(Compass-1: 45)")
+
+    @field_validator("gains")
+    @classmethod
+    def _shape(cls, v):
+        if isinstance(v, list) and np.shape(v) != (3, 6):
+            raise ValueError(f"shape {np.shape(v)}: expected a 3x6 gain matrix")
+        return v
+
+
+class MEKFTable(Strict):
+    """Multiplicative EKF of attitude and gyro bias (Markley & Crassidis 2014, ch. 6; see
+    adcskit.fsw.estimation). The noise it assumes comes from the sensors' tables unless
+    given here."""
+
+    initial_attitude_sigma_deg: PositiveFloat = Field(
+        2.0, description="P0 attitude block: this 1 sigma per axis")
+    initial_bias_sigma_deg_per_h: PositiveFloat = Field(
+        10.0, description="P0 bias block: this 1 sigma per axis")
+    initial_covariance: list[list[float]] | None = Field(
+        None, description="6x6 P0 (rad^2, rad^2/s, rad^2/s^2) replacing the two sigmas")
+    measurements: list[Literal["star_tracker", "magnetometer", "sun", "horizon"]] = Field(
+        ["star_tracker", "magnetometer", "sun", "horizon"],
+        description="updates used where the spacecraft has the sensor")
+    sigma_v_deg_per_sqrt_h: NonNegative | None = Field(
+        None, description="assumed angle random walk; default the gyro's")
+    sigma_u_deg_per_h_per_sqrt_h: NonNegative | None = Field(
+        None, description="assumed rate random walk; default the gyro's, with its bias "
+        "instability's short-term drift 2 sigma_b^2 / tau added")
+    field_model_sigma_deg: NonNegative = Field(
+        0.5, description="error of the on-board field direction, added to the magnetometer's")
+    vector_sigma_floor_deg: PositiveFloat = Field(
+        0.05, description="least angular sigma of a unit-vector observation")
+    reset_nis: PositiveFloat = Field(
+        21.1, description="normalised innovation above which a step counts as diverging "
+        "(chi-square, 3 dof, 1 - 1e-4)")
+    reset_samples: Annotated[int, Field(ge=1)] = 5
+    """consecutive samples above reset_nis before the filter restarts"""
+    feeds_controller: bool = Field(
+        True, description="the controller (magnetic-lqr, detumble-track, pointing and the "
+        "pointing modes of a sequence) takes the estimate")
+
+    @field_validator("initial_covariance")
+    @classmethod
+    def _positive_definite(cls, v):
+        if v is None:
+            return v
+        P = np.asarray(v, float)
+        if P.shape != (6, 6):
+            raise ValueError(f"shape {P.shape}: expected a 6x6 matrix")
+        if not np.allclose(P, P.T, rtol=1e-12, atol=0):
+            raise ValueError("not symmetric; expected a symmetric positive-definite 6x6 matrix")
+        ev = np.linalg.eigvalsh(P)
+        if ev[0] <= 0:
+            raise ValueError(f"smallest eigenvalue {ev[0]:.3g}: expected a positive-definite "
+                             "6x6 matrix")
+        return v
+
+
+class FlightSoftware(Strict):
+    period_s: PositiveFloat | None = Field(
+        None, description="flight-software period [s], a multiple of simulation.step_s; "
+        "required when there is flight software (a controller, an estimator); without it the "
+        "sensors sample every step unless their rate_hz says otherwise")
+    controller: str = Field(
+        "bdot", description="bdot (Gießelmann §5.1), detumble-track (Pareschi §7), "
+        "magnetic-lqr (§5.2), pointing (quaternion feedback on reaction wheels), sequence "
+        "(modes with transitions), none, or a law added with adcskit.register")
+    initial_mode: Literal["detumble", "track"] = Field(
+        "detumble", description="detumble-track: start in this mode")
+    bdot: BDot = BDot()
+    """bdot: gain and state-variable filter"""
+    determination: Determination = Determination()
+    """attitude determination from vector measurements"""
+    detumble: Detumble = Detumble()
+    """detumble-track: the normalised B-dot phase and its exit"""
+    tracking: Tracking = Tracking()
+    """detumble-track: the nonlinear PD tracking phase"""
+    lqr: LQR = LQR()
+    """magnetic-lqr: gains, parasitic dipole, outage"""
+    pointing: Pointing = Pointing()
+    """pointing: guidance, quaternion-feedback gains, slew limit, dumping"""
+    sequence: Sequence = Sequence()
+    """sequence: the modes and their transitions"""
+    onboard: OnboardModels = OnboardModels()
+    """the reference models the flight computer uses"""
+    estimator: str = Field(
+        "none", description="mekf: attitude and gyro-bias filter in front of the controller; "
+        "none; or an estimator added with adcskit.register")
+    mekf: MEKFTable = MEKFTable()
+    """mekf: initial covariance, noise, measurements and reset rule"""
+
+    @field_validator("controller", "estimator")
+    @classmethod
+    def _registered(cls, v, info):
+        return known_law(info.field_name, v)
