@@ -8,7 +8,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from adcskit.design.knowledge import knowledge_budget
+from adcskit.analysis.knowledge import knowledge_budget
 from adcskit.report.plots import (
     plot_actuators,
     plot_attitude,

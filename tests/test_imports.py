@@ -1,6 +1,7 @@
 """The package's imports point one way: scenario -> ephemeris -> components -> gain synthesis
--> loop -> results -> simulate -> tools (closed-loop analysis, campaigns, reports, validation)
--> cli, with the neutral modules below them all.
+-> offline design calculators -> loop -> results -> simulate -> tools (analysis, campaigns,
+reports, validation) -> cli, with the neutral modules below them all; no two packages import
+each other.
 
 Every import counts, at module level or inside a function (an import deferred to dodge a circle
 is still a circle), and importing a submodule counts as importing its package's __init__."""
@@ -20,12 +21,12 @@ LAYERS = [
     {"adcskit.ephemeris"},
     {"adcskit.component", "adcskit.controller", "adcskit.dynamics", "adcskit.sensors",
      "adcskit.actuators", "adcskit.disturbances", "adcskit.fsw"},
-    {"adcskit.design"},  # the design math: gain synthesis, sizing, Floquet (the build uses it)
+    {"adcskit.synthesis"},  # gain synthesis, LQR, Floquet: the build computes default gains
+    {"adcskit.design"},  # the thesis's offline calculators (sizing, coils, ...): no simulation
     {"adcskit.components", "adcskit.loop", "adcskit.build"},
     {"adcskit.results"},
     {"adcskit.simulate"},
-    {"adcskit.design.closed_loop", "adcskit.design.knowledge", "adcskit.campaign",
-     "adcskit.report", "adcskit.validation"},
+    {"adcskit.analysis", "adcskit.campaign", "adcskit.report", "adcskit.validation"},
     {"adcskit._cli", "adcskit.cli", "adcskit.design_cli", "adcskit.__main__"},
 ]
 
@@ -101,6 +102,26 @@ def test_no_import_circles():
     for m in sorted(graph):
         if m not in state:
             visit(m, [m])
+
+
+def top_level(mod: str) -> str:
+    """adcskit.X of a module adcskit.X or adcskit.X.Y..."""
+    return ".".join(mod.split(".")[:2])
+
+
+def test_no_two_packages_import_each_other():
+    """The graph collapsed to the top-level subpackages and modules (adcskit.X) has no pair
+    A -> B -> A: a package that imports another (in any of its modules, at any depth) is not
+    imported back by it."""
+    by_package: dict[str, set[str]] = {}
+    for mod, targets in edges().items():
+        for n in targets:
+            a, b = top_level(mod), top_level(n)
+            if a != b and "adcskit" not in (a, b):
+                by_package.setdefault(a, set()).add(b)
+    both = sorted(f"{a} <-> {b}" for a, targets in by_package.items() for b in targets
+                  if a < b and a in by_package.get(b, ()))
+    assert not both, "\n".join(both)
 
 
 def test_imports_point_one_way():

@@ -18,7 +18,6 @@ from adcskit.component import LoopClock
 from adcskit.components import build_components
 from adcskit.constants import R_EARTH_IGRF, RAD_S_PER_RPM
 from adcskit.controller import controller_needs, loop_controller
-from adcskit.design.default_gains import bdot_gain, lqr_gain_for
 from adcskit.dynamics import euler
 from adcskit.dynamics.quaternion import (
     attitude_matrix,
@@ -55,6 +54,7 @@ from adcskit.scenario.schema import missing_required
 from adcskit.sensors.magnetometer import Magnetometer
 from adcskit.sensors.star_tracker import StarTracker
 from adcskit.sensors.sun_sensor import SunSensorHeads
+from adcskit.synthesis.default_gains import bdot_gain, lqr_gain_for
 
 
 def loop_clock(sc: Scenario) -> LoopClock:
@@ -100,7 +100,7 @@ def build_model(sc: Scenario, controller=None) -> LoopModel:
 
 def default_bdot_gain(sc: Scenario) -> float:
     """fsw.bdot.gain not given: the bound of Gießelmann eq. 7.3 for this spacecraft
-    (``adcskit.design.default_gains.bdot_gain``)."""
+    (``adcskit.synthesis.default_gains.bdot_gain``)."""
     return bdot_gain(sc.actuators.magnetorquer.max_dipole_am2,
                      float(np.linalg.norm(sc.initial.w_bn_body_rad_s)),
                      2 * math.pi / sc.orbit.period_s, dipole_b0_t(sc),
@@ -109,7 +109,7 @@ def default_bdot_gain(sc: Scenario) -> float:
 
 def default_lqr_gain(sc: Scenario) -> np.ndarray:
     """fsw.lqr.gains not given: the LQR synthesised for this inertia and orbit
-    (``adcskit.design.default_gains.lqr_gain_for``)."""
+    (``adcskit.synthesis.default_gains.lqr_gain_for``)."""
     inertia = sc.spacecraft.inertia_deployed_kg_m2 or sc.spacecraft.inertia_kg_m2
     return lqr_gain_for(np.diag(np.asarray(inertia, float)), semi_major_axis_m(sc),
                         magnetic_equator_inclination(sc), dipole_b0_t(sc))

@@ -135,8 +135,8 @@ def gg_stability_cmd(preset: str = PresetOpt, file: Path = FileOpt, json_: bool 
 @design_app.command("linear-model")
 def linear_model_cmd(preset: str = PresetOpt, file: Path = FileOpt, json_: bool = JsonOpt):
     """Quaternion state-space F (eq. 2.70) and the small-angle Euler model with its poles."""
-    from adcskit.design.linear import open_loop_poles, small_angle_model
-    from adcskit.design.lqr import averaged_control_input_analytic, plant_matrix
+    from adcskit.synthesis.linear import open_loop_poles, small_angle_model
+    from adcskit.synthesis.lqr import averaged_control_input_analytic, plant_matrix
 
     c = _case(preset, file)
     _check_inertia(c.inertia_body)
@@ -154,7 +154,7 @@ def pole_placement_cmd(preset: str = PresetOpt, file: Path = FileOpt,
                                                  "--poles", help="comma-separated poles"),
                        json_: bool = JsonOpt):
     """K of u = -K x placing the small-angle model's poles (default: Pareschi eq. 44)."""
-    from adcskit.design.linear import pole_placement, small_angle_model
+    from adcskit.synthesis.linear import pole_placement, small_angle_model
 
     c = _case(preset, file)
     try:
@@ -174,7 +174,7 @@ def pole_placement_cmd(preset: str = PresetOpt, file: Path = FileOpt,
 def _lqr(c, q, k1, k2, gain):
     import numpy as np
 
-    from adcskit.design.lqr import compass1_lqr
+    from adcskit.synthesis.lqr import compass1_lqr
 
     _finite(q=q, k1=k1, k2=k2)
     if q <= 0:
@@ -214,7 +214,7 @@ def lqr_cmd(preset: str = PresetOpt, file: Path = FileOpt,
     out = {"K": r["K"], "G_avg": r["G_avg"], "floquet_multipliers": r["floquet_multipliers"],
            "max_multiplier_abs": r["max_multiplier_abs"]}
     if c.name == "compass1":
-        from adcskit.design.lqr import averaged_control_input_igrf
+        from adcskit.synthesis.lqr import averaged_control_input_igrf
 
         out["G_avg_igrf"] = averaged_control_input_igrf(c.orbit_inertia)
     _emit(out, json_)
@@ -286,8 +286,8 @@ def pd_gains_cmd(preset: str = PresetOpt, file: Path = FileOpt,
                  zeta: float = typer.Option(..., "--zeta", help="damping ratio"),
                  json_: bool = JsonOpt):
     """Quaternion-feedback PD gains Kp = 2 wn^2 I, Kd = 2 zeta wn I and the settle time."""
-    from adcskit.design.pointing_gains import pd_gains
     from adcskit.scenario import ScenarioError, load_scenario
+    from adcskit.synthesis.pointing_gains import pd_gains
 
     if (preset is None) == (file is None):
         _fail("--preset/--file: expected exactly one scenario")
@@ -529,7 +529,7 @@ def knowledge_cmd(preset: str = typer.Option(None, "--preset", help="a scenario 
                   file: Path = FileOpt, json_: bool = JsonOpt):
     """Steady-state attitude knowledge of the scenario's gyro with its star tracker or its
     magnetometer and Sun sensors (Farrenkopf's per-axis filter, as the MEKF assumes it)."""
-    from adcskit.design.knowledge import knowledge_budget
+    from adcskit.analysis.knowledge import knowledge_budget
     from adcskit.scenario import ScenarioError, load_scenario
 
     if (preset is None) == (file is None):

@@ -268,7 +268,7 @@ def execute(prep: Prepared, state: LoopState, in_axes=None, progress=None):
 def advance(prep: Prepared, state: LoopState, steps: int) -> LoopState:
     """The state ``steps`` integration steps on, sensors and flight software included, without
     logging: a traceable function (``jax.jacfwd`` through it gives the closed loop's
-    sensitivities, as ``adcskit.design.closed_loop`` does)."""
+    sensitivities, as ``adcskit.analysis.closed_loop`` does)."""
     model = prep.model
     return jax.lax.fori_loop(
         0, steps, lambda _, s: model.propagate(model.before_step(s, prep.eph), prep.eph), state)

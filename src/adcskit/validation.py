@@ -150,9 +150,9 @@ def _sizing(key: str) -> float:
 @cache
 def _lqr(gains: str) -> dict:
     """compass1_lqr of the Compass-1 preset: the ARE gain, or the multipliers of ``gains``."""
-    from adcskit.design.lqr import compass1_lqr
     from adcskit.design.presets import PRESETS
     from adcskit.fsw.control import K_LQR_REDUCED_YAW
+    from adcskit.synthesis.lqr import compass1_lqr
 
     c = PRESETS["compass1"]
     args = (c.orbit_inertia, c.semi_major_axis_m, c.incl_mag_rad, c.b0_t)

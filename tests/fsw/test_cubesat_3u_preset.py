@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import adcskit
-from adcskit.design.knowledge import knowledge_budget
+from adcskit.analysis.knowledge import knowledge_budget
 from adcskit.scenario import load_scenario, scenario_from_dict, to_toml
 
 DETUMBLE, SUN_SAFE, NADIR = 0, 1, 2

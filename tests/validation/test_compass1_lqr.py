@@ -20,9 +20,9 @@ model: the tolerance below is 5 %, and both the full IGRF and the dipole results
 import numpy as np
 import pytest
 
-from adcskit.design.closed_loop import closed_loop_monodromy
-from adcskit.design.floquet import multipliers
+from adcskit.analysis.closed_loop import closed_loop_monodromy
 from adcskit.scenario import scenario_from_dict
+from adcskit.synthesis.floquet import multipliers
 
 
 def lqr_scenario(gains, field="dipole"):

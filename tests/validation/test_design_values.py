@@ -1,4 +1,5 @@
-"""The design values of both documents, reproduced by ``adcskit.design`` (the issue's table).
+"""The design values of both documents, reproduced by ``adcskit.design`` and
+``adcskit.synthesis`` (the issue's table).
 
 Differences, measured and explained:
 - LQR K (eq. 7.8): within 0.2 % when the plant matrix carries the physically consistent signs
@@ -22,12 +23,12 @@ import numpy as np
 import pytest
 
 from adcskit.design import sizing
-from adcskit.design.linear import open_loop_poles, pole_placement, small_angle_model
-from adcskit.design.lqr import compass1_lqr
 from adcskit.design.magnetorquer import magnetorquer_table
 from adcskit.design.presets import PRESETS
 from adcskit.design.stability import gg_stability
 from adcskit.fsw.control import K_LQR_COMPASS1, K_LQR_REDUCED_YAW
+from adcskit.synthesis.linear import open_loop_poles, pole_placement, small_angle_model
+from adcskit.synthesis.lqr import compass1_lqr
 
 C1 = PRESETS["compass1"]
 

@@ -82,7 +82,6 @@ def design_case(preset=None, file=None) -> DesignCase:
     sc = load_scenario(source)
     import numpy as np
 
-    from adcskit.design.default_gains import polar_field_t
     from adcskit.ephemeris.table import (
         dipole_b0_t,
         magnetic_equator_inclination,
@@ -90,6 +89,7 @@ def design_case(preset=None, file=None) -> DesignCase:
         scenario_inclination_deg,
         semi_major_axis_m,
     )
+    from adcskit.synthesis.default_gains import polar_field_t
 
     a, b0 = semi_major_axis_m(sc), dipole_b0_t(sc)
     geometry, mtq = sc.spacecraft.geometry, sc.actuators.magnetorquer
@@ -99,7 +99,7 @@ def design_case(preset=None, file=None) -> DesignCase:
     return DesignCase(
         sc.name, tuple(np.diag(sc.inertia)), (0, 1, 2), a, incl_deg,
         m_max_am2=None if mtq.max_dipole_am2 is None else float(np.min(mtq.max_dipole_am2)),
-        # the design rate and field of adcskit.design.default_gains.bdot_gain
+        # the design rate and field of adcskit.synthesis.default_gains.bdot_gain
         w_max_rad_s=max(float(np.linalg.norm(sc.initial.w_bn_body_rad_s)),
                         2 * math.sqrt(MU_EARTH / a**3)),
         b_max_t=polar_field_t(b0, perigee_radius_m(sc)), b0_t=b0,

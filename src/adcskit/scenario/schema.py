@@ -224,7 +224,7 @@ class BDot(Strict):
     gain: Annotated[float, Field(lt=0)] | None = Field(
         None, description="C of m = C dB/dt [A m^2 s/T], negative; none: the bound "
         "-m_max / (|w_0| B_max) of Gießelmann eq. 7.3 for this spacecraft "
-        "(adcskit.design.default_gains)")
+        "(adcskit.synthesis.default_gains)")
     cutoff_rad_s: PositiveFloat | None = Field(
         None, description="state-variable filter w_c [rad/s] of the field rate, required "
         "where B-dot runs (Gießelmann: 2.0)")
@@ -342,7 +342,7 @@ class LQR(Strict):
     gains: Literal["compass1", "reduced-yaw"] | list[list[float]] | None = Field(
         None, description="compass1 (eq. 7.8), reduced-yaw (eq. 7.9), a 3x6 matrix, or none: "
         "synthesised for this inertia and orbit as in eq. 5.31-5.44 "
-        "(adcskit.design.default_gains)")
+        "(adcskit.synthesis.default_gains)")
     parasitic_dipole_am2: Vector3 = [0.0, 0.0, 0.0]
     """known parasitic dipole m_p subtracted from the command, body axes [A m^2] (§7.3.7)"""
     attitude: Literal["determined", "ideal"] = "determined"

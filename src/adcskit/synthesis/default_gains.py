@@ -10,7 +10,7 @@ field and torquers, never inherited from a published mission.
   orbit: the plant F (eq. 2.70 with physical signs), the orbit-averaged dipole input G_avg
   (eq. 5.42), Q (eq. 5.44) with the document's tuning q = 20000, k1 = 0.001, k2 = 1e-5, and
   K = G_avg^T P from the algebraic Riccati equation (eq. 5.31-5.32). For Compass-1 this is the
-  published gain (eq. 7.8) to about 0.2 % (tests/design).
+  published gain (eq. 7.8) to about 0.2 % (tests/synthesis).
 """
 
 import math
@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from adcskit.constants import MU_EARTH, R_EARTH_IGRF
-from adcskit.design.lqr import (
+from adcskit.synthesis.lqr import (
     averaged_control_input_analytic,
     lqr_gain,
     plant_matrix,

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from adcskit.design import default_gains
 from adcskit.fsw.control import K_LQR_COMPASS1
 from adcskit.scenario import load_scenario, scenario_from_dict
+from adcskit.synthesis import default_gains
 
 
 def test_bdot_gain_is_the_published_bound_of_eq_7_3():

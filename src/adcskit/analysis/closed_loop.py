@@ -6,7 +6,7 @@ automatic differentiation through one orbit of the simulation (``adcskit.simulat
 of the map from x(0) = (dq_bo, dq_bo') to x(T) in the Compass-1 orbit frame. For a circular
 orbit and a field that repeats every orbit this is exactly the monodromy of the linearised
 periodic system; it needs no hand-derived linear model. Its multipliers come from
-``adcskit.design.floquet.multipliers``.
+``adcskit.synthesis.floquet.multipliers``.
 """
 
 import dataclasses

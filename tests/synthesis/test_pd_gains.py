@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import pytest
 
-from adcskit.design.pointing_gains import pd_gains
+from adcskit.synthesis.pointing_gains import pd_gains
 
 
 def response(wn, zeta, t):

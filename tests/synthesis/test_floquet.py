@@ -4,7 +4,7 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
-from adcskit.design.floquet import linear_monodromy, multipliers
+from adcskit.synthesis.floquet import linear_monodromy, multipliers
 
 
 def test_constant_system_multipliers_are_exp_of_eigenvalues():

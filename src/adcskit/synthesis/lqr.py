@@ -11,7 +11,7 @@ This is eq. 2.70 with the signs of the Euler-angle form eq. 2.36/2.40 (pitch a s
 oscillator at w0 sqrt(3 sigma_2), eq. 2.38). The printed eq. 2.69/2.70 carry +3 sigma_2 and
 +sigma_3, -w0 (1 + sigma_3): an unstable pitch. Measured: the ARE with the printed signs
 does not give the published gains (7.8) (entries up to 20.6 % off, K_1,6 and K_3,4), with the
-physical signs it gives them to 0.14 % (``tests/design``). ``plant_matrix(printed=True)``
+physical signs it gives them to 0.14 % (``tests/synthesis``). ``plant_matrix(printed=True)``
 keeps the printed form.
 
 Control input (eq. 5.19-5.23): with m = u x B the torque is (u x B) x B = -(|B|^2 I - B B^T) u,
@@ -27,7 +27,7 @@ import math
 import numpy as np
 
 from adcskit.constants import R_EARTH_WGS72
-from adcskit.design.floquet import linear_monodromy, multipliers
+from adcskit.synthesis.floquet import linear_monodromy, multipliers
 
 
 def sigmas(I):

@@ -8,7 +8,7 @@ Psi = Phi(t0 + T, t0), lies inside the unit circle (eq. 5.33-5.41).
 - ``multipliers(Psi)``: the characteristic multipliers, largest first.
 
 The monodromy of a scenario's whole closed loop, by automatic differentiation through the
-simulation, is ``adcskit.design.closed_loop.closed_loop_monodromy``.
+simulation, is ``adcskit.analysis.closed_loop.closed_loop_monodromy``.
 """
 
 
