@@ -30,7 +30,7 @@ import numpy as np
 
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.controller import Law
-from adcskit.design.default_gains import bdot_gain
+from adcskit.synthesis.default_gains import bdot_gain
 from adcskit.ephemeris.table import dipole_b0_t, perigee_radius_m
 from adcskit.scenario.laws import BDOT
 
@@ -57,7 +57,7 @@ class StateVariableFilter:
 
 def default_gain(sc) -> float:
     """fsw.bdot.gain not given: the bound -m_max / (|w_0| B_max) of Gießelmann eq. 7.3 for
-    this spacecraft (``adcskit.design.default_gains.bdot_gain``)."""
+    this spacecraft (``adcskit.synthesis.default_gains.bdot_gain``)."""
     return bdot_gain(sc.actuators.magnetorquer.max_dipole_am2,
                      float(np.linalg.norm(sc.initial.w_bn_body_rad_s)),
                      2 * math.pi / sc.orbit.period_s, dipole_b0_t(sc), perigee_radius_m(sc))

@@ -15,7 +15,7 @@ import numpy as np
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.component import LoopClock
 from adcskit.controller import Law
-from adcskit.design.default_gains import lqr_gain_for
+from adcskit.synthesis.default_gains import lqr_gain_for
 from adcskit.dynamics.quaternion import (
     attitude_matrix,
     quaternion_derivative,
@@ -34,7 +34,7 @@ from adcskit.scenario.laws import MAGNETIC_LQR, estimate_feeds_controller
 
 def default_gain(sc) -> np.ndarray:
     """fsw.lqr.gains not given: the LQR synthesised for this inertia and orbit
-    (``adcskit.design.default_gains.lqr_gain_for``, eq. 5.31-5.44)."""
+    (``adcskit.synthesis.default_gains.lqr_gain_for``, eq. 5.31-5.44)."""
     inertia = sc.spacecraft.inertia_deployed_kg_m2 or sc.spacecraft.inertia_kg_m2
     return lqr_gain_for(np.diag(np.asarray(inertia, float)), semi_major_axis_m(sc),
                         magnetic_equator_inclination(sc), dipole_b0_t(sc))

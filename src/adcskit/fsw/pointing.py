@@ -47,14 +47,14 @@ from adcskit.controller import Law
 from adcskit.dynamics.quaternion import attitude_matrix, quaternion_from_matrix
 from adcskit.fsw.guidance import Guidance
 from adcskit.scenario.laws import POINTING, estimate_feeds_controller
+from adcskit.synthesis.pointing_gains import modal_gains
 
 
 def pointing_gains(inertia, pointing):
-    """(Kp, Kd, Ki) 3x3: Kp = 2 wn^2 I, Kd = 2 zeta wn I from the modal form, or the diagonal
-    gains given."""
+    """(Kp, Kd, Ki) 3x3: Kp = 2 wn^2 I, Kd = 2 zeta wn I from the modal form
+    (``adcskit.synthesis.pointing_gains``), or the diagonal gains given."""
     if pointing.natural_frequency_rad_s is not None:
-        wn, zeta = pointing.natural_frequency_rad_s, pointing.damping_ratio
-        kp, kd = 2 * wn**2 * inertia, 2 * zeta * wn * inertia
+        kp, kd = modal_gains(inertia, pointing.natural_frequency_rad_s, pointing.damping_ratio)
     else:
         kp = np.diag(np.broadcast_to(pointing.kp_nm, 3)).astype(float)
         kd = np.diag(np.broadcast_to(pointing.kd_nm_s, 3)).astype(float)

@@ -17,12 +17,17 @@ import math
 import numpy as np
 
 
+def modal_gains(inertia, wn: float, zeta: float):
+    """(Kp, Kd) 3x3 = (2 wn^2 I, 2 zeta wn I) of the inertia I (3x3 or its diagonal)."""
+    I = np.asarray(inertia, float)
+    I = np.diag(I) if I.ndim == 1 else I
+    return 2 * wn**2 * I, 2 * zeta * wn * I
+
+
 def pd_gains(inertia, wn: float, zeta: float, wheel_max_torque_nm: float | None = None) -> dict:
     """Kp, Kd (3x3) and the response figures of the module docstring; with the wheels' torque
     limit, the error beyond which the proportional torque saturates about each axis."""
-    I = np.asarray(inertia, float)
-    I = np.diag(I) if I.ndim == 1 else I
-    kp, kd = 2 * wn**2 * I, 2 * zeta * wn * I
+    kp, kd = modal_gains(inertia, wn, zeta)
     if zeta < 1:
         settle = -math.log(0.02 * math.sqrt(1 - zeta**2)) / (zeta * wn)
         overshoot = math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2))
