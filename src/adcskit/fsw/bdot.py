@@ -30,9 +30,9 @@ import numpy as np
 
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.controller import Law
-from adcskit.synthesis.default_gains import bdot_gain
 from adcskit.ephemeris.table import dipole_b0_t, perigee_radius_m
 from adcskit.scenario.laws import BDOT
+from adcskit.synthesis.default_gains import bdot_gain
 
 
 @pytree_dataclass

@@ -15,7 +15,6 @@ import numpy as np
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.component import LoopClock
 from adcskit.controller import Law
-from adcskit.synthesis.default_gains import lqr_gain_for
 from adcskit.dynamics.quaternion import (
     attitude_matrix,
     quaternion_derivative,
@@ -30,6 +29,7 @@ from adcskit.fsw.vector_determination import (
 )
 from adcskit.geometry import orbit_frame
 from adcskit.scenario.laws import MAGNETIC_LQR, estimate_feeds_controller
+from adcskit.synthesis.default_gains import lqr_gain_for
 
 
 def default_gain(sc) -> np.ndarray:

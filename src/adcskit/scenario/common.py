@@ -64,7 +64,7 @@ class Strict(BaseModel):
         only: a scenario's validation runs it on every table (half its time otherwise)."""
         self.__pydantic_private__.update(_path=path, _owner=owner)
         owner = owner or _Owner(self)
-        for name in _table_fields(type(self)):
+        for name in table_fields(type(self)):
             value = self.__dict__[name]
             children = value.items() if isinstance(value, dict) else enumerate(value) \
                 if isinstance(value, list) else [(None, value)]
@@ -75,7 +75,7 @@ class Strict(BaseModel):
 
 
 @functools.cache
-def _table_fields(cls) -> tuple[str, ...]:
+def table_fields(cls) -> tuple[str, ...]:
     """The fields of ``cls`` whose type can hold a table (a Strict model, alone, optional or
     in a list or dict)."""
     def holds_table(annotation) -> bool:
@@ -126,10 +126,12 @@ def _is_type_tag(part) -> bool:
 def _allowed_keys(model: type[BaseModel], path: list[str]) -> list[str]:
     for key in path:
         field = model.model_fields.get(key)
-        ann = getattr(field, "annotation", None)
-        if not (isinstance(ann, type) and issubclass(ann, BaseModel)):
+        tables = [a for a in (typing.get_args(getattr(field, "annotation", None))
+                              or (getattr(field, "annotation", None),))
+                  if isinstance(a, type) and issubclass(a, BaseModel)]  # a table, or optional
+        if len(tables) != 1:
             return []
-        model = ann
+        model = tables[0]
     return list(model.model_fields)
 
 

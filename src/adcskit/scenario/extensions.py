@@ -8,6 +8,7 @@ errors, ``adcskit show`` prints it, and the scenario round-trips.
 from pydantic import BaseModel
 from pydantic.fields import FieldInfo
 
+from adcskit.scenario.common import table_fields
 from adcskit.scenario.flight_software import FlightSoftware
 from adcskit.scenario.hardware import Actuators, Sensors
 from adcskit.scenario.schema import Environment, Scenario
@@ -31,6 +32,7 @@ def add_table(section: str, name: str, model: type[BaseModel]) -> None:
                                           description=(model.__doc__ or "").strip() or None)
     parent.model_rebuild(force=True)
     Scenario.model_rebuild(force=True)
+    table_fields.cache_clear()
 
 
 def remove_table(section: str, name: str) -> None:
@@ -40,3 +42,4 @@ def remove_table(section: str, name: str) -> None:
         parent.__annotations__.pop(name, None)
         parent.model_rebuild(force=True)
         Scenario.model_rebuild(force=True)
+        table_fields.cache_clear()  # the fields that hold tables, kept per class

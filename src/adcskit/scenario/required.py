@@ -82,8 +82,8 @@ def missing_required(sc, user_controller: bool = False) -> str | None:
     ``user_controller``: for a run whose controller replaces ``[fsw]``); None if complete."""
     for required, reason in needed(sc, user_controller):
         value = sc
-        for key in required.path.split("."):
-            value = getattr(value, key)
+        for key in required.path.split("."):  # a value in an absent table is missing too
+            value = None if value is None else getattr(value, key)
         if value is None:
             return required.message(reason)
     return None
