@@ -248,7 +248,9 @@ class MEKF(Law):
             norm = jnp.linalg.norm(b)
             sigma = jnp.sqrt((self.magnetometer_sigma_t / jnp.where(norm > 0, norm, 1.0)) ** 2
                              + self.field_model_sigma_rad**2 + floor**2)
-            obs.append((unit_or_zero(b), refs["b_eci"], norm > 0, sigma))
+            # the norm above divides here too (a second norm of b would be fused otherwise
+            # and round the observation differently)
+            obs.append((b / jnp.where(norm > 0, norm, 1.0), refs["b_eci"], norm > 0, sigma))
         if "sun" in self.measurements:
             obs.append((readings["sun_meas"], refs["sun_eci"], readings["sun_valid"],
                         jnp.hypot(self.sun_sigma_rad, floor)))
