@@ -23,7 +23,7 @@ LAYERS = [
     {"adcskit.design"},  # the design math: gain synthesis, sizing, Floquet (the build uses it)
     {"adcskit.components", "adcskit.loop", "adcskit.build"},
     {"adcskit.results"},
-    {"adcskit.simulate"},
+    {"adcskit.simulate", "adcskit.compiled"},  # compiled: its programs, options and locks
     {"adcskit.design.closed_loop", "adcskit.design.knowledge", "adcskit.campaign",
      "adcskit.report", "adcskit.validation"},
     {"adcskit._cli", "adcskit.cli", "adcskit.design_cli", "adcskit.__main__"},

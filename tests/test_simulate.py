@@ -159,7 +159,7 @@ import sys
 import jax.monitoring
 import numpy as np
 from adcskit.scenario import load_scenario
-from adcskit.simulate import run_batch, share_compilations
+from adcskit.simulate import PROGRAMS, run_batch
 
 import adcskit.simulate as S
 
@@ -168,7 +168,7 @@ jax.monitoring.register_event_listener(
     lambda event, **_: hits.append(event) if event.endswith("cache_hits") else None)
 build = S._ephemeris_arrays
 S._ephemeris_arrays = lambda *a: builds.append(1) or build(*a)
-share_compilations(sys.argv[1])
+PROGRAMS.share(sys.argv[1])
 sc = load_scenario("compass1-detumble-ideal")
 sc.simulation.duration_s = 60.0
 ds = run_batch(sc, [0, 1])
@@ -178,7 +178,7 @@ print(len(builds), len(hits))
 
 
 def test_shared_compilations_load_the_first_process_executable(tmp_path):
-    """Two processes with one share_compilations folder: the second compiles nothing of the
+    """Two processes with one shared folder (``PROGRAMS.share``): the second compiles nothing of the
     loop (XLA's persistent cache hits) and builds no ephemeris (it loads the first one's),
     and its runs are the first one's, bit for bit."""
     import subprocess
@@ -224,9 +224,9 @@ def test_a_batch_starts_from_each_runs_own_initial_state_bit_for_bit():
 
 @pytest.mark.parametrize("preset", ["cubesat-3u-mekf", "compass1-lqr-outage"])
 def test_a_runs_bits_do_not_depend_on_the_batch_it_runs_in(preset):
-    """A batch is padded to simulate.BATCH_MULTIPLE runs: without it, vectorised kernels leave
-    the last runs of an odd batch to their scalar remainder, which rounds differently (these
-    two presets' runs moved in the last bits between batches of 3 and 11)."""
+    """A batch is padded to adcskit.compiled.BATCH_MULTIPLE runs: without it, vectorised
+    kernels leave the last runs of an odd batch to their scalar remainder, which rounds
+    differently (these two presets' runs moved in the last bits between batches of 3 and 11)."""
     data = tomllib.loads(to_toml(load_scenario(preset)))
     data["simulation"].pop("duration_orbits", None)
     data["simulation"]["duration_s"] = 20.0
@@ -238,27 +238,29 @@ def test_a_runs_bits_do_not_depend_on_the_batch_it_runs_in(preset):
         np.testing.assert_array_equal(few[name].values, many[name].values[:3], err_msg=name)
 
 
-def test_a_process_that_finds_the_ephemeris_being_built_works_meanwhile(tmp_path, monkeypatch):
-    """``_shared_arrays``: while another holder has the lock, ``while_busy`` runs first, then
-    the arrays come from the folder; not called when the lock is free. A batch's initial
-    state computed then (from the model before its table) is the same bit for bit."""
+def test_a_process_that_finds_the_ephemeris_being_built_works_meanwhile(tmp_path):
+    """``ProgramCache.shared_arrays``: while another holder has the lock, ``while_busy`` runs
+    first, then the arrays come from the folder; not called when the lock is free. A batch's
+    initial state computed then (from the model before its table) is the same bit for bit."""
     import fcntl
     import threading
 
     from adcskit import simulate
     from adcskit.build import build_model, initial_states
+    from adcskit.compiled import ProgramCache
     from adcskit.scenario import realise
 
-    monkeypatch.setattr(simulate, "_shared_folder", str(tmp_path))
+    programs = ProgramCache()
+    programs.folder = str(tmp_path)  # share's folder, without XLA's cache (a process setting)
     calls = []
     arrays = {"x": np.arange(3.0)}
-    assert simulate._shared_arrays("k", lambda: arrays, lambda: calls.append("free")) is arrays
+    assert programs.shared_arrays("k", lambda: arrays, lambda: calls.append("free")) is arrays
     assert calls == []
     busy = threading.Event()
     with open(tmp_path / "arrays.lock", "a") as other:  # another holder (its own descriptor)
         fcntl.flock(other, fcntl.LOCK_EX)
         got = []
-        waiter = threading.Thread(target=lambda: got.append(simulate._shared_arrays(
+        waiter = threading.Thread(target=lambda: got.append(programs.shared_arrays(
             "k", lambda: {"x": np.zeros(3)}, busy.set)))
         waiter.start()
         assert busy.wait(10.0)

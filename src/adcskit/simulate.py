@@ -1,16 +1,14 @@
 """Running scenarios: prepare a scenario for the loop, run it, run a batch under ``jax.vmap``.
 
 ``prepare`` builds the model (``adcskit.build``), the ephemeris table it reads and the log grid;
-``execute`` runs the compiled segments (one compiled function per shape, cached, so that the
-chunks of a campaign compile once); ``run`` and ``run_batch`` return ``xarray.Dataset`` results
+``execute`` runs the compiled segments (one compiled function per shape, cached in
+``PROGRAMS``, an ``adcskit.compiled.ProgramCache``, so that the chunks of a campaign compile
+once); ``run`` and ``run_batch`` return ``xarray.Dataset`` results
 (``adcskit.results``). Long runs go in segments so that a progress bar can follow them.
 """
 
-import contextlib
 import dataclasses
-import functools
 import math
-import os
 import time
 from dataclasses import dataclass
 
@@ -19,6 +17,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from adcskit.build import build_model, initial_state, initial_states
+from adcskit.compiled import ProgramCache
 from adcskit.ephemeris.table import build_ephemeris, pack
 from adcskit.loop import LoopModel, LoopState
 from adcskit.results.dataset import make_dataset
@@ -27,6 +26,11 @@ from adcskit.scenario import Scenario, load_scenario, realise
 
 #: dispersions of these paths change a run's initial state only, never its model
 STATE_ONLY = ("initial.",)
+
+#: the loop's jitted segments, their compiled programs and the ephemeris arrays they read, kept
+#: for every scenario this process runs (see ``adcskit.compiled``; a campaign's workers share
+#: them through a folder, ``PROGRAMS.share``)
+PROGRAMS = ProgramCache()
 
 
 @dataclass(frozen=True)
@@ -53,7 +57,7 @@ def prepare(scenario, controller=None, segment_s: float = 600.0, *,
     """``scenario`` (a concrete Scenario, preset name or TOML path; dispersions are drawn by
     ``realise`` beforehand) ready for ``execute``; ``controller`` replaces its ``[fsw]``.
     ``share_ephemeris``: build the ephemeris once across the processes of
-    ``share_compilations`` (saved in its folder: for runs that read the same one);
+    ``PROGRAMS.share`` (saved in its folder: for runs that read the same one);
     ``while_waiting(model)``, if given, is called while another of them builds it (work
     done then instead of waiting idle; the model is the one returned, before its table)."""
     scenario = load_scenario(scenario)
@@ -71,24 +75,13 @@ def prepare(scenario, controller=None, segment_s: float = 600.0, *,
     return Prepared(scenario, model, eph, n_log, seg, n_segments, signal_table(model))
 
 
-_EPHEMERIS: dict = {}
-
-
 def _loop_ephemeris(scenario, duration: float, keys: tuple, share: bool = False,
                     while_busy=None) -> dict:
     """The loop's ephemeris arrays, kept for the last few scenarios with the same orbit,
     epoch and environment (the chunks of a campaign build it once; with ``share``, its
     workers too)."""
-    key = (_ephemeris_key(scenario), duration, keys)
-    if key not in _EPHEMERIS:
-        if len(_EPHEMERIS) >= 4:
-            _EPHEMERIS.pop(next(iter(_EPHEMERIS)))
-
-        def build():
-            return _ephemeris_arrays(scenario, duration, keys)
-
-        _EPHEMERIS[key] = _shared_arrays(repr(key), build, while_busy) if share else build()
-    return _EPHEMERIS[key]
+    return PROGRAMS.arrays((_ephemeris_key(scenario), duration, keys),
+                           lambda: _ephemeris_arrays(scenario, duration, keys), share, while_busy)
 
 
 def _ephemeris_arrays(scenario, duration: float, keys: tuple) -> dict:
@@ -96,31 +89,10 @@ def _ephemeris_arrays(scenario, duration: float, keys: tuple) -> dict:
     return {k: eph[k] for k in keys}
 
 
-def _shared_arrays(key: str, build, while_busy=None) -> dict:
-    """``build()`` (a dict of numpy arrays) once across the processes of
-    ``share_compilations``: the first to need ``key`` builds and saves it in the folder, the
-    others load it (the same bits; ``while_busy()`` first if one is building it); without
-    the folder, ``build()``."""
-    if _shared_folder is None:
-        return build()
-    import hashlib
-
-    path = os.path.join(_shared_folder, f"arrays-{hashlib.sha256(key.encode()).hexdigest()}.npz")
-    with _holding("arrays.lock", while_busy):
-        if os.path.exists(path):
-            with np.load(path) as saved:
-                return {k: saved[k] for k in saved.files}
-        arrays = build()
-        np.savez(path + ".tmp.npz", **arrays)
-        os.replace(path + ".tmp.npz", path)
-        return arrays
-
-
-@functools.cache
 def _segment_fn(n_log, in_axes=None):
     """The jitted segment of ``n_log`` intervals; vmapped with ``in_axes`` (model, ephemeris)
-    for a batch. One function object per signature, so that compilations are reused (see
-    ``_compiled``)."""
+    for a batch. Made once per signature by ``PROGRAMS.function``, so that compilations are
+    reused."""
     def segment(model, state, eph):
         return model.segment(state, eph, n_log)
 
@@ -144,98 +116,12 @@ def _batch_axes(state: LoopState) -> LoopState:
                         for f in dataclasses.fields(LoopState)})
 
 
-_COMPILED: dict = {}
-
-#: How XLA compiles a single run's loop on a CPU. Its fusion emitters (the default) generate
-#: slower code for the loop's many small fused kernels than its elemental emitter; without the
-#: YNNPACK library fusions a batch's small matrix products (the MEKF's 6x6) stay XLA loops;
-#: vectors of two float64. Measured on a 2-core x86 machine: a 250-run B-dot batch 13.3 ->
-#: 9.1 ms per run, a 250-run MEKF batch 91 -> 41-46 ms per run, a single run unchanged,
-#: compilation 0.9 -> 0.7 s (MEKF 3.5 -> 2.0 s); results move by round-off (1e-11 relative
-#: after 600 s of closed loop).
-CPU_LOOP_OPTIONS = {"xla_cpu_use_fusion_emitters": False, "xla_cpu_prefer_vector_width": 128,
-                    "xla_cpu_experimental_ynn_fusion_type": ""}
-
-#: A batch's loop (vectorised along its runs) with the widest vectors, eight float64 where the
-#: CPU has them: on a 2-core AVX-512 x86 machine, a B-dot batch 9.6-10.1 -> 8.2-8.3 ms per run,
-#: the ideal three-wheel pointing case 12.7 -> 10.5, its MEKF variant 30.0 -> 29.6. (A single
-#: run gains nothing measurable from them and keeps its bits with ``CPU_LOOP_OPTIONS``.)
-CPU_BATCH_OPTIONS = {**CPU_LOOP_OPTIONS, "xla_cpu_prefer_vector_width": 512}
-
-#: A batch is run padded to a multiple of this many runs (copies of its last run, dropped
-#: from the results): a vectorised loop whose length is not a multiple of its vectors leaves
-#: the last runs to a scalar remainder, which rounds some operations differently, so that a
-#: run's last bits would depend on the batch it runs in. Measured on the 23 presets with
-#: dispersed initial rates: the runs of 15 depended on it (batches of 3, 9 and 16), of 5 with
-#: two-float64 vectors in even batches, of none padded to multiples of 8 (8, 16, 24 runs).
-BATCH_MULTIPLE = 8
-
-
-def _loop_options(batch: bool) -> dict:
-    if jax.default_backend() != "cpu":
-        return {}
-    return CPU_BATCH_OPTIONS if batch else CPU_LOOP_OPTIONS
-
-
-def _compiled(segment, *args, batch: bool = False):
-    """Ahead-of-time compilation of ``segment`` for these arguments (``batch``: a batch's
-    loop), cached on the function and the arguments' structure, shapes and dtypes (campaign
-    chunks compile once)."""
-    leaves, tree = jax.tree_util.tree_flatten(args)
-    key = (segment, tree, tuple((jnp.shape(x), jnp.result_type(x)) for x in leaves))
-    if key not in _COMPILED:
-        lowered = segment.lower(*args)
-        with _holding("compile.lock"):
-            _COMPILED[key] = lowered.compile(compiler_options=_loop_options(batch))
-    return _COMPILED[key]
-
-
-_shared_folder: str | None = None  # set by share_compilations
-
-
-def share_compilations(folder) -> None:
-    """Let the processes that call this with the same ``folder`` (the workers of one
-    campaign) compile each loop program once: XLA's persistent cache in ``folder``, and one
-    compilation at a time across them (a lock file there), so that the second process to
-    reach a program loads the first one's executable (bit for bit the same) instead of
-    compiling it beside it. Lowering (tracing) still happens in each process. An ephemeris
-    that all the runs of a batch read is built once between them too (``prepare``'s
-    ``share_ephemeris``, saved in ``folder``)."""
-    global _shared_folder
-    jax.config.update("jax_compilation_cache_dir", str(folder))
-    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
-    _shared_folder = str(folder)
-
-
-@contextlib.contextmanager
-def _holding(lock_name: str, while_busy=None):
-    """Hold the lock file ``lock_name`` of the ``share_compilations`` folder, if it was
-    called (one process at a time across the folder's processes); ``while_busy()`` is
-    called before waiting for it if another process holds it."""
-    if _shared_folder is None:
-        yield
-        return
-    import fcntl
-
-    with open(os.path.join(_shared_folder, lock_name), "a") as f:
-        try:
-            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            if while_busy is not None:
-                while_busy()
-            fcntl.flock(f, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(f, fcntl.LOCK_UN)
-
-
 def compile_segment(prep: Prepared, state: LoopState, in_axes=None):
     """(compiled segment, compile_s): the loop's segment compiled for this state's shapes,
     or taken from the cache (compile_s then ~0)."""
     t0 = time.perf_counter()
-    compiled = _compiled(_segment_fn(prep.segment_logs, in_axes), prep.model, state, prep.eph,
-                         batch=in_axes is not None)
+    segment = PROGRAMS.function(_segment_fn, prep.segment_logs, in_axes)
+    compiled = PROGRAMS.compile(segment, prep.model, state, prep.eph, batch=in_axes is not None)
     return compiled, time.perf_counter() - t0
 
 
@@ -316,7 +202,7 @@ def run_drawn(base: Scenario, runs: list, controller=None, progress=None):
     early = []  # the batch's initial state, computed while another process builds the table
 
     def initial_state_early(model):
-        early.append(initial_states(model, _padded(runs)))
+        early.append(initial_states(model, PROGRAMS.padded(runs)))
 
     prep = prepare(runs[0], controller, share_ephemeris=len(keys) == 1,
                    while_waiting=initial_state_early if shared_model else None)
@@ -334,11 +220,11 @@ def run_drawn(base: Scenario, runs: list, controller=None, progress=None):
     else:
         duration = prep.n_segments * prep.segment_logs * prep.scenario.simulation.log_interval_s
         layout_keys = tuple(key for key, _, _ in prep.model.eph_layout)
-        eph = _stack(_padded([pack(_ephemeris_arrays(sc, duration, layout_keys))[0]
+        eph = _stack(PROGRAMS.padded([pack(_ephemeris_arrays(sc, duration, layout_keys))[0]
                               for sc in runs]))
         eph_axis = 0
-    model = models[0] if shared_model else _stack(_padded(models))
-    state = early[0] if early else initial_states(model, _padded(runs),
+    model = models[0] if shared_model else _stack(PROGRAMS.padded(models))
+    state = early[0] if early else initial_states(model, PROGRAMS.padded(runs),
                                                   None if shared_model else 0)
     prep = dataclasses.replace(prep, scenario=base, model=model, eph=eph)
     _, logs, compile_s, wall_s = execute(prep, state, (None if shared_model else 0, eph_axis),
@@ -346,7 +232,3 @@ def run_drawn(base: Scenario, runs: list, controller=None, progress=None):
     logs = {k: v[: len(runs)] for k, v in logs.items()}
     return make_dataset(prep, logs, compile_s=compile_s, wall_s=wall_s, seeds=seeds)
 
-
-def _padded(items: list) -> list:
-    """``items`` with copies of its last to a multiple of ``BATCH_MULTIPLE``."""
-    return items + items[-1:] * (-len(items) % BATCH_MULTIPLE)

@@ -454,8 +454,8 @@ def test_chunks_of_one_shape_compile_once():
 
     toml = to_toml(scenario())
     simulate_chunk(toml, list(range(7)))  # sizes no other test of this module uses
-    compiled = len(simulate._COMPILED)
+    compiled = len(simulate.PROGRAMS.programs)
     simulate_chunk(toml, list(range(7, 14)))
-    assert len(simulate._COMPILED) == compiled
+    assert len(simulate.PROGRAMS.programs) == compiled
     simulate_chunk(toml, list(range(14, 23)))
-    assert len(simulate._COMPILED) == compiled + 1
+    assert len(simulate.PROGRAMS.programs) == compiled + 1

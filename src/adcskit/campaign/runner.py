@@ -250,7 +250,7 @@ def _start_method() -> str:
 def _start_worker(parent_pid: int, compile_dir: str) -> None:
     """A worker's start: it dies with its parent, closes the campaign locks a fork copied,
     imports the loop (a forked worker has it), compiles each program once for the whole
-    campaign (``adcskit.simulate.share_compilations``), and later ends without the
+    campaign (``adcskit.simulate.PROGRAMS.share``), and later ends without the
     interpreter's teardown (XLA's and the modules', ~0.4 s of CPU, taken from the parent's
     report): it holds no file, and its results have gone through the pipe."""
     import atexit
@@ -262,7 +262,7 @@ def _start_worker(parent_pid: int, compile_dir: str) -> None:
     import adcskit.results.metrics  # noqa: F401
     import adcskit.simulate
 
-    adcskit.simulate.share_compilations(compile_dir)
+    adcskit.simulate.PROGRAMS.share(compile_dir)
     atexit.register(_exit_at_once)  # last registered, first run
 
 

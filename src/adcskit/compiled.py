@@ -1,0 +1,157 @@
+"""What the runs of one process reuse: the loop's jitted functions and compiled programs, the
+ephemeris arrays they read, how XLA compiles them, and the folder that processes share them
+through.
+
+``ProgramCache`` holds it all; ``adcskit.simulate`` uses one instance (``simulate.PROGRAMS``)
+for every scenario it runs, so that the chunks of a campaign compile once, and the workers of
+a campaign (``ProgramCache.share``) compile each program once and build a shared ephemeris
+once between them. XLA's persistent compilation cache is configured here and nowhere else.
+"""
+
+import contextlib
+import hashlib
+import os
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+#: How XLA compiles a single run's loop on a CPU. Its fusion emitters (the default) generate
+#: slower code for the loop's many small fused kernels than its elemental emitter; without the
+#: YNNPACK library fusions a batch's small matrix products (the MEKF's 6x6) stay XLA loops;
+#: vectors of two float64. Measured on a 2-core x86 machine: a 250-run B-dot batch 13.3 ->
+#: 9.1 ms per run, a 250-run MEKF batch 91 -> 41-46 ms per run, a single run unchanged,
+#: compilation 0.9 -> 0.7 s (MEKF 3.5 -> 2.0 s); results move by round-off (1e-11 relative
+#: after 600 s of closed loop).
+CPU_LOOP_OPTIONS = {"xla_cpu_use_fusion_emitters": False, "xla_cpu_prefer_vector_width": 128,
+                    "xla_cpu_experimental_ynn_fusion_type": ""}
+
+#: A batch's loop (vectorised along its runs) with the widest vectors, eight float64 where the
+#: CPU has them: on a 2-core AVX-512 x86 machine, a B-dot batch 9.6-10.1 -> 8.2-8.3 ms per run,
+#: the ideal three-wheel pointing case 12.7 -> 10.5, its MEKF variant 30.0 -> 29.6. (A single
+#: run gains nothing measurable from them and keeps its bits with ``CPU_LOOP_OPTIONS``.)
+CPU_BATCH_OPTIONS = {**CPU_LOOP_OPTIONS, "xla_cpu_prefer_vector_width": 512}
+
+#: A batch is run padded to a multiple of this many runs (copies of its last run, dropped
+#: from the results): a vectorised loop whose length is not a multiple of its vectors leaves
+#: the last runs to a scalar remainder, which rounds some operations differently, so that a
+#: run's last bits would depend on the batch it runs in. Measured on the 23 presets with
+#: dispersed initial rates: the runs of 15 depended on it (batches of 3, 9 and 16), of 5 with
+#: two-float64 vectors in even batches, of none padded to multiples of 8 (8, 16, 24 runs).
+BATCH_MULTIPLE = 8
+
+
+class ProgramCache:
+    """One process's store of compiled loop programs and of the arrays they read.
+
+    - ``function(make, *args)``: ``make(*args)`` (a jitted function) once per ``args``;
+    - ``compile(fn, *args, batch=)``: ``fn`` compiled ahead of time with ``options(batch)``,
+      once per structure, shapes and dtypes of ``args`` (kept in ``programs``);
+    - ``arrays(key, build)``: ``build()`` (a dict of numpy arrays) kept for the last
+      ``keep_arrays`` keys;
+    - ``share(folder)``: the processes that share ``folder`` compile each program once and
+      build shared arrays once between them (lock files and saved arrays in ``folder``);
+    - ``padded(items)``: a batch's runs padded to the multiple its compiled loop runs
+      bit for bit (``BATCH_MULTIPLE``).
+    """
+
+    keep_arrays = 4
+
+    def __init__(self):
+        self.folder: str | None = None  # set by share
+        self.programs: dict = {}  # (function, tree, shapes and dtypes) -> compiled program
+        self._functions: dict = {}
+        self._arrays: dict = {}
+
+    def share(self, folder) -> None:
+        """Let the processes that call this with the same ``folder`` (the workers of one
+        campaign) compile each loop program once: XLA's persistent cache in ``folder``, and one
+        compilation at a time across them (a lock file there), so that the second process to
+        reach a program loads the first one's executable (bit for bit the same) instead of
+        compiling it beside it. Lowering (tracing) still happens in each process. Arrays that
+        ``arrays(..., share=True)`` keeps are built once between them too (saved in
+        ``folder``). XLA's cache is a setting of the whole process."""
+        jax.config.update("jax_compilation_cache_dir", str(folder))
+        jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+        self.folder = str(folder)
+
+    def function(self, make, *args):
+        """``make(*args)``, made once per ``make`` and ``args``: one function object per
+        signature, so that ``compile`` reuses its programs."""
+        key = (make, args)
+        if key not in self._functions:
+            self._functions[key] = make(*args)
+        return self._functions[key]
+
+    def options(self, batch: bool) -> dict:
+        """XLA's compiler options of the loop (``batch``: a batch's, vectorised along its
+        runs): ``CPU_BATCH_OPTIONS`` or ``CPU_LOOP_OPTIONS`` on a CPU, none elsewhere."""
+        if jax.default_backend() != "cpu":
+            return {}
+        return CPU_BATCH_OPTIONS if batch else CPU_LOOP_OPTIONS
+
+    def compile(self, fn, *args, batch: bool = False):
+        """Ahead-of-time compilation of the jitted ``fn`` for these arguments (``batch``: a
+        batch's loop), cached on the function and the arguments' structure, shapes and dtypes
+        (campaign chunks compile once)."""
+        leaves, tree = jax.tree_util.tree_flatten(args)
+        key = (fn, tree, tuple((jnp.shape(x), jnp.result_type(x)) for x in leaves))
+        if key not in self.programs:
+            lowered = fn.lower(*args)
+            with self.holding("compile.lock"):
+                self.programs[key] = lowered.compile(compiler_options=self.options(batch))
+        return self.programs[key]
+
+    def padded(self, items: list) -> list:
+        """``items`` with copies of its last to a multiple of ``BATCH_MULTIPLE``."""
+        return items + items[-1:] * (-len(items) % BATCH_MULTIPLE)
+
+    def arrays(self, key: tuple, build, share: bool = False, while_busy=None) -> dict:
+        """``build()`` (a dict of numpy arrays), kept for the last ``keep_arrays`` keys (the
+        oldest goes first); with ``share``, built once across the processes of ``share``'s
+        folder (see ``shared_arrays``, under ``repr(key)``)."""
+        if key not in self._arrays:
+            if len(self._arrays) >= self.keep_arrays:
+                self._arrays.pop(next(iter(self._arrays)))
+            self._arrays[key] = (self.shared_arrays(repr(key), build, while_busy) if share
+                                 else build())
+        return self._arrays[key]
+
+    def shared_arrays(self, key: str, build, while_busy=None) -> dict:
+        """``build()`` (a dict of numpy arrays) once across the processes of ``share``'s
+        folder: the first to need ``key`` builds and saves it in the folder, the others load
+        it (the same bits; ``while_busy()`` first if one is building it); without the folder,
+        ``build()``."""
+        if self.folder is None:
+            return build()
+        path = os.path.join(self.folder, f"arrays-{hashlib.sha256(key.encode()).hexdigest()}.npz")
+        with self.holding("arrays.lock", while_busy):
+            if os.path.exists(path):
+                with np.load(path) as saved:
+                    return {k: saved[k] for k in saved.files}
+            arrays = build()
+            np.savez(path + ".tmp.npz", **arrays)
+            os.replace(path + ".tmp.npz", path)
+            return arrays
+
+    @contextlib.contextmanager
+    def holding(self, lock_name: str, while_busy=None):
+        """Hold the lock file ``lock_name`` of ``share``'s folder, if it was called (one
+        process at a time across the folder's processes); ``while_busy()`` is called before
+        waiting for it if another process holds it."""
+        if self.folder is None:
+            yield
+            return
+        import fcntl
+
+        with open(os.path.join(self.folder, lock_name), "a") as f:
+            try:
+                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                if while_busy is not None:
+                    while_busy()
+                fcntl.flock(f, fcntl.LOCK_EX)
+            try:
+                yield
+            finally:
+                fcntl.flock(f, fcntl.LOCK_UN)

@@ -1,0 +1,85 @@
+"""adcskit.compiled: what the runs of one process reuse (functions, programs, arrays)."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from adcskit.compiled import BATCH_MULTIPLE, CPU_BATCH_OPTIONS, CPU_LOOP_OPTIONS, ProgramCache
+
+
+def test_a_function_is_made_once_per_signature():
+    programs = ProgramCache()
+    made = []
+
+    def make(n, axes=None):
+        made.append((n, axes))
+        return jax.jit(lambda x: x * n)
+
+    first = programs.function(make, 2, None)
+    assert programs.function(make, 2, None) is first
+    assert programs.function(make, 3, None) is not first
+    assert made == [(2, None), (3, None)]
+
+
+def test_a_program_compiles_once_per_structure_shape_and_dtype():
+    programs = ProgramCache()
+    fn = jax.jit(lambda x, y: x + y)
+    one = programs.compile(fn, jnp.ones(3), jnp.ones(3))
+    assert programs.compile(fn, jnp.zeros(3), jnp.ones(3)) is one  # same shapes: reused
+    assert programs.compile(fn, jnp.ones(4), jnp.ones(4)) is not one
+    assert programs.compile(fn, jnp.ones(3, jnp.int32), jnp.ones(3)) is not one
+    assert len(programs.programs) == 3
+    np.testing.assert_array_equal(one(jnp.ones(3), jnp.ones(3)), 2.0)
+
+
+def test_the_loop_options_on_a_cpu():
+    programs = ProgramCache()
+    if jax.default_backend() == "cpu":
+        assert programs.options(False) is CPU_LOOP_OPTIONS
+        assert programs.options(True) is CPU_BATCH_OPTIONS
+        assert CPU_BATCH_OPTIONS["xla_cpu_prefer_vector_width"] == 512
+        assert CPU_LOOP_OPTIONS["xla_cpu_prefer_vector_width"] == 128
+    else:
+        assert programs.options(False) == programs.options(True) == {}
+
+
+def test_a_batch_is_padded_with_copies_of_its_last_run():
+    programs = ProgramCache()
+    assert programs.padded([1, 2, 3]) == [1, 2, 3] + [3] * (BATCH_MULTIPLE - 3)
+    assert programs.padded(list(range(BATCH_MULTIPLE))) == list(range(BATCH_MULTIPLE))
+    assert programs.padded([]) == []
+
+
+def test_arrays_are_kept_for_the_last_keys_the_oldest_going_first():
+    programs = ProgramCache()
+    builds = []
+
+    def build(k):
+        builds.append(k)
+        return {"x": np.full(2, float(k))}
+
+    for k in range(programs.keep_arrays):
+        programs.arrays(("key", k), lambda k=k: build(k))
+    assert programs.arrays(("key", 0), lambda: build(0))["x"][0] == 0.0  # kept
+    programs.arrays(("key", 9), lambda: build(9))  # the oldest (0) goes
+    programs.arrays(("key", 1), lambda: build(1))  # kept
+    programs.arrays(("key", 0), lambda: build(0))  # built again
+    assert builds == [0, 1, 2, 3, 9, 0]
+
+
+def test_without_a_shared_folder_nothing_is_written_or_locked(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    programs = ProgramCache()
+    with programs.holding("compile.lock"):
+        pass
+    assert programs.arrays(("k",), lambda: {"x": np.ones(1)}, share=True)["x"][0] == 1.0
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_shared_arrays_are_saved_once_in_the_folder(tmp_path):
+    first, second = ProgramCache(), ProgramCache()  # two processes' caches, one folder
+    first.folder = second.folder = str(tmp_path)
+    built = first.arrays(("k", 1.0), lambda: {"x": np.arange(3.0)}, share=True)
+    loaded = second.arrays(("k", 1.0), lambda: {"x": np.zeros(3)}, share=True)
+    np.testing.assert_array_equal(loaded["x"], built["x"])
+    assert len(list(tmp_path.glob("arrays-*.npz"))) == 1 and (tmp_path / "arrays.lock").exists()
