@@ -25,7 +25,7 @@ from adcskit.dynamics.quaternion import (
     quaternion_from_matrix,
     quaternion_multiply,
 )
-from adcskit.ephemeris.table import (
+from adcskit.ephemeris.epoch import (
     dipole_b0_t,
     epoch_position_velocity,
     magnetic_equator_inclination,

@@ -22,8 +22,8 @@ from adcskit.dynamics.quaternion import (
     quaternion_from_matrix,
     quaternion_multiply,
 )
+from adcskit.ephemeris.epoch import kepler_elements
 from adcskit.ephemeris.orbit import kepler_orbit
-from adcskit.ephemeris.table import kepler_elements
 from adcskit.geometry import orbit_frame
 from adcskit.scenario import load_scenario, scenario_from_dict
 from adcskit.simulate import advance, prepare

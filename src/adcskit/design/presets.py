@@ -83,7 +83,7 @@ def design_case(preset=None, file=None) -> DesignCase:
     import numpy as np
 
     from adcskit.design.default_gains import polar_field_t
-    from adcskit.ephemeris.table import (
+    from adcskit.ephemeris.epoch import (
         dipole_b0_t,
         magnetic_equator_inclination,
         perigee_radius_m,

@@ -1,5 +1,6 @@
 """The Ephemeris table: truth orbit and environment on a uniform time grid, computed once by
-vectorised numpy and linearly interpolated inside the attitude loop."""
+vectorised numpy and linearly interpolated inside the attitude loop. (What a scenario's orbit
+and field are at epoch, without a table: ``adcskit.ephemeris.epoch``.)"""
 
 import math
 from dataclasses import dataclass
@@ -10,10 +11,10 @@ import jax.numpy as jnp
 import numpy as np
 
 from adcskit._pytree import pytree_dataclass, static
-from adcskit.constants import MU_EARTH
 from adcskit.ephemeris import atmosphere, igrf, orbit, sun
 from adcskit.ephemeris import onboard as ob
-from adcskit.ephemeris.time import gcrs_to_itrs_matrix, parse_epoch, time_scales, utc_jd
+from adcskit.ephemeris.epoch import scenario_inclination_deg, truth_orbit
+from adcskit.ephemeris.time import gcrs_to_itrs_matrix, parse_epoch, time_scales
 from adcskit.geometry import in_cylindrical_shadow, orbit_frame
 
 
@@ -124,13 +125,6 @@ def _width(shape) -> int:
     return int(np.prod(shape)) if shape else 1
 
 
-def truth_orbit(orb, t, ts, R_ei):
-    """(r, v) GCRS of the scenario's orbit at ``t`` seconds from epoch."""
-    if orb.model == "sgp4":
-        return orbit.sgp4_orbit(orb.tle_line1, orb.tle_line2, ts, R_ei)
-    return orbit.kepler_orbit(kepler_elements(orb), t, j2=orb.model == "kepler-j2")
-
-
 def build_ephemeris(scenario, duration_s: float) -> Ephemeris:
     """Truth orbit and environment from epoch to ``duration_s`` (plus one grid step of margin)."""
     env, orb = scenario.environment, scenario.orbit
@@ -210,21 +204,6 @@ def build_onboard(scenario, ts, r, v, b_eci, sun_hat) -> dict:
             "onboard_b_eci": b_ob, "onboard_eclipse": eclipse}
 
 
-def scenario_inclination_deg(scenario) -> float:
-    orb = scenario.orbit
-    if orb.model == "sgp4":
-        return float(np.degrees(orbit.parse_tle(orb.tle_line1, orb.tle_line2).inclo))
-    return float(orb.inclination_deg)
-
-
-def kepler_elements(orb) -> orbit.KeplerElements:
-    return orbit.KeplerElements(
-        a=orb.semi_major_axis_km * 1e3, e=orb.eccentricity, i=np.radians(orb.inclination_deg),
-        raan=np.radians(orb.raan_deg), argp=np.radians(orb.arg_perigee_deg),
-        nu=np.radians(orb.true_anomaly_deg),
-    )
-
-
 def _orbit_dipole_eci(r, v, R_ei0, jd0, model="IGRF-14"):
     """Gießelmann eq. 5.24 along the orbit, with the dipole axis frozen in ECI at epoch."""
     b0, theta_m, phi_m = (x[0] for x in igrf.dipole_parameters(jd0, model))
@@ -241,48 +220,3 @@ def _orbit_dipole_eci(r, v, R_ei0, jd0, model="IGRF-14"):
     incl_m = np.arccos(np.clip(h_hat @ z_m, -1, 1))
     b_o = igrf.orbit_dipole_field(u, np.linalg.norm(r, axis=-1), incl_m, b0)
     return np.einsum("nji,nj->ni", A_on, b_o)
-
-
-_EPOCH_STATES: dict = {}
-
-
-def epoch_position_velocity(scenario):
-    """(r, v) GCRS at epoch, computed once per orbit and epoch (campaign runs share them)."""
-    key = (scenario.epoch_utc, scenario.orbit.model_dump_json())
-    if key not in _EPOCH_STATES:
-        t = np.array([0.0])
-        ts = time_scales(parse_epoch(scenario.epoch_utc), t)
-        r, v = truth_orbit(scenario.orbit, t, ts, gcrs_to_itrs_matrix(ts))
-        _EPOCH_STATES[key] = (r[0], v[0])
-    return _EPOCH_STATES[key]
-
-
-def magnetic_equator_inclination(scenario) -> float:
-    """xi [rad]: angle between the orbit plane and the magnetic equator at epoch (the orbit
-    normal against the IGRF dipole axis)."""
-    r, v = epoch_position_velocity(scenario)
-    ts = time_scales(parse_epoch(scenario.epoch_utc), np.array([0.0]))
-    _, theta, phi = igrf.dipole_parameters(ts.jd_utc[0] + ts.jd_utc[1])
-    axis_ecef = np.array([np.sin(theta[0]) * np.cos(phi[0]), np.sin(theta[0]) * np.sin(phi[0]),
-                          np.cos(theta[0])])
-    axis = gcrs_to_itrs_matrix(ts)[0].T @ axis_ecef
-    h = np.cross(r, v)
-    return float(np.arccos(abs(h @ axis) / np.linalg.norm(h)))
-
-
-def dipole_b0_t(sc) -> float:
-    """B0 [T] of the IGRF centred dipole at the scenario's epoch."""
-    return float(igrf.dipole_parameters(sum(utc_jd(parse_epoch(sc.epoch_utc))))[0][0])
-
-
-def semi_major_axis_m(sc) -> float:
-    """a [m] from the orbital period (the TLE's mean motion for SGP4)."""
-    return (MU_EARTH * (sc.orbit.period_s / (2 * math.pi)) ** 2) ** (1 / 3)
-
-
-def perigee_radius_m(sc) -> float:
-    """r_p = a (1 - e) [m]."""
-    orb = sc.orbit
-    e = (orbit.parse_tle(orb.tle_line1, orb.tle_line2).ecco if orb.model == "sgp4"
-         else orb.eccentricity)
-    return semi_major_axis_m(sc) * (1 - e)
