@@ -48,3 +48,23 @@ def test_cylindrical_shadow_against_the_conical_model():
 
     np.testing.assert_array_equal(
         np.asarray(in_cylindrical_shadow(jnp.asarray(R), jnp.asarray(sun_hat))), eclipse)
+
+
+def test_the_triad_frame_of_two_directions():
+    import jax
+    import jax.numpy as jnp
+
+    from adcskit.geometry import triad_frame
+
+    rng = np.random.default_rng(3)
+    v1, v2 = jnp.asarray(rng.normal(size=(200, 3))), jnp.asarray(rng.normal(size=(200, 3)))
+    T = np.asarray(jax.jit(triad_frame)(v1, v2))
+    np.testing.assert_allclose(np.swapaxes(T, -1, -2) @ T, np.broadcast_to(np.eye(3), T.shape),
+                               atol=1e-15)
+    np.testing.assert_allclose(np.linalg.det(T), 1.0, rtol=1e-14)  # right-handed
+    np.testing.assert_array_equal(T[..., 0], v1 / jnp.linalg.norm(v1, axis=-1, keepdims=True))
+    np.testing.assert_allclose(np.sum(T[..., 1] * v2, -1), 0.0, atol=1e-14)  # v2 in t1-t3
+    np.testing.assert_array_equal(jax.vmap(triad_frame)(v1, v2), T)  # one pair at a time
+    e1, e2, e3 = np.eye(3)
+    np.testing.assert_array_equal(triad_frame(jnp.asarray(e3), jnp.asarray(e1)),
+                                  np.stack([e3, e2, -e1], -1))

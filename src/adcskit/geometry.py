@@ -1,5 +1,6 @@
-"""Geometry shared by the truth models, the on-board models and the metrics: orbit frames and
-the cylindrical shadow. JAX (traceable, batched over leading axes); numpy arrays go in too.
+"""Geometry shared by the truth models, the on-board models and the metrics: orbit frames, the
+TRIAD frame of two directions and the cylindrical shadow. JAX (traceable, batched over leading
+axes); numpy arrays go in too.
 
 Orbit frames ``A_ON`` map inertial components to orbit-frame components (rows are the orbit
 axes in the inertial frame):
@@ -11,6 +12,7 @@ axes in the inertial frame):
 import jax.numpy as jnp
 import numpy as np
 
+from adcskit._linalg import unit
 from adcskit.constants import R_EARTH_EQUATORIAL
 
 ORBIT_FRAMES = ("compass1", "nadir-x")
@@ -29,6 +31,17 @@ def orbit_frame(r_eci, v_eci, convention: str = "compass1"):
         z = h / jnp.linalg.norm(h, axis=-1, keepdims=True)
         return jnp.stack([x, jnp.cross(z, x), z], -2)
     raise ValueError(f"orbit frame {convention!r}: expected one of {ORBIT_FRAMES}")
+
+
+def triad_frame(v1, v2):
+    """(..., 3, 3) with columns t1 = v1 / |v1|, t2 = t1 x v2 / |t1 x v2|, t3 = t1 x t2
+    (Gießelmann 2006, §6.2): the frame of a primary direction and a secondary one (``unit``:
+    a zero vector stays zero). The bits of ``adcskit.fsw.guidance.triad``; not those of the
+    frames inside ``adcskit.fsw.determination.triad``, which cross v1 itself, not t1, with
+    v2 (the same frame to round-off)."""
+    t1 = unit(v1)
+    t2 = unit(jnp.cross(t1, v2))
+    return jnp.stack([t1, t2, jnp.cross(t1, t2)], -1)
 
 
 def in_cylindrical_shadow(r_eci, sun_hat, r_earth=R_EARTH_EQUATORIAL):
