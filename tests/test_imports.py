@@ -25,7 +25,7 @@ LAYERS = [
      "adcskit.actuators", "adcskit.disturbances", "adcskit.fsw"},
     {"adcskit.components", "adcskit.loop", "adcskit.build"},
     {"adcskit.results"},
-    {"adcskit.simulate"},
+    {"adcskit.simulate", "adcskit.compiled"},  # compiled: its programs, options and locks
     {"adcskit.analysis", "adcskit.campaign", "adcskit.report", "adcskit.validation"},
     {"adcskit._cli", "adcskit.cli", "adcskit.design_cli", "adcskit.__main__"},
 ]

@@ -22,7 +22,7 @@ from adcskit.dynamics.quaternion import (
     quaternion_from_matrix,
     quaternion_multiply,
 )
-from adcskit.ephemeris.table import epoch_position_velocity
+from adcskit.ephemeris.epoch import epoch_position_velocity
 from adcskit.fsw.estimation import Estimated
 from adcskit.geometry import orbit_frame
 from adcskit.loop import LoopModel, LoopState

@@ -82,7 +82,7 @@ def design_case(preset=None, file=None) -> DesignCase:
     sc = load_scenario(source)
     import numpy as np
 
-    from adcskit.ephemeris.table import (
+    from adcskit.ephemeris.epoch import (
         dipole_b0_t,
         magnetic_equator_inclination,
         perigee_radius_m,

@@ -30,7 +30,7 @@ import numpy as np
 
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.controller import Law
-from adcskit.ephemeris.table import dipole_b0_t, perigee_radius_m
+from adcskit.ephemeris.epoch import dipole_b0_t, perigee_radius_m
 from adcskit.scenario.laws import BDOT
 from adcskit.synthesis.default_gains import bdot_gain
 

@@ -17,6 +17,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from adcskit.dynamics.quaternion import quaternion_from_matrix
+from adcskit.geometry import triad_frame
 
 _IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
 DEGENERACY_TOL = 1e-9
@@ -145,14 +146,11 @@ def _adjugate(M):
 
 def triad(b, r):
     """TRIAD (Gießelmann 2006, §6.2): frames t1 = v1, t2 = v1 x v2 / |v1 x v2|, t3 = t1 x t2 built
-    from the first two observations in body and reference axes; A = [t_b][t_r]^T. The first
-    pair is trusted exactly."""
-    def frame(v):
-        t1 = v[..., 0, :] / jnp.linalg.norm(v[..., 0, :], axis=-1, keepdims=True)
-        c = jnp.cross(v[..., 0, :], v[..., 1, :])
-        n = jnp.linalg.norm(c, axis=-1, keepdims=True)
-        t2 = c / jnp.where(n > 0, n, 1.0)
-        return jnp.stack([t1, t2, jnp.cross(t1, t2)], -1), n[..., 0]
+    from the first two observations in body and reference axes (``geometry.triad_frame``);
+    A = [t_b][t_r]^T. The first pair is trusted exactly."""
+    def frame(v):  # and |t1 x v2|, 0 for parallel observations
+        T = triad_frame(v[..., 0, :], v[..., 1, :])
+        return T, jnp.linalg.norm(jnp.cross(T[..., 0], v[..., 1, :]), axis=-1)
 
     Tb, nb = frame(b)
     Tr, nr = frame(r)

@@ -14,11 +14,12 @@ import math
 import jax.numpy as jnp
 import numpy as np
 
+from adcskit._linalg import unit
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.component import LoopClock
 from adcskit.controller import Law
 from adcskit.dynamics.quaternion import quaternion_from_matrix
-from adcskit.ephemeris.table import magnetic_equator_inclination
+from adcskit.ephemeris.epoch import magnetic_equator_inclination
 from adcskit.fsw.control import (
     allocate_magnetorquers,
     allocate_magnetorquers_and_wheels,
@@ -37,7 +38,7 @@ from adcskit.fsw.vector_determination import (
     computed_weights,
     knowledge_attitude,
 )
-from adcskit.geometry import orbit_frame, unit_or_zero
+from adcskit.geometry import orbit_frame
 from adcskit.scenario.laws import DETUMBLE_TRACK, estimate_feeds_controller
 
 
@@ -131,7 +132,7 @@ class DetumbleTrack(Law):
         ts = self.sample_time_s
         b = readings["b_meas"]
         b_norm = jnp.linalg.norm(b)
-        b_hat = unit_or_zero(b)
+        b_hat = unit(b)
         first = s["samples"] == 0
         d = jnp.where(first, 0.0, (b_hat - s["b_hat_prev"]) / ts)
         bdot_z, d_f = self.bdot_filter.step(s["bdot_z"], d)

@@ -45,7 +45,7 @@ import math
 import jax.numpy as jnp
 import numpy as np
 
-from adcskit._linalg import mm, mv
+from adcskit._linalg import mm, mv, unit
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.component import Signal
 from adcskit.constants import RAD_S_PER_DEG_H, rad_per_s_sqrt_s, rad_per_sqrt_s
@@ -60,7 +60,6 @@ from adcskit.dynamics.quaternion import (
 )
 from adcskit.fsw import determination as det
 from adcskit.fsw.vector_determination import magnetometer_sigma_t, sun_sigma_rad
-from adcskit.geometry import unit_or_zero
 from adcskit.scenario.laws import MEKF as MEKF_RULES
 from adcskit.sensors.star_tracker import StarTracker
 
@@ -255,7 +254,7 @@ class MEKF(Law):
             obs.append((readings["sun_meas"], refs["sun_eci"], readings["sun_valid"],
                         jnp.hypot(self.sun_sigma_rad, floor)))
         if "horizon" in self.measurements:
-            obs.append((readings["nadir_meas"], -unit_or_zero(refs["r_eci"]),
+            obs.append((readings["nadir_meas"], -unit(refs["r_eci"]),
                         readings["nadir_valid"], jnp.hypot(self.horizon_sigma_rad, floor)))
         return obs
 

@@ -22,12 +22,12 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from adcskit._linalg import mm, mv, vee
+from adcskit._linalg import mm, mv, unit, vee
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.constants import MU_EARTH, OMEGA_EARTH
 from adcskit.dynamics.quaternion import attitude_matrix
 from adcskit.ephemeris.time import gcrs_to_itrs_matrix, time_scales
-from adcskit.geometry import unit_or_zero
+from adcskit.geometry import triad_frame
 from adcskit.scenario.common import parse_epoch
 
 #: WGS-84 ellipsoid
@@ -43,13 +43,6 @@ def geodetic_to_ecef(latitude_deg, longitude_deg, altitude_m):
     return np.array([(n + altitude_m) * np.cos(lat) * np.cos(lon),
                      (n + altitude_m) * np.cos(lat) * np.sin(lon),
                      (n * (1 - e2) + altitude_m) * np.sin(lat)])
-
-
-def triad(v1, v2):
-    """(3, 3) with columns v1, v1 x v2, v1 x (v1 x v2), normalised."""
-    t1 = unit_or_zero(v1)
-    t2 = unit_or_zero(jnp.cross(t1, v2))
-    return jnp.stack([t1, t2, jnp.cross(t1, t2)], -1)
 
 
 @pytree_dataclass
@@ -93,8 +86,8 @@ class Guidance:
         """A_RN of the references x = (r, v, sun, p)."""
         if self.target == "inertial":
             return self.A_rn_inertial
-        body = triad(self.boresight_body, self.secondary_body)
-        ref = triad(self.direction(self.target, x), self.direction(self.secondary_target, x))
+        body = triad_frame(self.boresight_body, self.secondary_body)
+        ref = triad_frame(self.direction(self.target, x), self.direction(self.secondary_target, x))
         return mm(body, ref.T)
 
     def flow(self, x):
@@ -118,7 +111,7 @@ class Guidance:
         the boresight's reference direction A_RN^T b1)."""
         x = (refs["r_eci"], refs["v_eci"], refs["sun_eci"], self.target_eci(t))
         goal = (mv(self.A_rn_inertial.T, self.boresight_body) if self.target == "inertial"
-                else unit_or_zero(self.direction(self.target, x)))
+                else unit(self.direction(self.target, x)))
         b = mv(A_bn.T, self.boresight_body)
         return jnp.degrees(jnp.arctan2(jnp.linalg.norm(jnp.cross(b, goal)), jnp.sum(b * goal)))
 

@@ -20,7 +20,7 @@ from adcskit.dynamics.quaternion import (
     quaternion_derivative,
     quaternion_from_matrix,
 )
-from adcskit.ephemeris.table import dipole_b0_t, magnetic_equator_inclination, semi_major_axis_m
+from adcskit.ephemeris.epoch import dipole_b0_t, magnetic_equator_inclination, semi_major_axis_m
 from adcskit.fsw.control import K_LQR_COMPASS1, K_LQR_REDUCED_YAW, lqr_dipole
 from adcskit.fsw.vector_determination import (
     VectorDetermination,

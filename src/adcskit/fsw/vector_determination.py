@@ -16,12 +16,12 @@ from functools import partial
 import jax.numpy as jnp
 import numpy as np
 
+from adcskit._linalg import unit
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.constants import R_EARTH_IGRF
 from adcskit.dynamics.quaternion import attitude_matrix
-from adcskit.ephemeris.table import dipole_b0_t, semi_major_axis_m
+from adcskit.ephemeris.epoch import dipole_b0_t, semi_major_axis_m
 from adcskit.fsw import determination as det
-from adcskit.geometry import unit_or_zero
 from adcskit.sensors.magnetometer import Magnetometer
 from adcskit.sensors.sun_sensor import SunSensorHeads
 
@@ -103,11 +103,11 @@ class VectorDetermination:
     def estimate(self, readings, refs):
         absent = (jnp.zeros(3), jnp.zeros(3), jnp.array(False))
         observations = [
-            (unit_or_zero(readings["b_meas"]), refs["b_eci"],
+            (unit(readings["b_meas"]), refs["b_eci"],
              jnp.linalg.norm(readings["b_meas"]) > 0),
             (readings["sun_meas"], refs["sun_eci"], readings["sun_valid"])
             if "sun_meas" in readings else absent,
-            (readings["nadir_meas"], -unit_or_zero(refs["r_eci"]), readings["nadir_valid"])
+            (readings["nadir_meas"], -unit(refs["r_eci"]), readings["nadir_valid"])
             if "nadir_meas" in readings else absent,
         ]
         b, r, valid = (jnp.stack(x) for x in zip(*observations, strict=True))
