@@ -124,3 +124,13 @@ def test_toy_tables_are_validated_and_round_trip(toys):
 def test_unregistered_table_is_an_unknown_key():
     with pytest.raises(ScenarioError, match=r"sensors\.toy: unknown key"):
         scenario(sensors={"toy": {"gain": 3.0}})
+
+
+def test_a_scenario_builds_after_a_table_used_in_one_is_removed():
+    """The schema's record of which fields hold tables forgets a removed table."""
+    components.register("sensor", "sensors.toy", ToyRateSensor, table=ToySensorTable)
+    try:
+        scenario(sensors={"toy": {"gain": 3.0}})
+    finally:
+        components.unregister("sensors.toy")
+    assert "toy" not in type(scenario().sensors).model_fields

@@ -8,6 +8,7 @@ errors, ``adcskit show`` prints it, and the scenario round-trips.
 from pydantic import BaseModel
 from pydantic.fields import FieldInfo
 
+from adcskit.scenario.common import _table_fields
 from adcskit.scenario.hardware import Actuators, Sensors
 from adcskit.scenario.schema import Environment, Scenario
 
@@ -29,6 +30,7 @@ def add_table(section: str, name: str, model: type[BaseModel]) -> None:
                                           description=(model.__doc__ or "").strip() or None)
     parent.model_rebuild(force=True)
     Scenario.model_rebuild(force=True)
+    _table_fields.cache_clear()  # the table fields of ``parent`` changed
 
 
 def remove_table(section: str, name: str) -> None:
@@ -38,3 +40,4 @@ def remove_table(section: str, name: str) -> None:
         parent.__annotations__.pop(name, None)
         parent.model_rebuild(force=True)
         Scenario.model_rebuild(force=True)
+        _table_fields.cache_clear()
