@@ -1,5 +1,6 @@
 """The component contract: a toy sensor and a toy disturbance, defined in this file alone,
-registered with one line each, run in a scenario and found in results.nc."""
+registered with one line each, run in a scenario and found in results.nc; the Signals' dims
+against what the loop logs."""
 
 from typing import ClassVar
 
@@ -59,7 +60,7 @@ class ConstantTorque(Disturbance):
     torque_body_nm: jnp.ndarray
 
     name: ClassVar[str] = "toy"
-    signals: ClassVar = (Signal("torque_toy", "N m", "a constant body-fixed torque"),)
+    signals: ClassVar = (Signal("torque_toy", "N m", "a constant body-fixed torque", ("axis",)),)
 
     @classmethod
     def from_config(cls, table, clock, scenario):
@@ -134,3 +135,90 @@ def test_a_scenario_builds_after_a_table_used_in_one_is_removed():
     finally:
         components.unregister("sensors.toy")
     assert "toy" not in type(scenario().sensors).model_fields
+
+
+# --- signals: the dims each declares ------------------------------------------------------
+SIZES = {"axis": 3, "q_index": 4, "error_state": 6, "error_state_col": 6}
+
+
+@pytest.mark.parametrize("preset", ["cubesat-3u-mekf", "microsat-mission"])
+def test_signals_declare_the_dims_the_loop_logs(preset):
+    """Every logged variable is declared, and its Signal's dims match the shape of one sample
+    (eval_shape of the loop's outputs: no run); the two presets hold every registered
+    component."""
+    from adcskit.scenario import load_scenario
+    from adcskit.simulate import prepare
+
+    sc = load_scenario(preset)
+    sc.simulation = sc.simulation.model_copy(update={"duration_orbits": None,
+                                                     "duration_s": 60.0})
+    prep = prepare(sc)
+    model = prep.model
+    shapes = jax.eval_shape(lambda s: model.outputs(model.before_step(s, prep.eph), prep.eph),
+                            prep.initial_state())
+    assert set(shapes) <= set(prep.signals)
+    n_wheels = sum(a.axes_body.shape[0] for a in model.actuators if hasattr(a, "axes_body"))
+    for name, shape in shapes.items():
+        dims = prep.signals[name][0].dims
+        assert len(dims) == len(shape.shape), name
+        for dim, size in zip(dims, shape.shape, strict=True):
+            assert size == {**SIZES, "wheel": n_wheels}[dim], (name, dim)
+
+
+def test_the_two_presets_hold_every_registered_component():
+    from adcskit.build import loop_clock
+    from adcskit.scenario import load_scenario
+
+    built = set()
+    for preset in ("cubesat-3u-mekf", "microsat-mission"):
+        sc = load_scenario(preset)
+        built |= {type(c) for part in components.build_components(sc, loop_clock(sc)).values()
+                  for c in part}
+    assert built == {entry.cls for entry in components.REGISTRY}
+
+
+class PairTable(Strict):
+    """Two channels of the body rate (test only)."""
+
+
+@pytree_dataclass
+class ToyPairSensor(Sensor):
+    period_steps: int = static(1)
+    phase_steps: int = static(0)
+
+    stream: ClassVar[str] = "toy_pair"
+    signals: ClassVar = (Signal("toy_pair", "rad/s", "body rates x and y", ("channel",)),)
+
+    @classmethod
+    def from_config(cls, table, clock, scenario):
+        return cls()
+
+    def init(self):
+        return {"toy_pair": jnp.zeros(2)}
+
+    def measure(self, state, key, truth):
+        return {"toy_pair": truth.w_bn_body[:2]}
+
+
+@pytree_dataclass
+class ToyPairMisdeclared(ToyPairSensor):
+    signals: ClassVar = (Signal("toy_pair", "rad/s", "body rates x and y"),)  # dims missing
+
+
+@pytest.mark.parametrize("cls", [ToyPairSensor, ToyPairMisdeclared])
+def test_the_dataset_takes_its_dims_from_the_signals(cls):
+    components.register("sensor", "sensors.toy_pair", cls, table=PairTable)
+    try:
+        sc = scenario(sensors={"toy_pair": {}})
+        sc.simulation = sc.simulation.model_copy(update={"duration_s": 1.0})
+        if cls is ToyPairMisdeclared:
+            with pytest.raises(ValueError, match=r"^signal 'toy_pair' declares the dims \(\) "
+                                                 r"of one sample but logs samples of shape "
+                                                 r"\(2,\)$"):
+                run(sc)
+            return
+        ds = run(sc)
+    finally:
+        components.unregister("sensors.toy_pair")
+    assert ds["toy_pair"].dims == ("time", "channel")
+    assert "channel" not in ds.coords  # a dimension without coordinates

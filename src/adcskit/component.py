@@ -5,7 +5,8 @@ its own scenario table by ``from_config(table, clock, scenario)`` (unit conversi
 there; ``scenario`` is for the few values a component shares with others, such as the facets),
 and it declares what the loop needs from it:
 
-- ``signals``: the variables it logs, ``Signal(name, unit, description)``;
+- ``signals``: the variables it logs, ``Signal(name, unit, description, dims)``, ``dims``
+  naming the axes of one sample (``()`` for a scalar, ``("axis",)`` for a body-axes vector);
 - ``ephemeris_needs``: the ephemeris columns it reads from ``truth.env``;
 - ``stream``: the name of its random stream (sensors, actuators);
 - ``period_steps`` / ``phase_steps``: when it samples (sensors), in integration steps.
@@ -35,11 +36,20 @@ import jax
 
 
 class Signal(NamedTuple):
-    """A logged variable: its name in results.nc, SI unit and one-line description."""
+    """A logged variable: its name in results.nc, SI unit, one-line description and the
+    dimensions of one sample, which name the Dataset's axes after ``time`` (and ``run``):
+
+    - ``()``: a scalar per sample (a flag, a mode, an angle);
+    - ``("axis",)``: a 3-vector, coordinates x, y, z (body axes, ECI, Euler angles);
+    - ``("q_index",)``: a quaternion, coordinates q1 .. q4 (scalar last);
+    - ``("wheel",)``: one value per wheel, coordinates 1 .. W;
+    - ``("error_state", "error_state_col")``: a 6 x 6 error-state covariance.
+    """
 
     name: str
     unit: str
     description: str
+    dims: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -68,10 +68,12 @@ class Magnetorquers(Actuator):
     stream: ClassVar[str] = "magnetorquers"
     command_key: ClassVar[str] = "m_req"
     signals: ClassVar = (
-        Signal("m_cmd", "A m^2", "commanded magnetic dipole after the actuator model, body axes"),
-        Signal("m_act", "A m^2", "dipole the coils produce (RL lag, multiplexing), body axes"),
+        Signal("m_cmd", "A m^2", "commanded magnetic dipole after the actuator model, body axes",
+               ("axis",)),
+        Signal("m_act", "A m^2", "dipole the coils produce (RL lag, multiplexing), body axes",
+               ("axis",)),
         Signal("charge_c", "C", "charge drawn by the coils since the start (Giesselmann eq. 7.5)"),
-        Signal("torque_control", "N m", "magnetic control torque m x B, body axes"),
+        Signal("torque_control", "N m", "magnetic control torque m x B, body axes", ("axis",)),
     )
     ephemeris_needs: ClassVar = ("b_eci",)
 

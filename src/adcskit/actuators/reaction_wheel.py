@@ -48,11 +48,11 @@ class ReactionWheels(Actuator):
     command_key: ClassVar[str] = "wheel_torque"
     spins: ClassVar[bool] = True
     signals: ClassVar = (
-        Signal("wheel_speed", "rad/s", "wheel speeds"),
-        Signal("wheel_torque", "N m", "applied wheel motor torques"),
+        Signal("wheel_speed", "rad/s", "wheel speeds", ("wheel",)),
+        Signal("wheel_torque", "N m", "applied wheel motor torques", ("wheel",)),
         Signal("torque_wheels", "N m",
-               "reaction of the wheel motors on the body, -h_w', body axes"),
-        Signal("h_wheels", "N m s", "wheels' angular momentum h_w, body axes"),
+               "reaction of the wheel motors on the body, -h_w', body axes", ("axis",)),
+        Signal("h_wheels", "N m s", "wheels' angular momentum h_w, body axes", ("axis",)),
     )
 
     @classmethod

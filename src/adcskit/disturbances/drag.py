@@ -15,7 +15,7 @@ class AerodynamicDrag(Disturbance):
     facets: Facets
 
     name: ClassVar[str] = "drag"
-    signals: ClassVar = (Signal("torque_drag", "N m", "aerodynamic torque, body axes"),)
+    signals: ClassVar = (Signal("torque_drag", "N m", "aerodynamic torque, body axes", ("axis",)),)
     ephemeris_needs: ClassVar = ("v_rel_eci", "density")
 
     @classmethod

@@ -31,7 +31,7 @@ class GravityGradient(Disturbance):
 
     name: ClassVar[str] = "gravity_gradient"
     signals: ClassVar = (Signal("torque_gravity_gradient", "N m",
-                                "gravity-gradient torque, body axes"),)
+                                "gravity-gradient torque, body axes", ("axis",)),)
     ephemeris_needs: ClassVar = ("r_eci",)
 
     @classmethod

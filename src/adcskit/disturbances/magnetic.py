@@ -20,7 +20,7 @@ class ResidualDipole(Disturbance):
 
     name: ClassVar[str] = "magnetic"
     signals: ClassVar = (Signal("torque_magnetic", "N m",
-                                "residual-dipole torque D x B, body axes"),)
+                                "residual-dipole torque D x B, body axes", ("axis",)),)
     ephemeris_needs: ClassVar = ("b_eci",)
 
     @classmethod

@@ -18,7 +18,8 @@ class SolarRadiationPressure(Disturbance):
     model: str = static("optical")
 
     name: ClassVar[str] = "srp"
-    signals: ClassVar = (Signal("torque_srp", "N m", "solar-radiation-pressure torque, body axes"),)
+    signals: ClassVar = (Signal("torque_srp", "N m", "solar-radiation-pressure torque, body axes",
+                                ("axis",)),)
     ephemeris_needs: ClassVar = ("sun_eci", "illumination")
 
     @classmethod

@@ -152,17 +152,20 @@ class MEKF:
     measurements: tuple = static(MEASUREMENTS)  # the ones this spacecraft has and uses
 
     signals = (
-        Signal("q_est", "1", "MEKF estimate of A_BN, scalar last"),
-        Signal("w_est", "rad/s", "MEKF body-rate estimate (gyro minus estimated bias)"),
-        Signal("bias_est", "rad/s", "MEKF gyro-bias estimate, body axes"),
+        Signal("q_est", "1", "MEKF estimate of A_BN, scalar last", ("q_index",)),
+        Signal("w_est", "rad/s", "MEKF body-rate estimate (gyro minus estimated bias)",
+               ("axis",)),
+        Signal("bias_est", "rad/s", "MEKF gyro-bias estimate, body axes", ("axis",)),
         Signal("sigma_att_deg", "deg", "MEKF attitude standard deviations (1 sigma, "
-               "square roots of the covariance's diagonal), body axes"),
-        Signal("sigma_bias_est", "rad/s", "MEKF gyro-bias standard deviations (1 sigma)"),
-        Signal("P_est", "1", "MEKF error covariance (dtheta [rad], db [rad/s])"),
+               "square roots of the covariance's diagonal), body axes", ("axis",)),
+        Signal("sigma_bias_est", "rad/s", "MEKF gyro-bias standard deviations (1 sigma)",
+               ("axis",)),
+        Signal("P_est", "1", "MEKF error covariance (dtheta [rad], db [rad/s])",
+               ("error_state", "error_state_col")),
         Signal("est_valid", "1", "the MEKF is initialised"),
         Signal("est_nis", "1", "largest normalised innovation squared of the step"),
         Signal("att_error_est_deg", "deg", "attitude error of the estimate, truth against "
-               "estimate, body axes (2 vec(q_bn q_est^-1))"),
+               "estimate, body axes (2 vec(q_bn q_est^-1))", ("axis",)),
     )
 
     @property

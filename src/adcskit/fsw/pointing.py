@@ -167,8 +167,9 @@ class PointingController:
     signals: ClassVar = (
         Signal("pointing_error_deg", "deg", "angle between the boresight and its target"),
         Signal("attitude_error_deg", "deg", "three-axis attitude error angle 2 acos|q_E4|"),
-        Signal("q_ref", "1", "reference attitude A_RN, scalar last"),
-        Signal("dipole_dumping", "A m^2", "momentum-dumping dipole command, body axes"),
+        Signal("q_ref", "1", "reference attitude A_RN, scalar last", ("q_index",)),
+        Signal("dipole_dumping", "A m^2", "momentum-dumping dipole command, body axes",
+               ("axis",)),
     )
 
     def init(self):

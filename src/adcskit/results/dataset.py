@@ -14,7 +14,23 @@ import xarray as xr
 from adcskit.results.knowledge import attitude_error_rad
 from adcskit.scenario import to_toml
 
+#: the coordinates of the sample dimensions a ``Signal`` declares (``wheel``: 1 .. W)
 COMPONENTS = {3: ("axis", ["x", "y", "z"]), 4: ("q_index", ["q1", "q2", "q3", "q4"])}
+
+
+def sample_dims(name: str, signal, arr: np.ndarray, lead: tuple) -> tuple:
+    """The dimensions of a logged variable: ``lead`` and those its ``Signal`` declares; a
+    controller output no Signal declares is a scalar, a 3-vector (``axis``) or a quaternion
+    (``q_index``) by its shape, else ``<name>_0``, ``<name>_1``, ..."""
+    shape = arr.shape[len(lead):]
+    if signal is not None:
+        if len(signal.dims) != len(shape):
+            raise ValueError(f"signal {name!r} declares the dims {signal.dims} of one sample "
+                             f"but logs samples of shape {shape}")
+        return lead + tuple(signal.dims)
+    if len(shape) == 1 and shape[0] in COMPONENTS:
+        return lead + (COMPONENTS[shape[0]][0],)
+    return lead + tuple(f"{name}_{k}" for k in range(len(shape)))
 
 
 def make_dataset(prep, logs: dict, compile_s: float, wall_s: float, seeds=None) -> xr.Dataset:
@@ -31,15 +47,7 @@ def make_dataset(prep, logs: dict, compile_s: float, wall_s: float, seeds=None) 
         signal, extra = prep.signals.get(name, (None, {}))
         attrs = ({"long_name": f"{name} (controller output)"} if signal is None else
                  {"units": signal.unit, "long_name": signal.description, **extra})
-        if arr.ndim == len(lead):
-            dims = lead
-        elif arr.shape[-2:] == (6, 6):  # an error-state covariance
-            dims = lead + ("error_state", "error_state_col")
-        elif name.startswith("wheel_"):
-            dims = lead + ("wheel",)
-        else:
-            dims = lead + (COMPONENTS[arr.shape[-1]][0],)
-        data_vars[name] = (dims, arr, attrs)
+        data_vars[name] = (sample_dims(name, signal, arr, lead), arr, attrs)
     ctrl = prep.model.controller
     inner = getattr(ctrl, "inner", ctrl)  # a user's controller held as a constant
     coords = {"time": ("time", time, {"units": "s", "long_name": "time since epoch",

@@ -1,30 +1,31 @@
 """The signals a run logs: the loop's own and those its components declare.
 
-Each entry is a ``Signal(name, unit, description)`` (``adcskit.component``); the Dataset
+Each entry is a ``Signal(name, unit, description, dims)`` (``adcskit.component``); the Dataset
 (``adcskit.results.dataset``) writes the unit and description as each variable's ``units`` and
-``long_name``. Disturbance torques carry ``source`` (the disturbance's name) so that the
-metrics find them without a naming rule.
+``long_name``, and names its dimensions after ``dims``. Disturbance torques carry ``source``
+(the disturbance's name) so that the metrics find them without a naming rule.
 """
 
 from adcskit.component import Disturbance, Signal
 
 LOOP_SIGNALS = (
-    Signal("q_bn", "1", "attitude quaternion of A_BN, scalar last"),
-    Signal("w_bn_body", "rad/s", "body angular rate w.r.t. inertial, body axes"),
-    Signal("b_body", "T", "true geomagnetic field, body axes"),
+    Signal("q_bn", "1", "attitude quaternion of A_BN, scalar last", ("q_index",)),
+    Signal("w_bn_body", "rad/s", "body angular rate w.r.t. inertial, body axes", ("axis",)),
+    Signal("b_body", "T", "true geomagnetic field, body axes", ("axis",)),
     Signal("deployed", "1", "deployed configuration"),
     Signal("illumination", "1", "visible fraction of the solar disc"),
-    Signal("r_eci", "m", "truth position, ECI (GCRS)"),
-    Signal("v_eci", "m/s", "truth velocity, ECI (GCRS)"),
-    Signal("euler_angles", "rad", "active Euler angle set (phi, theta, psi)"),
+    Signal("r_eci", "m", "truth position, ECI (GCRS)", ("axis",)),
+    Signal("v_eci", "m/s", "truth velocity, ECI (GCRS)", ("axis",)),
+    Signal("euler_angles", "rad", "active Euler angle set (phi, theta, psi)", ("axis",)),
     Signal("euler_set", "1", "active Euler set: 0 = 312, 1 = 313"),
 )
 
 #: what the built-in controllers' ``estimates`` log; a controller may declare its own
 #: ``signals`` (a tuple of Signal)
 CONTROLLER_SIGNALS = (
-    Signal("q_est", "1", "flight software's attitude estimate (A_BN or A_BO, see its controller)"),
-    Signal("w_est", "rad/s", "flight software's body-rate estimate"),
+    Signal("q_est", "1", "flight software's attitude estimate (A_BN or A_BO, see its controller)",
+           ("q_index",)),
+    Signal("w_est", "rad/s", "flight software's body-rate estimate", ("axis",)),
     Signal("mode", "1", "flight-software mode (see its controller)"),
 )
 

@@ -51,9 +51,9 @@ class Gyro(Sensor):
 
     stream: ClassVar[str] = "gyro"
     signals: ClassVar = (
-        Signal("w_meas", "rad/s", "gyro measurement, body axes"),
+        Signal("w_meas", "rad/s", "gyro measurement, body axes", ("axis",)),
         Signal("gyro_bias_true", "rad/s", "bias in the gyro's last measurement (instability "
-               "+ drift), body axes"),
+               "+ drift), body axes", ("axis",)),
     )
 
     @classmethod

@@ -31,9 +31,10 @@ class HorizonSensor(Sensor):
 
     stream: ClassVar[str] = "horizon"
     signals: ClassVar = (
-        Signal("nadir_meas", "1", "measured nadir unit vector, body axes (zero when invalid)"),
+        Signal("nadir_meas", "1", "measured nadir unit vector, body axes (zero when invalid)",
+               ("axis",)),
         Signal("nadir_valid", "1", "horizon sensor output valid"),
-        Signal("nadir_body", "1", "true nadir unit vector, body axes"),
+        Signal("nadir_body", "1", "true nadir unit vector, body axes", ("axis",)),
     )
     ephemeris_needs: ClassVar = ("r_eci",)
 

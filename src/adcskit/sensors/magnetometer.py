@@ -46,7 +46,7 @@ class Magnetometer(Sensor):
     phase_steps: int = static(0)  # samples at the end of the coils' off-window (multiplexing)
 
     stream: ClassVar[str] = "magnetometer"
-    signals: ClassVar = (Signal("b_meas", "T", "magnetometer measurement, body axes"),)
+    signals: ClassVar = (Signal("b_meas", "T", "magnetometer measurement, body axes", ("axis",)),)
     ephemeris_needs: ClassVar = ("b_eci",)
 
     @classmethod

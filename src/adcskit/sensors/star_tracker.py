@@ -52,7 +52,7 @@ class StarTracker(Sensor):
     stream: ClassVar[str] = "star_tracker"
     signals: ClassVar = (
         Signal("st_q_meas", "1", "star tracker quaternion of A_BN, scalar last (zero when "
-               "invalid)"),
+               "invalid)", ("q_index",)),
         Signal("st_valid", "1", "star tracker output valid"),
     )
     ephemeris_needs: ClassVar = ("sun_eci", "r_eci")

@@ -47,9 +47,10 @@ class SunSensorHeads(Sensor):
 
     stream: ClassVar[str] = "sun_sensors"
     signals: ClassVar = (
-        Signal("sun_meas", "1", "measured Sun unit vector, body axes (zero when invalid)"),
+        Signal("sun_meas", "1", "measured Sun unit vector, body axes (zero when invalid)",
+               ("axis",)),
         Signal("sun_valid", "1", "sun sensor output valid"),
-        Signal("sun_body", "1", "true Sun unit vector, body axes"),
+        Signal("sun_body", "1", "true Sun unit vector, body axes", ("axis",)),
     )
     ephemeris_needs: ClassVar = ("sun_eci", "illumination")
 
