@@ -1,6 +1,6 @@
-"""The component contract: a toy sensor and a toy disturbance, defined in this file alone,
-registered with one line each, run in a scenario and found in results.nc; the Signals' dims
-against what the loop logs."""
+"""The component contract: a toy sensor, a toy disturbance and toy actuators (one spinning),
+defined in this file alone, registered with one line each, run in a scenario and found in
+results.nc; the Signals' dims against what the loop logs; the loop's command check."""
 
 from typing import ClassVar
 
@@ -12,7 +12,14 @@ import xarray as xr
 
 from adcskit import components, run
 from adcskit._pytree import pytree_dataclass, static
-from adcskit.component import Disturbance, Sensor, Signal
+from adcskit.component import (
+    Actuator,
+    Disturbance,
+    Sensor,
+    Signal,
+    SpinningActuator,
+    missing_spinning_members,
+)
 from adcskit.results.dataset import write_netcdf
 from adcskit.results.metrics import summary
 from adcskit.scenario import ScenarioError, scenario_from_dict, to_toml
@@ -88,6 +95,7 @@ def scenario(**tables):
                   "true_anomaly_deg": 0.0},
         "environment": {"gravity_gradient": False, **tables.get("environment", {})},
         "sensors": tables.get("sensors", {}),
+        "actuators": tables.get("actuators", {}),
         "simulation": {"step_s": 0.1, "duration_s": 20.0, "log_interval_s": 0.1},
         "fsw": {"controller": "none", "period_s": 0.5},
     })
@@ -135,6 +143,181 @@ def test_a_scenario_builds_after_a_table_used_in_one_is_removed():
     finally:
         components.unregister("sensors.toy")
     assert "toy" not in type(scenario().sensors).model_fields
+
+
+# --- actuators: the command check, a spinning device --------------------------------------
+class ToyThrusterTable(Strict):
+    """Thrusters that give the commanded body torque (test only)."""
+
+    max_torque_nm: float = 1.0
+
+
+@pytree_dataclass
+class ToyThrusters(Actuator):
+    max_torque_nm: float
+
+    stream: ClassVar[str] = "toy_thrusters"
+    command_key: ClassVar[str] = "thrust_torque"
+    signals: ClassVar = (Signal("thrust_body", "N m", "thrusters' torque, body axes", ("axis",)),)
+
+    @classmethod
+    def from_config(cls, table, clock, scenario):
+        return cls(table.max_torque_nm)
+
+    def init(self):
+        return {"thrust_body": jnp.zeros(3)}
+
+    def command(self, state, request, key, dt):
+        return {"thrust_body": jnp.clip(request, -self.max_torque_nm, self.max_torque_nm)}
+
+    def advance(self, state, spin, step, h):
+        return state, state["thrust_body"]
+
+    def torque(self, effective, truth):
+        return effective
+
+
+class ToyFlywheelTable(Strict):
+    """One rotor along body x (test only)."""
+
+    rotor_inertia_kg_m2: float = 1e-3
+    initial_speed_rad_s: float = 0.0
+
+
+@pytree_dataclass
+class ToyFlywheel(SpinningActuator):
+    rotor_inertia_kg_m2: float
+    initial_speed_rad_s: jnp.ndarray  # (1,)
+
+    stream: ClassVar[str] = "toy_flywheel"
+    command_key: ClassVar[str] = "flywheel_torque"
+    signals: ClassVar = (Signal("flywheel_speed", "rad/s", "rotor speed", ("flywheel",)),)
+    axis: ClassVar = np.array([1.0, 0.0, 0.0])
+
+    @classmethod
+    def from_config(cls, table, clock, scenario):
+        return cls(table.rotor_inertia_kg_m2, jnp.full(1, table.initial_speed_rad_s))
+
+    def init(self):
+        return {"cmd": jnp.zeros(1)}
+
+    def command(self, state, request, key, dt):
+        return {"cmd": jnp.reshape(request, (1,))}
+
+    def advance(self, state, spin, step, h):
+        return state, state["cmd"]
+
+    def momentum_body(self, speed):
+        return self.rotor_inertia_kg_m2 * speed[0] * self.axis
+
+    def spin_rate(self, effective):
+        return effective / self.rotor_inertia_kg_m2
+
+    def momentum_rate_body(self, effective):
+        return effective[0] * self.axis
+
+    def log(self, state, truth, spin=None):
+        return {"flywheel_speed": spin}
+
+
+class Commands:
+    """A user's controller sending the same commands at every call."""
+
+    def __init__(self, **commands):
+        self.commands = tuple((k, tuple(v)) for k, v in commands.items())
+
+    def init(self):
+        return {}
+
+    def step(self, state, readings, refs):
+        return state, {k: jnp.asarray(v) for k, v in self.commands}
+
+    def __hash__(self):
+        return hash(self.commands)
+
+
+@pytest.fixture
+def thrusters():
+    components.register("actuator", "actuators.toy_thrusters", ToyThrusters,
+                        table=ToyThrusterTable)
+    yield
+    components.unregister("actuators.toy_thrusters")
+
+
+def test_a_users_actuator_takes_its_command(thrusters):
+    sc = scenario(actuators={"toy_thrusters": {"max_torque_nm": 1e-3}})
+    ds = run(sc, controller=Commands(thrust_torque=[2e-3, 0.0, 0.0]))  # clipped to 1e-3
+    t = ds["time"].values
+    assert ds["thrust_body"].dims == ("time", "axis")
+    np.testing.assert_array_equal(ds["thrust_body"].values[:, 0], 1e-3)
+    np.testing.assert_allclose(ds["w_bn_body"].values[:, 0], 1e-3 * t / 2.0, rtol=1e-12,
+                               atol=1e-18)
+
+
+def test_commands_known_from_the_registry(thrusters):
+    """A registered actuator's command is known whether this spacecraft has it or not (then
+    ignored); a command no registered actuator takes is refused in one line."""
+    from adcskit.build import build_model
+
+    assert components.command_keys() == ("m_req", "wheel_torque", "thrust_torque")
+    model = build_model(scenario(), controller=Commands())  # no thrusters on board
+    assert not any(isinstance(a, ToyThrusters) for a in model.actuators)
+    model.check_commands({"thrust_torque": 0, "m_req": 0, "wheel_torque": 0, "deploy": 0})
+    with pytest.raises(ValueError) as err:
+        model.check_commands({"thrust_torgue": 0})
+    assert str(err.value) == (
+        "controller command 'thrust_torgue': no actuator takes it; expected any of "
+        "['deploy', 'm_req', 'thrust_torque', 'wheel_torque']")
+    ds = run(scenario(), controller=Commands(thrust_torque=[1e-3, 0.0, 0.0]))
+    np.testing.assert_array_equal(ds["w_bn_body"].values, 0.0)  # nothing takes it: no torque
+
+
+def test_an_unregistered_actuators_command_is_refused():
+    from adcskit.build import build_model
+
+    model = build_model(scenario(), controller=Commands())
+    with pytest.raises(ValueError, match=r"^controller command 'thrust_torque': no actuator"):
+        model.check_commands({"thrust_torque": 0})
+
+
+def test_a_users_spinning_actuator_exchanges_momentum():
+    """A rotor along x spun up from rest by a constant motor torque tau: Omega = tau t / J,
+    and the body turns the other way, w_x = -tau t / I_x (the total momentum stays zero)."""
+    components.register("actuator", "actuators.toy_flywheel", ToyFlywheel,
+                        table=ToyFlywheelTable)
+    try:
+        ds = run(scenario(actuators={"toy_flywheel": {"rotor_inertia_kg_m2": 1e-3}}),
+                 controller=Commands(flywheel_torque=[1e-4]))
+    finally:
+        components.unregister("actuators.toy_flywheel")
+    t = ds["time"].values
+    assert ds["flywheel_speed"].dims == ("time", "flywheel")
+    np.testing.assert_allclose(ds["flywheel_speed"].values[:, 0], 1e-4 * t / 1e-3, rtol=1e-12)
+    np.testing.assert_allclose(ds["w_bn_body"].values[:, 0], -1e-4 * t / 2.0, rtol=1e-9,
+                               atol=1e-18)
+
+
+def test_the_spinning_contract_is_checked_at_registration():
+    from adcskit.actuators.reaction_wheel import ReactionWheels
+
+    assert issubclass(ReactionWheels, SpinningActuator) and ReactionWheels.spins
+    assert missing_spinning_members(ReactionWheels) == []
+
+    class NoMomentum(ToyFlywheel):
+        momentum_body = SpinningActuator.momentum_body
+
+    with pytest.raises(TypeError, match=r"^NoMomentum: a SpinningActuator defines "
+                                        r"momentum_body$"):
+        components.register("actuator", "actuators.toy_flywheel", NoMomentum)
+
+    class NotASpinner(ToyThrusters):
+        spins = True
+
+    with pytest.raises(TypeError, match=r"^NotASpinner: spins = True without deriving"):
+        components.register("actuator", "actuators.toy_flywheel", NotASpinner)
+    assert not any(e.path == "actuators.toy_flywheel" for e in components.REGISTRY)
+    with pytest.raises(NotImplementedError, match=r"^NoMomentum\.momentum_body"):
+        NoMomentum(1e-3, jnp.zeros(1)).momentum_body(jnp.zeros(1))
 
 
 # --- signals: the dims each declares ------------------------------------------------------

@@ -15,7 +15,7 @@ import numpy as np
 
 from adcskit._pytree import host_array
 from adcskit.component import LoopClock
-from adcskit.components import build_components
+from adcskit.components import build_components, command_keys
 from adcskit.constants import R_EARTH_IGRF, RAD_S_PER_RPM
 from adcskit.controller import controller_needs, loop_controller
 from adcskit.design.default_gains import bdot_gain, lqr_gain_for
@@ -95,6 +95,7 @@ def build_model(sc: Scenario, controller=None) -> LoopModel:
         deployable=sc.spacecraft.inertia_deployed_kg_m2 is not None,
         kinematics=sc.dynamics.kinematics, wheel_gyroscopic=sc.dynamics.wheel_gyroscopic,
         controller_needs=() if fsw is None else controller_needs(fsw),
+        command_keys=command_keys(),
     )
 
 
@@ -412,7 +413,7 @@ def _state(model: LoopModel, q, w0, key):
         s, euler_set = euler.switch_if_needed(s, euler_set, model.euler_tolerance)
     return LoopState(
         att=q if model.kinematics == "quaternion" else s, euler_set=euler_set, w=w0,
-        spin=tuple(a.initial_speed_rad_s for a in model.actuators if a.spins),
+        spin=model.initial_spin(),
         deployed=jnp.zeros((), bool), sensors=tuple(c.init() for c in model.sensors),
         actuators=tuple(a.init() for a in model.actuators),
         fsw=model.controller.init() if model.controller is not None else {},

@@ -19,8 +19,10 @@ Its step is a pure function, state in, state out:
 - ``Actuator``: ``init() -> state``; ``command(state, request, key, dt) -> state`` when the
   flight software's command ``command_key`` arrives; ``advance(state, spin, step, h) ->
   (state, effective)`` once per integration step (what acts during the step); ``torque(effective,
-  truth)``, the external torque it applies. A momentum-exchange device (``spins = True``, the
-  reaction wheels) instead keeps rotor speeds in the dynamics' state and gives their momentum.
+  truth)``, the external torque it applies.
+- ``SpinningActuator``: a momentum-exchange device (the reaction wheels) whose rotor speeds
+  join the dynamics' state; it gives their momentum ``momentum_body``, its rate
+  ``momentum_rate_body`` and the rotors' ``spin_rate`` instead of an external torque.
 - ``Disturbance``: ``torque(truth) -> N m`` in body axes; it logs ``torque_<name>``.
 
 ``Truth`` is what a component sees of the simulated world at one instant. The loop
@@ -139,7 +141,7 @@ class Actuator(Component):
 
     stream: ClassVar[str]
     command_key: ClassVar[str]
-    spins: ClassVar[bool] = False
+    spins: ClassVar[bool] = False  # True for a SpinningActuator, and for it alone
 
     def init(self) -> dict:
         raise NotImplementedError
@@ -161,6 +163,55 @@ class Actuator(Component):
 
     def log(self, state: dict, truth: Truth, spin=None) -> dict:
         return {s.name: state[s.name] for s in self.signals}
+
+
+#: what a ``SpinningActuator`` must define besides the ``Actuator`` contract
+SPINNING_MEMBERS = ("momentum_body", "spin_rate", "momentum_rate_body", "initial_speed_rad_s")
+
+
+class SpinningActuator(Actuator):
+    """A momentum-exchange device: W rotors, rotor i spinning about the body unit axis a_i with
+    inertia J_i at the speed Omega_i [rad/s]. The speeds Omega (W,) are part of the dynamics'
+    state (integrated by RK4 with the attitude): the loop passes them as ``spin`` to
+    ``advance`` and ``log``, and the device acts on the body through its momentum instead of
+    an external torque (its ``torque`` is never called):
+
+        h_w = sum_i J_i Omega_i a_i                       (``momentum_body``, body axes)
+        Omega_i' = tau_i / J_i                            (``spin_rate``)
+        h_w' = sum_i J_i Omega_i' a_i = sum_i tau_i a_i   (``momentum_rate_body``)
+
+    with tau_i the net torque on rotor i during the step (``advance``'s ``effective``: the
+    motor's and friction's). The body sees I w' = -w x (I w + h_w) + tau_ext - h_w', so the
+    total angular momentum A_bn^T (I w + h_w) changes by the external torques alone.
+    ``initial_speed_rad_s`` (W,) are the rotor speeds at t = 0. Each member below is part of
+    the contract; ``adcskit.components.register`` refuses a subclass that lacks one."""
+
+    spins: ClassVar[bool] = True
+    initial_speed_rad_s: jax.Array  # (W,) rad/s, the rotor speeds at t = 0
+
+    def momentum_body(self, speed: jax.Array) -> jax.Array:
+        """h_w = sum_i J_i Omega_i a_i [N m s], (3,) body axes, of the speeds ``speed`` (W,)."""
+        raise NotImplementedError(f"{type(self).__name__}.momentum_body: a SpinningActuator "
+                                  "must define it")
+
+    def spin_rate(self, effective) -> jax.Array:
+        """Omega' = tau / J [rad/s^2], (W,), of the rotor torques ``effective`` of the step."""
+        raise NotImplementedError(f"{type(self).__name__}.spin_rate: a SpinningActuator "
+                                  "must define it")
+
+    def momentum_rate_body(self, effective) -> jax.Array:
+        """h_w' = sum_i tau_i a_i [N m], (3,) body axes, of the rotor torques ``effective``."""
+        raise NotImplementedError(f"{type(self).__name__}.momentum_rate_body: a "
+                                  "SpinningActuator must define it")
+
+
+def missing_spinning_members(cls: type) -> list[str]:
+    """The members of ``SPINNING_MEMBERS`` that the SpinningActuator class ``cls`` leaves
+    undefined (a method still the base's, an attribute neither a field nor on the class)."""
+    fields = getattr(cls, "__dataclass_fields__", {})
+    return [name for name in SPINNING_MEMBERS
+            if getattr(cls, name, None) is getattr(SpinningActuator, name, None)
+            and name not in fields]
 
 
 class Disturbance(Component):

@@ -3,7 +3,8 @@
 A registration names the scenario path whose value switches the component on (a table, or a
 boolean flag whose parent table is then the component's table) and the component class. The
 loop runs sensors, actuators and disturbances in registration order (the order fixes the sum
-of the torques, hence the bits of a run). ``register`` adds a component of the user's:
+of the torques, hence the bits of a run), and the flight software may send the command of any
+registered actuator (``command_keys``). ``register`` adds a component of the user's:
 
     register("sensor", "sensors.star_tracker", StarTracker, table=StarTrackerTable)
 """
@@ -12,7 +13,14 @@ from dataclasses import dataclass
 
 from adcskit.actuators.magnetorquer import Magnetorquers
 from adcskit.actuators.reaction_wheel import ReactionWheels
-from adcskit.component import Actuator, Disturbance, LoopClock, Sensor
+from adcskit.component import (
+    Actuator,
+    Disturbance,
+    LoopClock,
+    Sensor,
+    SpinningActuator,
+    missing_spinning_members,
+)
 from adcskit.disturbances.drag import AerodynamicDrag
 from adcskit.disturbances.gravity_gradient import GravityGradient
 from adcskit.disturbances.magnetic import ResidualDipole
@@ -57,12 +65,36 @@ def register(kind: str, path: str, cls: type, table=None) -> None:
     if kind not in KINDS or not issubclass(cls, KINDS[kind]):
         raise TypeError(f"{cls.__name__}: expected a subclass of adcskit.component."
                         f"{KINDS.get(kind, Sensor).__name__} for kind {kind!r}")
+    if kind == "actuator" and issubclass(cls, Actuator):
+        check_actuator(cls)
     if table is not None:
         section, _, name = path.partition(".")
         add_table(section, name, table)
     entry = Registration(kind, path, cls)
     if entry not in REGISTRY:
         REGISTRY.append(entry)
+
+
+def check_actuator(cls: type[Actuator]) -> None:
+    """``TypeError`` in one line for an actuator class that breaks the contract: no
+    ``command_key``, ``spins`` set on a class that is no ``SpinningActuator``, or a
+    ``SpinningActuator`` without one of its members."""
+    if not isinstance(getattr(cls, "command_key", None), str):
+        raise TypeError(f"{cls.__name__}: an Actuator declares its command_key (a str)")
+    if cls.spins and not issubclass(cls, SpinningActuator):
+        raise TypeError(f"{cls.__name__}: spins = True without deriving from "
+                        "adcskit.component.SpinningActuator; derive from it instead")
+    missing = missing_spinning_members(cls) if issubclass(cls, SpinningActuator) else []
+    if missing:
+        raise TypeError(f"{cls.__name__}: a SpinningActuator defines {', '.join(missing)}")
+
+
+def command_keys() -> tuple[str, ...]:
+    """The command keys of the registered actuator classes, in registration order: what a
+    controller may send, whether or not a spacecraft has the actuator."""
+    keys = (entry.cls.command_key for entry in REGISTRY
+            if entry.kind == "actuator" and issubclass(entry.cls, Actuator))
+    return tuple(dict.fromkeys(keys))
 
 
 def unregister(path: str) -> None:

@@ -18,9 +18,10 @@ One compiled program per scenario shape. Time advances by an integer step counte
        H_N = A_bn^T (I w + h_w),   H_N' = A_bn^T sum_k tau_k,   w = I^-1 (A_bn H_N - h_w)
 
    with tau_k the actuators' external torques, then the disturbances' (the list is explicit:
-   ``torque_sources``), h_w the momentum of the spinning devices. H_N is taken from the state
-   at the step's start, w follows from it at every stage and after the step, so the state
-   keeps w and internal torques (wheel motors, friction, saturation) leave H_N to round-off.
+   ``torque_sources``), h_w the momentum of the spinning devices (``SpinningActuator``). H_N
+   is taken from the state at the step's start, w follows from it at every stage and after
+   the step, so the state keeps w and internal torques (wheel motors, friction, saturation)
+   leave H_N to round-off.
    Pareschi eq. 32's plant (``wheel_gyroscopic = false``, without -w x h_w) conserves no such
    momentum and integrates w itself.
 
@@ -33,13 +34,14 @@ a task graph, which halves a single run's time.
 """
 
 import dataclasses
+from typing import TypeGuard
 
 import jax
 import jax.numpy as jnp
 
 from adcskit._linalg import mv
 from adcskit._pytree import pytree_dataclass, static
-from adcskit.component import Truth, stream_key
+from adcskit.component import SpinningActuator, Truth, stream_key
 from adcskit.dynamics import euler
 from adcskit.dynamics.quaternion import (
     attitude_matrix,
@@ -64,6 +66,11 @@ from adcskit.ephemeris.table import (
 
 #: the flight software's commands the loop itself executes (actuators add their own keys)
 LOOP_COMMANDS = ("deploy",)
+
+
+def spinning(actuator) -> TypeGuard[SpinningActuator]:
+    """A momentum-exchange device: its rotor speeds are in the dynamics' state."""
+    return isinstance(actuator, SpinningActuator)
 
 
 @pytree_dataclass
@@ -103,6 +110,9 @@ class LoopModel:
     kinematics: str = static("quaternion")
     wheel_gyroscopic: bool = static(True)  # False: Pareschi eq. 32's plant, no -w x h_w
     controller_needs: tuple = static(())  # ephemeris columns of the controller's references
+    #: the command keys of every registered actuator class, present here or not (the build
+    #: fills it from ``adcskit.components``); the actuators present always count
+    command_keys: tuple[str, ...] = static(())
     eph_layout: tuple = static(())  # columns of the packed ephemeris (see ``with_ephemeris``)
 
     # --- environment, attitude, truth ---------------------------------------------------
@@ -215,8 +225,9 @@ class LoopModel:
 
     def check_commands(self, cmd: dict) -> None:
         """A command no actuator can take is a mistake in the controller: say so (at trace
-        time) rather than drop it. Commands for actuators this spacecraft lacks are ignored."""
-        known = set(LOOP_COMMANDS) | {"m_req", "wheel_torque"} | {
+        time) rather than drop it. Commands for registered actuators this spacecraft lacks
+        (``command_keys``) are ignored."""
+        known = set(LOOP_COMMANDS) | set(self.command_keys) | {
             a.command_key for a in self.actuators}
         unknown = sorted(set(cmd) - known)
         if unknown:
@@ -244,7 +255,11 @@ class LoopModel:
     def torque_sources(self):
         """The external torques the dynamics integrates, in summation order: the actuators'
         (spinning devices act through h_w instead), then the disturbances'."""
-        return ([a for a in self.actuators if not a.spins], list(self.disturbances))
+        return ([a for a in self.actuators if not spinning(a)], list(self.disturbances))
+
+    def initial_spin(self) -> tuple:
+        """The rotor speeds at t = 0 of each spinning actuator, in actuator order."""
+        return tuple(a.initial_speed_rad_s for a in self.actuators if spinning(a))
 
     def propagate(self, s: LoopState, eph) -> LoopState:
         """One RK4 step of attitude, momentum and rotor speeds with the held commands.
@@ -259,12 +274,13 @@ class LoopModel:
         advanced, effective = [], []
         spin_iter = iter(s.spin)
         for act, state in zip(self.actuators, s.actuators, strict=True):
-            st, eff = act.advance(state, next(spin_iter) if act.spins else None, s.step, h)
+            st, eff = act.advance(state, next(spin_iter) if spinning(act) else None, s.step, h)
             advanced.append(st)
             effective.append(eff)
         torquers, disturbances = self.torque_sources()
-        torquer_effects = [e for a, e in zip(self.actuators, effective, strict=True) if not a.spins]
-        spinners = [(a, e) for a, e in zip(self.actuators, effective, strict=True) if a.spins]
+        torquer_effects = [e for a, e in zip(self.actuators, effective, strict=True)
+                           if not spinning(a)]
+        spinners = [(a, e) for a, e in zip(self.actuators, effective, strict=True) if spinning(a)]
         conserving = self.wheel_gyroscopic  # integrate H_N; else w (Pareschi eq. 32)
 
         def wheel_momentum(spin):
@@ -322,7 +338,7 @@ class LoopModel:
                 out.update(sensor.log(state, truth))
         spin_iter = iter(s.spin)
         for act, state in zip(self.actuators, s.actuators, strict=True):
-            out.update(act.log(state, truth, next(spin_iter) if act.spins else None))
+            out.update(act.log(state, truth, next(spin_iter) if spinning(act) else None))
         for d in self.disturbances:
             out.update(d.log(None, truth))
         if self.kinematics != "quaternion":

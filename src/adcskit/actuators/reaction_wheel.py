@@ -7,7 +7,7 @@ and the reaction -tau_i a_i on the body (I w' = ... - h_w'). The applied torque 
 after a rate limiter (held per command) and saturation at tau_max, and it is zero in the
 direction that would push a wheel past its maximum speed (always, for a failed wheel); white
 noise may be added. The wheel
-speeds are part of the dynamics' state (a momentum-exchange device, ``spins = True``).
+speeds are part of the dynamics' state (a momentum-exchange device, a ``SpinningActuator``).
 
 Bearing friction acts on each rotor as well (Coulomb and viscous, the usual reaction-wheel
 friction model, e.g. Basilisk's ``ReactionWheelStateEffector``):
@@ -26,12 +26,12 @@ import jax.numpy as jnp
 import numpy as np
 
 from adcskit._pytree import host_array, pytree_dataclass, static
-from adcskit.component import Actuator, Signal
+from adcskit.component import Signal, SpinningActuator
 from adcskit.constants import RAD_S_PER_RPM
 
 
 @pytree_dataclass
-class ReactionWheels(Actuator):
+class ReactionWheels(SpinningActuator):
     axes_body: jnp.ndarray  # (W, 3) unit spin axes
     rotor_inertia_kg_m2: jnp.ndarray  # (W,)
     max_speed_rad_s: jnp.ndarray  # (W,)
@@ -46,7 +46,6 @@ class ReactionWheels(Actuator):
 
     stream: ClassVar[str] = "wheels"
     command_key: ClassVar[str] = "wheel_torque"
-    spins: ClassVar[bool] = True
     signals: ClassVar = (
         Signal("wheel_speed", "rad/s", "wheel speeds", ("wheel",)),
         Signal("wheel_torque", "N m", "applied wheel motor torques", ("wheel",)),
