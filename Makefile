@@ -17,8 +17,13 @@ $(STAMP): $(BIN)/python pyproject.toml
 demo: $(STAMP)
 	$(BIN)/adcskit run compass1-detumble-ideal --out runs/demo
 
+# the modules of the component and controller contract, type-checked ([tool.mypy])
+MYPY_FILES := src/adcskit/component.py src/adcskit/controller.py src/adcskit/loop.py \
+	src/adcskit/components.py
+
 test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/mypy $(MYPY_FILES)
 	$(BIN)/python -m pytest -q
 
 BSK := benchmarks/.bsk-venv

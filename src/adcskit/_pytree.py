@@ -6,12 +6,15 @@ constants).
 """
 
 import dataclasses
+from typing import Any, TypeVar, dataclass_transform
 
 import jax
 import numpy as np
 
+T = TypeVar("T")
 
-def static(default=dataclasses.MISSING):
+
+def static(default: Any = dataclasses.MISSING) -> Any:
     """A dataclass field that is part of the pytree structure, not a traced leaf."""
     return dataclasses.field(default=default, metadata={"static": True})
 
@@ -23,7 +26,8 @@ def host_array(x, dtype=float):
     return jax.device_put(np.asarray(x, dtype))
 
 
-def pytree_dataclass(cls):
+@dataclass_transform(frozen_default=True)  # ``static(default)``: a default to type checkers
+def pytree_dataclass(cls: type[T]) -> type[T]:
     cls = dataclasses.dataclass(frozen=True)(cls)
     fields = dataclasses.fields(cls)
     meta = [f.name for f in fields if f.metadata.get("static")]

@@ -32,7 +32,7 @@ them against their scenario tables.
 
 import zlib
 from dataclasses import dataclass
-from typing import Any, ClassVar, NamedTuple
+from typing import ClassVar, NamedTuple
 
 import jax
 
@@ -61,14 +61,14 @@ class Truth:
     ``env`` holds the interpolated ephemeris columns the model asked for (``r_eci``, ``b_eci``,
     ``sun_eci``, ...; see ``adcskit.ephemeris.table.Ephemeris``)."""
 
-    t: Any  # s since epoch
-    A_bn: Any  # (3, 3) attitude matrix, inertial -> body
-    w_bn_body: Any  # (3,) rad/s
-    env: dict
-    inertia: Any  # (3, 3) kg m^2, the current configuration's
-    deployed: Any  # bool
-    dipole_am2: Any  # (3,) the dipole the coils produce now, body axes
-    wheel_speed: Any  # (W,) rad/s, the rotor speeds
+    t: jax.Array  # () s since epoch
+    A_bn: jax.Array  # (3, 3) attitude matrix, inertial -> body
+    w_bn_body: jax.Array  # (3,) rad/s
+    env: dict[str, jax.Array]  # column -> its value at t: (3,) vectors, () scalars
+    inertia: jax.Array  # (3, 3) kg m^2, the current configuration's
+    deployed: jax.Array  # () bool
+    dipole_am2: jax.Array  # (3,) the dipole the coils produce now, body axes
+    wheel_speed: jax.Array  # (W,) rad/s, the rotor speeds (W = 0 without wheels)
 
 
 @dataclass(frozen=True)
@@ -153,11 +153,11 @@ class Actuator(Component):
         """(state at the end of the step, what acts during it)."""
         raise NotImplementedError
 
-    def torque(self, effective, truth: Truth):
+    def torque(self, effective, truth: Truth) -> jax.Array:
         """External torque on the body [N m], body axes (not for spinning devices)."""
         raise NotImplementedError
 
-    def dipole_am2(self, state: dict):
+    def dipole_am2(self, state: dict) -> jax.Array | None:
         """The magnetic dipole it produces [A m^2], or None (seen by magnetometers)."""
         return None
 

@@ -15,6 +15,7 @@ from adcskit.actuators.magnetorquer import Magnetorquers
 from adcskit.actuators.reaction_wheel import ReactionWheels
 from adcskit.component import (
     Actuator,
+    Component,
     Disturbance,
     LoopClock,
     Sensor,
@@ -40,7 +41,7 @@ KINDS = {"sensor": Sensor, "actuator": Actuator, "disturbance": Disturbance}
 class Registration:
     kind: str  # sensor, actuator, disturbance
     path: str  # dotted scenario path that switches it on ("sensors.gyro", "environment.drag")
-    cls: type
+    cls: type[Component]
 
 
 REGISTRY: list[Registration] = [
@@ -117,7 +118,7 @@ def _lookup(scenario, path: str):
 def build_components(scenario, clock: LoopClock) -> dict[str, tuple]:
     """{"sensor": (...), "actuator": (...), "disturbance": (...)}: the components the scenario
     switches on, each built from its table, in registration order."""
-    out = {kind: [] for kind in KINDS}
+    out: dict[str, list[Component]] = {kind: [] for kind in KINDS}
     for entry in REGISTRY:
         value, table = _lookup(scenario, entry.path)
         if value is None or value is False:

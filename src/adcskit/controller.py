@@ -44,7 +44,7 @@ class PythonController:
     """A controller that is not a pytree, held as a compile-time constant (it is hashed by
     identity; its attributes are baked into the compiled program)."""
 
-    inner: object = static()
+    inner: Any = static()
 
     @property
     def ephemeris_needs(self):

@@ -42,6 +42,7 @@ import jax.numpy as jnp
 from adcskit._linalg import mv
 from adcskit._pytree import pytree_dataclass, static
 from adcskit.component import SpinningActuator, Truth, stream_key
+from adcskit.controller import Controller
 from adcskit.dynamics import euler
 from adcskit.dynamics.quaternion import (
     attitude_matrix,
@@ -99,7 +100,7 @@ class LoopModel:
     sensors: tuple  # of adcskit.component.Sensor
     actuators: tuple  # of adcskit.component.Actuator
     disturbances: tuple  # of adcskit.component.Disturbance
-    controller: object  # an adcskit.Controller, or None (no flight software)
+    controller: Controller | None  # None: no flight software
     step_s: float = static()
     ephemeris_step_s: float = static()
     fsw_period_steps: int = static()
@@ -206,6 +207,7 @@ class LoopModel:
         return {**out, "q_true": self.quaternion(s), "w_true": s.w}
 
     def flight_software(self, s: LoopState, eph) -> LoopState:
+        assert self.controller is not None  # before_step runs it only when there is one
         n = s.step
         env = self.environment(eph, n * self.step_s)
         refs = {k.removeprefix("onboard_"): v for k, v in env.items() if k.startswith("onboard_")}
