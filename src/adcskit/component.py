@@ -5,7 +5,8 @@ its own scenario table by ``from_config(table, clock, scenario)`` (unit conversi
 there; ``scenario`` is for the few values a component shares with others, such as the facets),
 and it declares what the loop needs from it:
 
-- ``signals``: the variables it logs, ``Signal(name, unit, description)``;
+- ``signals``: the variables it logs, ``Signal(name, unit, description, dims)``, ``dims``
+  naming the axes of one sample (``()`` for a scalar, ``("axis",)`` for a body-axes vector);
 - ``ephemeris_needs``: the ephemeris columns it reads from ``truth.env``;
 - ``stream``: the name of its random stream (sensors, actuators);
 - ``period_steps`` / ``phase_steps``: when it samples (sensors), in integration steps.
@@ -18,8 +19,10 @@ Its step is a pure function, state in, state out:
 - ``Actuator``: ``init() -> state``; ``command(state, request, key, dt) -> state`` when the
   flight software's command ``command_key`` arrives; ``advance(state, spin, step, h) ->
   (state, effective)`` once per integration step (what acts during the step); ``torque(effective,
-  truth)``, the external torque it applies. A momentum-exchange device (``spins = True``, the
-  reaction wheels) instead keeps rotor speeds in the dynamics' state and gives their momentum.
+  truth)``, the external torque it applies.
+- ``SpinningActuator``: a momentum-exchange device (the reaction wheels) whose rotor speeds
+  join the dynamics' state; it gives their momentum ``momentum_body``, its rate
+  ``momentum_rate_body`` and the rotors' ``spin_rate`` instead of an external torque.
 - ``Disturbance``: ``torque(truth) -> N m`` in body axes; it logs ``torque_<name>``.
 
 ``Truth`` is what a component sees of the simulated world at one instant. The loop
@@ -29,17 +32,26 @@ them against their scenario tables.
 
 import zlib
 from dataclasses import dataclass
-from typing import Any, ClassVar, NamedTuple
+from typing import ClassVar, NamedTuple
 
 import jax
 
 
 class Signal(NamedTuple):
-    """A logged variable: its name in results.nc, SI unit and one-line description."""
+    """A logged variable: its name in results.nc, SI unit, one-line description and the
+    dimensions of one sample, which name the Dataset's axes after ``time`` (and ``run``):
+
+    - ``()``: a scalar per sample (a flag, a mode, an angle);
+    - ``("axis",)``: a 3-vector, coordinates x, y, z (body axes, ECI, Euler angles);
+    - ``("q_index",)``: a quaternion, coordinates q1 .. q4 (scalar last);
+    - ``("wheel",)``: one value per wheel, coordinates 1 .. W;
+    - ``("error_state", "error_state_col")``: a 6 x 6 error-state covariance.
+    """
 
     name: str
     unit: str
     description: str
+    dims: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -49,14 +61,14 @@ class Truth:
     ``env`` holds the interpolated ephemeris columns the model asked for (``r_eci``, ``b_eci``,
     ``sun_eci``, ...; see ``adcskit.ephemeris.table.Ephemeris``)."""
 
-    t: Any  # s since epoch
-    A_bn: Any  # (3, 3) attitude matrix, inertial -> body
-    w_bn_body: Any  # (3,) rad/s
-    env: dict
-    inertia: Any  # (3, 3) kg m^2, the current configuration's
-    deployed: Any  # bool
-    dipole_am2: Any  # (3,) the dipole the coils produce now, body axes
-    wheel_speed: Any  # (W,) rad/s, the rotor speeds
+    t: jax.Array  # () s since epoch
+    A_bn: jax.Array  # (3, 3) attitude matrix, inertial -> body
+    w_bn_body: jax.Array  # (3,) rad/s
+    env: dict[str, jax.Array]  # column -> its value at t: (3,) vectors, () scalars
+    inertia: jax.Array  # (3, 3) kg m^2, the current configuration's
+    deployed: jax.Array  # () bool
+    dipole_am2: jax.Array  # (3,) the dipole the coils produce now, body axes
+    wheel_speed: jax.Array  # (W,) rad/s, the rotor speeds (W = 0 without wheels)
 
 
 @dataclass(frozen=True)
@@ -139,7 +151,7 @@ class Actuator(Component):
 
     stream: ClassVar[str]
     command_key: ClassVar[str]
-    spins: ClassVar[bool] = False
+    spins: ClassVar[bool] = False  # True for a SpinningActuator, and for it alone
 
     def init(self) -> dict:
         raise NotImplementedError
@@ -151,16 +163,65 @@ class Actuator(Component):
         """(state at the end of the step, what acts during it)."""
         raise NotImplementedError
 
-    def torque(self, effective, truth: Truth):
+    def torque(self, effective, truth: Truth) -> jax.Array:
         """External torque on the body [N m], body axes (not for spinning devices)."""
         raise NotImplementedError
 
-    def dipole_am2(self, state: dict):
+    def dipole_am2(self, state: dict) -> jax.Array | None:
         """The magnetic dipole it produces [A m^2], or None (seen by magnetometers)."""
         return None
 
     def log(self, state: dict, truth: Truth, spin=None) -> dict:
         return {s.name: state[s.name] for s in self.signals}
+
+
+#: what a ``SpinningActuator`` must define besides the ``Actuator`` contract
+SPINNING_MEMBERS = ("momentum_body", "spin_rate", "momentum_rate_body", "initial_speed_rad_s")
+
+
+class SpinningActuator(Actuator):
+    """A momentum-exchange device: W rotors, rotor i spinning about the body unit axis a_i with
+    inertia J_i at the speed Omega_i [rad/s]. The speeds Omega (W,) are part of the dynamics'
+    state (integrated by RK4 with the attitude): the loop passes them as ``spin`` to
+    ``advance`` and ``log``, and the device acts on the body through its momentum instead of
+    an external torque (its ``torque`` is never called):
+
+        h_w = sum_i J_i Omega_i a_i                       (``momentum_body``, body axes)
+        Omega_i' = tau_i / J_i                            (``spin_rate``)
+        h_w' = sum_i J_i Omega_i' a_i = sum_i tau_i a_i   (``momentum_rate_body``)
+
+    with tau_i the net torque on rotor i during the step (``advance``'s ``effective``: the
+    motor's and friction's). The body sees I w' = -w x (I w + h_w) + tau_ext - h_w', so the
+    total angular momentum A_bn^T (I w + h_w) changes by the external torques alone.
+    ``initial_speed_rad_s`` (W,) are the rotor speeds at t = 0. Each member below is part of
+    the contract; ``adcskit.components.register`` refuses a subclass that lacks one."""
+
+    spins: ClassVar[bool] = True
+    initial_speed_rad_s: jax.Array  # (W,) rad/s, the rotor speeds at t = 0
+
+    def momentum_body(self, speed: jax.Array) -> jax.Array:
+        """h_w = sum_i J_i Omega_i a_i [N m s], (3,) body axes, of the speeds ``speed`` (W,)."""
+        raise NotImplementedError(f"{type(self).__name__}.momentum_body: a SpinningActuator "
+                                  "must define it")
+
+    def spin_rate(self, effective) -> jax.Array:
+        """Omega' = tau / J [rad/s^2], (W,), of the rotor torques ``effective`` of the step."""
+        raise NotImplementedError(f"{type(self).__name__}.spin_rate: a SpinningActuator "
+                                  "must define it")
+
+    def momentum_rate_body(self, effective) -> jax.Array:
+        """h_w' = sum_i tau_i a_i [N m], (3,) body axes, of the rotor torques ``effective``."""
+        raise NotImplementedError(f"{type(self).__name__}.momentum_rate_body: a "
+                                  "SpinningActuator must define it")
+
+
+def missing_spinning_members(cls: type) -> list[str]:
+    """The members of ``SPINNING_MEMBERS`` that the SpinningActuator class ``cls`` leaves
+    undefined (a method still the base's, an attribute neither a field nor on the class)."""
+    fields = getattr(cls, "__dataclass_fields__", {})
+    return [name for name in SPINNING_MEMBERS
+            if getattr(cls, name, None) is getattr(SpinningActuator, name, None)
+            and name not in fields]
 
 
 class Disturbance(Component):

@@ -3,7 +3,8 @@
 A component's registration names the scenario path whose value switches it on (a table, or a
 boolean flag whose parent table is then the component's table) and the component class. The
 loop runs sensors, actuators and disturbances in registration order (the order fixes the sum
-of the torques, hence the bits of a run). The flight-software laws are registered by name
+of the torques, hence the bits of a run), and the flight software may send the command of any
+registered actuator (``command_keys``). The flight-software laws are registered by name
 beside them (``CONTROLLERS``, ``ESTIMATORS``: the name ``fsw.controller`` or ``fsw.estimator``
 gives, its ``adcskit.controller.Law`` class). ``register`` adds a part of the user's:
 
@@ -15,7 +16,15 @@ from dataclasses import dataclass, replace
 
 from adcskit.actuators.magnetorquer import Magnetorquers
 from adcskit.actuators.reaction_wheel import ReactionWheels
-from adcskit.component import Actuator, Disturbance, LoopClock, Sensor
+from adcskit.component import (
+    Actuator,
+    Component,
+    Disturbance,
+    LoopClock,
+    Sensor,
+    SpinningActuator,
+    missing_spinning_members,
+)
 from adcskit.controller import Law
 from adcskit.disturbances.drag import AerodynamicDrag
 from adcskit.disturbances.gravity_gradient import GravityGradient
@@ -45,7 +54,7 @@ KINDS = {"sensor": Sensor, "actuator": Actuator, "disturbance": Disturbance,
 class Registration:
     kind: str  # sensor, actuator, disturbance
     path: str  # dotted scenario path that switches it on ("sensors.gyro", "environment.drag")
-    cls: type
+    cls: type[Component]
 
 
 REGISTRY: list[Registration] = [
@@ -84,8 +93,11 @@ def register(kind: str, path: str, cls: type, table=None) -> None:
     section, _, name = path.partition(".")
     if kind in LAW_CLASSES:
         _register_law(kind, section, name, cls, table)
-    elif Registration(kind, path, cls) not in REGISTRY:
-        REGISTRY.append(Registration(kind, path, cls))
+    else:
+        if kind == "actuator":
+            check_actuator(cls)
+        if Registration(kind, path, cls) not in REGISTRY:
+            REGISTRY.append(Registration(kind, path, cls))
     if table is not None:
         add_table(section, name, table)
 
@@ -100,6 +112,28 @@ def _register_law(kind: str, section: str, name: str, cls: type, table) -> None:
     cls.rules = rules
     LAW_CLASSES[kind][name] = cls
     laws.LAWS[kind][name] = rules
+
+
+def check_actuator(cls: type[Actuator]) -> None:
+    """``TypeError`` in one line for an actuator class that breaks the contract: no
+    ``command_key``, ``spins`` set on a class that is no ``SpinningActuator``, or a
+    ``SpinningActuator`` without one of its members."""
+    if not isinstance(getattr(cls, "command_key", None), str):
+        raise TypeError(f"{cls.__name__}: an Actuator declares its command_key (a str)")
+    if cls.spins and not issubclass(cls, SpinningActuator):
+        raise TypeError(f"{cls.__name__}: spins = True without deriving from "
+                        "adcskit.component.SpinningActuator; derive from it instead")
+    missing = missing_spinning_members(cls) if issubclass(cls, SpinningActuator) else []
+    if missing:
+        raise TypeError(f"{cls.__name__}: a SpinningActuator defines {', '.join(missing)}")
+
+
+def command_keys() -> tuple[str, ...]:
+    """The command keys of the registered actuator classes, in registration order: what a
+    controller may send, whether or not a spacecraft has the actuator."""
+    keys = (entry.cls.command_key for entry in REGISTRY
+            if entry.kind == "actuator" and issubclass(entry.cls, Actuator))
+    return tuple(dict.fromkeys(keys))
 
 
 def unregister(path: str) -> None:
@@ -145,7 +179,7 @@ def _lookup(scenario, path: str):
 def build_components(scenario, clock: LoopClock) -> dict[str, tuple]:
     """{"sensor": (...), "actuator": (...), "disturbance": (...)}: the components the scenario
     switches on, each built from its table, in registration order."""
-    out = {kind: [] for kind in KINDS}
+    out: dict[str, list[Component]] = {kind: [] for kind in KINDS}
     for entry in REGISTRY:
         value, table = _lookup(scenario, entry.path)
         if value is None or value is False:
