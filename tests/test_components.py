@@ -349,13 +349,13 @@ def test_signals_declare_the_dims_the_loop_logs(preset):
 
 
 def test_the_two_presets_hold_every_registered_component():
-    from adcskit.build import loop_clock
+    from adcskit.component import LoopClock
     from adcskit.scenario import load_scenario
 
     built = set()
     for preset in ("cubesat-3u-mekf", "microsat-mission"):
         sc = load_scenario(preset)
-        built |= {type(c) for part in components.build_components(sc, loop_clock(sc)).values()
+        built |= {type(c) for part in components.build_components(sc, LoopClock.of(sc)).values()
                   for c in part}
     assert built == {entry.cls for entry in components.REGISTRY}
 

@@ -55,7 +55,7 @@ class DifferenceBdot(Law):
         coils=lambda sc: "fsw.controller = \\"difference_bdot\\" commands the coils",
         detumbles=lambda sc: True)
     ephemeris_needs = ()
-    signals = (Signal("b_rate_estimate", "T/s", "backward difference of the field"),)
+    signals = (Signal("b_rate_estimate", "T/s", "backward difference of the field", ("axis",)),)
 
     @classmethod
     def from_config(cls, table, clock, scenario):

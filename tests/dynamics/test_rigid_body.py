@@ -108,7 +108,12 @@ def test_axisymmetric_body_matches_analytic_nutation():
     H = I @ w0
     for momentum_form in (True, False):
         errors, attitude_errors = {}, {}
-        for h in (0.1, 0.05):
+        # h and h/2 where the truncation error is far above the round-off the 2000 s run
+        # accumulates: at h = 0.025 the momentum form's attitude error is 4.3e-9 rad where the
+        # h^4 law of the coarser steps predicts 1.1e-9 (20,000 more steps of rounding), which
+        # already moves the ratio of h = 0.1 and 0.05 by ~10 %; at h = 0.2 and 0.1 the errors
+        # (5e-6, 3e-7 rad) are a hundred times that floor
+        for h in (0.2, 0.1):
             ds = run(scenario([It, It, I3], w0, duration_s=2000.0, step_s=h, log_s=1.0,
                               momentum_form=momentum_form))
             t, w = ds["time"].values, ds["w_bn_body"].values
@@ -133,9 +138,9 @@ def test_axisymmetric_body_matches_analytic_nutation():
             bound = 1.5 * w0[0] * abs(lam) * 2000.0 * (abs(lam) * 0.1) ** 4 / 120
         assert errors[0.1] < bound, (momentum_form, errors, bound)
         # fourth order: halving h divides the errors by 16
-        assert 14 < errors[0.1] / errors[0.05] < 18, (momentum_form, errors)
-        assert 14 < attitude_errors[0.1] / attitude_errors[0.05] < 18, (momentum_form,
-                                                                         attitude_errors)
+        assert 14 < errors[0.2] / errors[0.1] < 18, (momentum_form, errors)
+        assert 14 < attitude_errors[0.2] / attitude_errors[0.1] < 18, (momentum_form,
+                                                                        attitude_errors)
 
 
 def frame_rotation(axis, angle):
