@@ -261,16 +261,16 @@ def floquet_sweep_cmd(preset: str = PresetOpt, file: Path = FileOpt,
 @design_app.command("bdot-gain")
 def bdot_gain_cmd(preset: str = PresetOpt, file: Path = FileOpt, json_: bool = JsonOpt):
     """B-dot gain bound (eq. 7.3) and the normalised gain k_w (Pareschi eq. 36)."""
-    from adcskit.design.sizing import bdot_gain
+    from adcskit.synthesis.default_gains import bdot_bound, normalised_bdot_gain
 
     c = _case(preset, file)
     if c.m_max_am2 is None:
         _fail(f"{c.name}: actuators.magnetorquer.max_dipole_am2 is not given; expected the "
               "coils' saturation dipole [A m^2], which bounds the gain (eq. 7.3)")
     xi = math.radians(c.xi_deg) if c.xi_deg is not None else c.incl_mag_rad
-    out = bdot_gain(c.m_max_am2, c.w_max_rad_s, c.b_max_t, c.mean_motion, xi,
-                    min(c.inertia_body))
-    _emit({"c_bound": out["c_bound"], "gain_c": -out["c_bound"], "k_w": out["k_w"],
+    bound = bdot_bound(c.m_max_am2, c.w_max_rad_s, c.b_max_t)
+    _emit({"c_bound": bound, "gain_c": -bound,
+           "k_w": normalised_bdot_gain(c.mean_motion, xi, min(c.inertia_body)),
            "m_max_am2": c.m_max_am2, "w_max_rad_s": c.w_max_rad_s, "b_max_t": c.b_max_t},
           json_)
 

@@ -135,13 +135,13 @@ def _sizing(key: str) -> float:
     from adcskit.design import sizing
     from adcskit.design.magnetorquer import magnetorquer_table
     from adcskit.design.presets import PRESETS
+    from adcskit.synthesis.default_gains import bdot_bound, normalised_bdot_gain
 
     if key == "c-bound":
-        return sizing.bdot_gain(0.052, 0.328, 4.65e-5)["c_bound"]
+        return bdot_bound(0.052, 0.328, 4.65e-5)
     if key == "k-w":
         m = PRESETS["microsat-stowed"]
-        return sizing.bdot_gain(15.0, 0.06, 5e-5, m.mean_motion, math.radians(m.xi_deg),
-                                8.1667)["k_w"]
+        return normalised_bdot_gain(m.mean_motion, math.radians(m.xi_deg), 8.1667)
     if key == "budget":
         return sizing.disturbance_budget()["total_nm"]
     return magnetorquer_table()["temperatures"]["0"]["dipole_mam2"]

@@ -9,9 +9,9 @@ from adcskit.fsw.control import (
     allocate_magnetorquers_and_wheels,
     lqr_dipole,
     normalised_bdot_dipole,
-    normalised_bdot_gain,
     pd_tracking_torque,
 )
+from adcskit.synthesis.default_gains import normalised_bdot_gain
 
 rng = np.random.default_rng(5)
 

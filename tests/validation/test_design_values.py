@@ -27,6 +27,7 @@ from adcskit.design.magnetorquer import magnetorquer_table
 from adcskit.design.presets import PRESETS
 from adcskit.design.stability import gg_stability
 from adcskit.fsw.control import K_LQR_COMPASS1, K_LQR_REDUCED_YAW
+from adcskit.synthesis.default_gains import bdot_bound, normalised_bdot_gain
 from adcskit.synthesis.linear import open_loop_poles, pole_placement, small_angle_model
 from adcskit.synthesis.lqr import compass1_lqr
 
@@ -91,10 +92,10 @@ def test_floquet_sweep_of_fig_7_5():
 
 
 def test_bdot_gains():
-    assert sizing.bdot_gain(0.052, 0.328, 4.65e-5)["c_bound"] == pytest.approx(3409.4, abs=0.1)
+    assert bdot_bound(0.052, 0.328, 4.65e-5) == pytest.approx(3409.4, abs=0.1)
     m = PRESETS["microsat-stowed"]
-    k_w = sizing.bdot_gain(15.0, 0.06, 5e-5, m.mean_motion, math.radians(m.xi_deg), 8.1667)
-    assert k_w["k_w"] == pytest.approx(0.0363, abs=5e-5)
+    k_w = normalised_bdot_gain(m.mean_motion, math.radians(m.xi_deg), 8.1667)
+    assert k_w == pytest.approx(0.0363, abs=5e-5)
 
 
 def test_magnetorquer_tables_4_3_4_5_4_6():

@@ -17,14 +17,6 @@ import math
 from adcskit.constants import MU_EARTH, R_EARTH_WGS72
 
 
-def bdot_gain(m_max_am2, w_max_rad_s, b_max_t, mean_motion_rad_s=None, xi_rad=None,
-              inertia_min_kg_m2=None):
-    out = {"c_bound": m_max_am2 / (w_max_rad_s * b_max_t)}
-    if mean_motion_rad_s is not None:
-        out["k_w"] = 2 * mean_motion_rad_s * (1 + math.sin(xi_rad)) * inertia_min_kg_m2
-    return out
-
-
 def box_max_projected_area_m2(sides_m) -> float:
     """Largest shadow of a box a x b x c: |n_x| bc + |n_y| ca + |n_z| ab is largest along
     n ~ (bc, ca, ab), sqrt((bc)^2 + (ca)^2 + (ab)^2) (sqrt 3 a^2 for a cube)."""

@@ -20,7 +20,6 @@ from adcskit.fsw.control import (
     allocate_magnetorquers_and_wheels,
     lqr_dipole,
     normalised_bdot_dipole,
-    normalised_bdot_gain,
     pd_tracking_torque,
 )
 from adcskit.fsw.determination import q_method, quest, svd_method, triad
@@ -39,6 +38,7 @@ from adcskit.fsw.pointing import PointingController
 from adcskit.fsw.sequence import SequenceController
 from adcskit.fsw.vector_determination import VectorDetermination
 from adcskit.geometry import in_cylindrical_shadow, orbit_frame
+from adcskit.synthesis.default_gains import normalised_bdot_gain
 
 __all__ = [
     "BDotController", "StateVariableFilter", "K_LQR_COMPASS1", "K_LQR_REDUCED_YAW",

@@ -40,11 +40,6 @@ K_LQR_REDUCED_YAW = np.array([
 """Gießelmann (2006) eq. 7.9, reduced yaw feedback."""
 
 
-def normalised_bdot_gain(mean_motion_rad_s, xi_rad, inertia_min_kg_m2):
-    """k_w = 2 n (1 + sin xi) I_min  (Pareschi et al. 2024, eq. 36)."""
-    return 2.0 * mean_motion_rad_s * (1.0 + jnp.sin(xi_rad)) * inertia_min_kg_m2
-
-
 def normalised_bdot_dipole(b_hat_dot, b_norm, k_w):
     """D = -(k_w / |B|) d(B/|B|)/dt  (Pareschi et al. 2024, eq. 33)."""
     return -k_w / jnp.where(b_norm > 0, b_norm, 1.0)[..., None] * b_hat_dot

@@ -24,7 +24,6 @@ from adcskit.fsw.control import (
     allocate_magnetorquers,
     allocate_magnetorquers_and_wheels,
     normalised_bdot_dipole,
-    normalised_bdot_gain,
     pd_tracking_torque,
 )
 from adcskit.fsw.filters import (
@@ -40,6 +39,7 @@ from adcskit.fsw.vector_determination import (
 )
 from adcskit.geometry import orbit_frame
 from adcskit.scenario.laws import DETUMBLE_TRACK, estimate_feeds_controller
+from adcskit.synthesis.default_gains import normalised_bdot_gain
 
 
 def _butterworth(order: int, cutoff_rad_s: float | None, ts: float) -> Butterworth:
@@ -88,7 +88,7 @@ class DetumbleTrack(Law):
         if k_w is None:
             xi = (math.radians(det_cfg.xi_deg) if det_cfg.xi_deg is not None
                   else magnetic_equator_inclination(sc))
-            k_w = float(normalised_bdot_gain(n, xi, float(np.linalg.eigvalsh(sc.inertia)[0])))
+            k_w = normalised_bdot_gain(n, xi, float(np.linalg.eigvalsh(sc.inertia)[0]))
         return cls(
             k_w=k_w, bdot_filter=_butterworth(det_cfg.derivative_order,
                                               det_cfg.derivative_cutoff_rad_s, ts),

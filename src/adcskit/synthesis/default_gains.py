@@ -33,12 +33,26 @@ def polar_field_t(b0_t: float, radius_m: float) -> float:
     return 2.0 * b0_t * (R_EARTH_IGRF / radius_m) ** 3
 
 
+def bdot_bound(m_max_am2: float, w_max_rad_s: float, b_max_t: float) -> float:
+    """|C| <= m_max / (w_max B_max) [A m^2 s/T]: the largest B-dot gain whose dipole
+    C |dB/dt| <= C w |B| stays within the coils' limit (Gießelmann 2006, eq. 7.3)."""
+    return m_max_am2 / (w_max_rad_s * b_max_t)
+
+
 def bdot_gain(max_dipole_am2, initial_rate_rad_s: float, mean_motion_rad_s: float,
               b0_t: float, perigee_radius_m: float) -> float:
-    """C [A m^2 s/T], negative: -min(m_max) / (max(|w_0|, 2 n) |B|_max) (eq. 7.3)."""
+    """C [A m^2 s/T], negative: -min(m_max) / (max(|w_0|, 2 n) |B|_max) (eq. 7.3), the bound
+    at the larger of the initial rate and twice the orbit rate and at the polar field."""
     m_max = float(np.min(np.atleast_1d(max_dipole_am2)))
     w_ref = max(float(initial_rate_rad_s), 2.0 * mean_motion_rad_s)
-    return -m_max / (w_ref * polar_field_t(b0_t, perigee_radius_m))
+    return -bdot_bound(m_max, w_ref, polar_field_t(b0_t, perigee_radius_m))
+
+
+def normalised_bdot_gain(mean_motion_rad_s: float, xi_rad: float,
+                         inertia_min_kg_m2: float) -> float:
+    """k_w = 2 n (1 + sin xi) I_min [kg m^2/s] of the normalised B-dot, xi the orbit's
+    inclination to the magnetic equator (Pareschi et al. 2024, eq. 36)."""
+    return 2.0 * mean_motion_rad_s * (1.0 + math.sin(xi_rad)) * inertia_min_kg_m2
 
 
 def lqr_gain_for(inertia_diagonal_kg_m2, semi_major_axis_m: float,
