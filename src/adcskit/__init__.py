@@ -8,7 +8,8 @@ and its CPU client runs on one thread unless ``PJRT_NPROC`` says otherwise.
 - ``run``, ``run_batch``, ``prepare``: simulate (``adcskit.simulate``);
 - ``Controller``: the protocol of a user's flight software (``adcskit.controller``);
 - ``summary``: the metrics of a run (``adcskit.results.metrics``);
-- ``register``: add a sensor, actuator or disturbance (``adcskit.components``).
+- ``register``: add a sensor, actuator, disturbance, controller or estimator
+  (``adcskit.components``).
 """
 
 import importlib
