@@ -123,7 +123,8 @@ def initial_states(model: LoopModel, runs: list, model_axis=None) -> LoopState:
 def _initial_attitude(sc: Scenario):
     """(q_bn, w_bn) at t = 0 from the [initial] table (as given when it is inertial)."""
     ini = sc.initial
-    q, w = np.asarray(ini.q_bn, float), np.asarray(ini.w_bn_body_rad_s, float)
+    q = np.asarray(ini.q_bn or [0.0, 0.0, 0.0, 1.0], float)  # None beside euler_312_deg
+    w = np.asarray(ini.w_bn_body_rad_s, float)
     relative = ini.relative_to != "inertial"
     if ini.euler_312_deg is None and not relative:
         return q, w

@@ -100,7 +100,8 @@ def test_a_2028_campaign_warns_once_not_per_worker(tmp_path):
 
 @pytest.mark.parametrize("command", [["show"], ["design", "bdot-gain", "--file"]])
 def test_a_date_past_igrf_is_one_line_naming_epoch_utc(tmp_path, command):
-    """No gain given: computing it needs the IGRF dipole at epoch, outside IGRF-14 in 2031."""
+    """Refused when the scenario loads (before, a gain left out was computed from the IGRF
+    dipole at epoch, outside IGRF-14 in 2031, and a run failed in its ephemeris)."""
     from adcskit.scenario import load_scenario
     from adcskit.scenario.loading import _write_table
 
@@ -114,5 +115,5 @@ def test_a_date_past_igrf_is_one_line_naming_epoch_utc(tmp_path, command):
     proc = _cli(*command, str(path))
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines() == [
-        "error: epoch_utc: the run's dates 2031-06-01 to 2031-06-01 UTC are outside IGRF-14 "
-        "(1900-01-01 to 2030-01-01 UTC); expected a run inside it"]
+        "error: epoch_utc = '2031-06-01T00:00:00Z': environment.igrf_model = \"IGRF-14\" ends "
+        "on 2030-01-01; expected an earlier epoch"]

@@ -8,6 +8,7 @@ import pytest
 
 from adcskit.scenario import ScenarioError, load_scenario, scenario_from_dict, to_toml
 from adcskit.scenario.budget import MAX_ORBIT_ANGLE_PER_EPHEMERIS_STEP_RAD
+from adcskit.scenario.common import echo
 
 MU_EARTH = 3.986004418e14  # m^3/s^2 (IERS 2010 conventions, Table 1.1)
 
@@ -234,3 +235,239 @@ def test_tle_that_decays_during_the_run_is_refused():
     d["simulation"]["duration_s"] = 5 * 86400.0
     message = refused(d)
     assert message.startswith("orbit.tle_line1/2: SGP4 fails") and "decayed" in message
+
+
+# --- issue 33: errors that name their field, nonsense refused at load --------------------------
+
+@pytest.mark.parametrize("coupling, rows", [([[0.0, 0.0, 0.0], [0.0], [0.0, 0.0, 0.0]], [3, 1, 3]),
+                                            ([[0.0, 0.0, 0.0]], [3]),
+                                            ([[0.0, 0.0, 0.0]] * 4, [3, 3, 3, 3])])
+def test_a_coil_coupling_that_is_not_3x3_is_refused(coupling, rows):
+    message = refused(edited("sensors.magnetometer.coil_coupling_t_per_am2", coupling))
+    assert message == (f"sensors.magnetometer.coil_coupling_t_per_am2 = {echo(coupling)}: rows "
+                       f"of {rows} values; expected a 3x3 matrix (three rows of three) in T per "
+                       "A m^2")
+
+
+@pytest.mark.parametrize("preset, path, value, expected", [
+    ("compass1-detumble-ideal", "fsw.bdot.cutoff_rad_s", 1e-300,
+     "fsw.bdot.cutoff_rad_s = 1e-300: a filter of order 1 at fsw.period_s = Ts = 0.5 s needs "
+     "(w_c Ts)^1 >= 1e-08; expected w_c >= 2e-08 rad/s"),
+    ("microsat-mission", "fsw.detumble.derivative_cutoff_rad_s", 1e-300,
+     "fsw.detumble.derivative_cutoff_rad_s = 1e-300: a filter of order 1 at fsw.period_s = Ts = "
+     "0.0333333 s needs (w_c Ts)^1 >= 1e-08 and w_c < pi / Ts (Nyquist); expected "
+     "3e-07 <= w_c < 94.25 rad/s"),
+    ("microsat-mission", "fsw.tracking.attitude_cutoff_rad_s", 1e-6,  # order 2: 3e-3 rad/s
+     "fsw.tracking.attitude_cutoff_rad_s = 1e-06: a filter of order 2 at fsw.period_s = Ts = "
+     "0.0333333 s needs (w_c Ts)^2 >= 1e-08 and w_c < pi / Ts (Nyquist); expected "
+     "0.003 <= w_c < 94.25 rad/s"),
+    ("microsat-mission", "fsw.tracking.rate_cutoff_rad_s", 100.0,  # above pi / Ts
+     "fsw.tracking.rate_cutoff_rad_s = 100: a filter of order 1 at fsw.period_s = Ts = "
+     "0.0333333 s needs (w_c Ts)^1 >= 1e-08 and w_c < pi / Ts (Nyquist); expected "
+     "3e-07 <= w_c < 94.25 rad/s"),
+])
+def test_filter_cutoffs_outside_their_discrete_filters_are_refused(preset, path, value, expected):
+    assert refused(edited(path, value, preset)) == expected
+
+
+def test_the_cutoff_bound_is_where_the_butterworth_design_keeps_its_gain():
+    from adcskit.fsw.filters import butterworth
+    from adcskit.scenario.checks import MIN_FILTER_CUTOFF_POWER
+
+    def gain_at_rest(order, wc_ts):
+        f = butterworth(order, wc_ts, 1.0)
+        return float(f.b.sum() / f.a.sum())
+
+    for order in (1, 2, 8):
+        bound = MIN_FILTER_CUTOFF_POWER ** (1 / order)
+        assert abs(gain_at_rest(order, bound) - 1) < 2e-6
+    assert abs(gain_at_rest(8, 0.1 * MIN_FILTER_CUTOFF_POWER ** (1 / 8)) - 1) > 0.1
+
+
+def _tle_edit(line: int, start: int, text: str) -> dict:
+    """The preset with ``text`` written into TLE line ``line`` from column ``start`` (from 1)."""
+    d = data()
+    key = f"tle_line{line}"
+    old = d["orbit"][key]
+    d["orbit"][key] = _with_checksum(old[:start - 1] + text + old[start - 1 + len(text):])
+    return d
+
+
+@pytest.mark.parametrize("line, start, text, expected", [
+    (2, 53, " 0.00000000", "mean motion '0.00000000' rev/day (columns 53-63); expected a "
+                           "positive number of revolutions per day"),
+    (1, 19, "58", "epoch year 1958 (columns 19-20) is before 1960-01-01, where UTC is undefined; "
+                  "expected an epoch from 1960 on"),
+    (2, 9, "200.0000", "inclination 200 deg (columns 9-16); expected 0 to 180 deg"),
+    (2, 54, "\uff14", "character '\uff14' in column 54 is not ASCII; expected the TLE's ASCII "
+                      "digits, letters and signs"),  # a fullwidth 4: float() reads it
+])
+def test_tle_elements_outside_an_orbit_are_refused_by_line(line, start, text, expected):
+    message = refused(_tle_edit(line, start, text))
+    assert message.startswith(f"orbit.tle_line{line} = '{line} 28892")
+    assert message.endswith(expected)
+
+
+def test_an_onboard_tle_is_checked_alike():
+    d = data()
+    l1, l2 = d["orbit"]["tle_line1"], d["orbit"]["tle_line2"]
+    d["fsw"]["onboard"].update(orbit="tle", tle_line1=l1,
+                               tle_line2=_with_checksum(l2[:8] + "200.0000" + l2[16:]))
+    message = refused(d)
+    assert message.startswith("fsw.onboard: line 2 '2 28892 200.0000")
+    assert message.endswith("inclination 200 deg (columns 9-16); expected 0 to 180 deg")
+
+
+def test_quaternion_and_euler_angles_together_are_refused():
+    d = edited("initial.euler_312_deg", [1.0, 2.0, 3.0])  # the preset gives q_bn
+    assert refused(d) == ("initial: q_bn and euler_312_deg both given; expected one of them "
+                          "(the initial attitude)")
+
+
+def test_euler_angles_leave_the_quaternion_out_and_round_trip():
+    sc = load_scenario("cubesat-3u-mekf")  # gives euler_312_deg
+    assert sc.initial.q_bn is None and sc.initial.euler_312_deg == [2.0, -3.0, 4.0]
+    text = to_toml(sc, mark_defaults=True)
+    assert "q_bn" not in text
+    assert scenario_from_dict(tomllib.loads(text)) == sc
+    plain = load_scenario("cubesat-3u")  # gives neither: the identity, as before
+    assert plain.initial.q_bn == [0.0, 0.0, 0.0, 1.0]
+    plain.initial.euler_312_deg = [1.0, 2.0, 3.0]  # the default quaternion gives way
+    assert plain.initial.q_bn is None
+
+
+def test_an_initial_wheel_speed_above_its_limit_is_refused():
+    d = edited("actuators.wheels.initial_speed_rpm", [1000.0, -6500.0, 1000.0, -1000.0],
+               "cubesat-6u-target")
+    assert refused(d) == (
+        "actuators.wheels.initial_speed_rpm = [1000.0, -6500.0, 1000.0, -1000.0]: wheel 1 "
+        "starts at -6500 rpm, beyond its max_speed_rpm = 6000; expected |initial_speed_rpm| <= "
+        "max_speed_rpm")
+
+
+@pytest.mark.parametrize("boresights, expected", [
+    ([[0.0, 0.0, 1.0], [0.0, 0.0, 0.0]],
+     "zero vector; expected each head's boresight direction (body axes)"),
+    ([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 0.0, 2.0]],
+     "heads 0 and 2 have one boresight direction ([0.0, 0.0, 1.0] and [0.0, 0.0, 2.0]); "
+     "expected one head per direction"),
+])
+def test_sun_sensor_heads_need_distinct_directions(boresights, expected):
+    message = refused(edited("sensors.sun.boresights", boresights, "microsat-mission"))
+    assert message == f"sensors.sun.boresights = {boresights}: {expected}"
+
+
+def test_opposite_sun_sensor_heads_are_kept():
+    assert len(load_scenario("cubesat-6u-target").sensors.sun.boresights) == 6  # +-x, +-y, +-z
+
+
+@pytest.mark.parametrize("preset, path, value, expected", [
+    ("cubesat-3u-mekf", "fsw.mekf.measurements", ["sun", "magnetometer", "sun"],
+     "'sun' given twice; expected distinct sensors"),
+    ("cubesat-6u-target", "actuators.wheels.failed", [1, 1], "1 given twice; expected distinct "
+                                                             "wheel indices"),
+])
+def test_duplicated_entries_are_refused(preset, path, value, expected):
+    assert refused(edited(path, value, preset)) == f"{path} = {value}: {expected}"
+
+
+def test_failed_wheels_outside_the_set_are_refused():
+    message = refused(edited("actuators.wheels.failed", [4], "cubesat-6u-target"))
+    assert message == "actuators.wheels: failed = [4]: expected wheel indices 0 to 3"
+
+
+def _sequence(**change):
+    d = data("cubesat-6u-target")
+    d["fsw"]["sequence"].update(change)
+    return d
+
+
+def test_overlapping_commands_are_refused_naming_both():
+    commands = [{"mode": "ground-station", "start_s": 4300.0, "end_s": 4600.0},
+                {"mode": "nadir", "start_s": 100.0, "end_s": 200.0},
+                {"mode": "nadir", "start_s": 4500.0, "end_s": 5000.0}]
+    assert refused(_sequence(commands=commands)) == (
+        "fsw.sequence: commands[0] (4300 to 4600 s) and commands[2] (4500 to 5000 s) overlap; "
+        "expected windows one after the other")
+    commands[2]["start_s"] = 4600.0  # one after the other
+    assert scenario_from_dict(_sequence(commands=commands))
+
+
+def test_a_mode_without_a_name_is_refused():
+    d = data("cubesat-6u-target")
+    d["fsw"]["sequence"]["modes"][1]["name"] = ""
+    assert refused(d) == ("fsw.sequence.modes.1.name = '': no name; expected the mode's name "
+                          "(its transitions and commands refer to it)")
+
+
+@pytest.mark.parametrize("preset, path, expected", [
+    ("cubesat-6u-target", "actuators.wheels.failed", "an empty list"),
+    ("cubesat-3u-mekf", "initial.q_bn", "left out of the scenario"),  # euler_312_deg given
+])
+def test_dispersions_that_would_never_be_applied_are_refused(preset, path, expected):
+    d = data(preset)
+    d["dispersions"] = {path: {"distribution": "normal", "sigma": 1.0}}
+    assert refused(d) == f"dispersions.{path}: {expected}; expected a field with a value to draw"
+
+
+def test_dispersion_of_wheel_indices_is_refused():
+    d = edited("actuators.wheels.failed", [2], "cubesat-6u-target")
+    d["dispersions"] = {"actuators.wheels.failed": {"distribution": "normal", "sigma": 1.0}}
+    assert "an integer field" in refused(d)
+
+
+@pytest.mark.parametrize("preset, table, keys", [
+    ("cubesat-6u-target", ("fsw", "sequence", "modes", 0),
+     "name, law, guidance, dumping, transitions"),
+    ("cubesat-6u-target", ("fsw", "sequence", "commands", 0), "mode, start_s, end_s"),
+    ("cubesat-6u-target", ("actuators", "wheels"), "layout, cant_deg, axes, "
+     "rotor_inertia_kg_m2, max_speed_rpm, max_torque_nm, torque_rate_limit_nm_s, "
+     "torque_noise_nm, speed_noise_rpm, initial_speed_rpm, coulomb_friction_nm, "
+     "viscous_friction_nm_s_per_rad, failed"),
+    ("cubesat-3u-mekf", ("sensors", "star_tracker"), "rate_hz, boresight, "
+     "cross_boresight_sigma_arcsec, about_boresight_sigma_arcsec, misalignment_deg, "
+     "sun_exclusion_deg, earth_exclusion_deg, max_rate_deg_s, latency_samples"),
+])
+def test_unknown_keys_list_the_keys_of_their_table(preset, table, keys):
+    d = data(preset)
+    node = d
+    for key in table:
+        node = node[key]
+    node["bogus"] = 1.0
+    where = ".".join(str(k) for k in table)
+    assert refused(d) == f"{where}.bogus: unknown key; expected one of: {keys}"
+
+
+def test_the_field_model_ends_where_its_coefficients_do():
+    from datetime import UTC, datetime
+
+    from adcskit.ephemeris.igrf import coefficients
+    from adcskit.scenario.checks import field_model_end
+
+    for model in ("IGRF-14", "IGRF-10"):
+        end = field_model_end(model)
+        jd_end = 2440587.5 + (end - datetime(1970, 1, 1, tzinfo=UTC)).total_seconds() / 86400
+        assert jd_end == coefficients(model)[0][-1]
+    assert field_model_end("IGRF-14") == datetime(2030, 1, 1, tzinfo=UTC)
+
+
+@pytest.mark.parametrize("epoch, duration_s, model, expected", [
+    ("2031-01-01T00:00:00Z", 60.0, "IGRF-14",
+     "epoch_utc = '2031-01-01T00:00:00Z': environment.igrf_model = \"IGRF-14\" ends on "
+     "2030-01-01; expected an earlier epoch"),
+    ("2029-12-31T23:00:00Z", 3000.0, "IGRF-14",  # ends 2030-01-01T00:00 + 3000 + 612 - 3600 s
+     "epoch_utc = '2029-12-31T23:00:00Z': the run needs the field for 3612 s (its duration and "
+     "612 s of ephemeris margin); environment.igrf_model = \"IGRF-14\" ends on 2030-01-01, "
+     "3600 s after the epoch; expected a run that ends by then"),
+    ("2009-12-31T12:00:00Z", 86400.0, "IGRF-10",
+     "epoch_utc = '2009-12-31T12:00:00Z': the run needs the field for 87012 s (its duration and "
+     "612 s of ephemeris margin); environment.igrf_model = \"IGRF-10\" ends on 2010-01-01, "
+     "43200 s after the epoch; expected a run that ends by then"),
+])
+def test_a_run_past_its_field_model_is_refused_at_load(epoch, duration_s, model, expected):
+    d = kepler(duration_s=duration_s)
+    d["epoch_utc"], d["environment"]["igrf_model"] = epoch, model
+    assert refused(d) == expected
+    d["simulation"]["duration_s"] = 1000.0 if model == "IGRF-10" else 60.0
+    d["epoch_utc"] = epoch.replace("2031", "2029")
+    assert scenario_from_dict(d)  # ends in time

@@ -68,7 +68,9 @@ def _unread(path: str, now: dict) -> bool:
             # the on-board field map
             or (path == "environment.reflectance"
                 and not (now["environment.srp"] and now["environment.srp_model"] == "reflectance"))
-            or (path == "fsw.onboard.map_step_deg" and now["fsw.onboard.field"] != "map"))
+            or (path == "fsw.onboard.map_step_deg" and now["fsw.onboard.field"] != "map")
+            # the quaternion: left out (None) where the Euler angles give the initial attitude
+            or (path == "initial.q_bn" and now["initial.euler_312_deg"] is not None))
 
 
 def _determines(now: dict) -> bool:

@@ -115,6 +115,14 @@ CASES = {
     "field map without its step": (
         {**MINIMAL, "fsw": {"controller": "none", "onboard": {"field": "map"}}},
         "fsw.onboard.map_step_deg", "missing; fsw.onboard.field = \"map\""),
+    # issue 33: refused at load, not 30 s into the run
+    "epoch past the field model": ({**MINIMAL, "epoch_utc": "2031-01-01T00:00:00Z",
+                                    "fsw": {"controller": "none"}}, "epoch_utc",
+                                   "environment.igrf_model = \"IGRF-14\" ends on 2030-01-01"),
+    "quaternion and Euler angles": (
+        {**MINIMAL, "fsw": {"controller": "none"},
+         "initial": {"q_bn": [0.0, 0.0, 0.0, 1.0], "euler_312_deg": [0.0, 0.0, 90.0]}},
+        "initial", "q_bn and euler_312_deg both given; expected one of them"),
     "cube without side": ({**MINIMAL, "fsw": {"controller": "none"},
                            "spacecraft": {**MINIMAL["spacecraft"], "geometry": {"preset": "cube"}}},
                           "spacecraft.geometry", "needs cube_side_m"),
@@ -147,7 +155,8 @@ def _write(tmp_path, data):
 
 @pytest.mark.parametrize("case", ["misspelled key", "not positive definite", "eccentricity >= 1",
                                   "malformed TLE", "IGRF-10 out of its years",
-                                  "no flight-software period", "no coil limit"])
+                                  "no flight-software period", "no coil limit",
+                                  "epoch past the field model"])
 def test_cli_exits_2_with_one_line(tmp_path, case):
     data, field, expected = CASES[case]
     proc = _cli("run", str(_write(tmp_path, data)), "--out", str(tmp_path / "out"))

@@ -3,11 +3,17 @@
 Each takes a validated Scenario and raises ``ValueError`` with one line naming the field, the
 value and what is expected. ``Scenario`` runs them in the order of ``CHECKS`` when it loads
 and after every assignment; the flight-software laws add their own (``adcskit.scenario.laws``),
-and the run budget comes last (``adcskit.scenario.budget``).
+then the run budget (``adcskit.scenario.budget``) bounds the run's length, and the field
+model's dates come last.
 """
 
-from adcskit.scenario.budget import check_budget
-from adcskit.scenario.common import is_multiple
+import functools
+import math
+from datetime import UTC, datetime
+from importlib import resources
+
+from adcskit.scenario.budget import SEGMENT_S, check_budget
+from adcskit.scenario.common import is_multiple, parse_epoch
 from adcskit.scenario.dispersions import check_paths
 from adcskit.scenario.laws import controller_rules, estimator_rules
 from adcskit.scenario.required import missing_required
@@ -53,6 +59,37 @@ def field_model_epoch(sc) -> None:
             f"{sc.epoch_utc}; expected an epoch in 2005-2009 or igrf_model = \"IGRF-14\"")
 
 
+@functools.cache
+def field_model_end(model: str) -> datetime:
+    """The last epoch of a field model's coefficients: the last year in the header of
+    IGRF-14's IAGA file (the one the ephemeris reads), and 2010.0 for IGRF-10 (its 2005.0 field
+    and five years of secular variation, Gießelmann eq. 3.12)."""
+    if model == "IGRF-10":
+        return datetime(2010, 1, 1, tzinfo=UTC)
+    text = resources.files("adcskit.ephemeris").joinpath("data/IGRF14.shc").read_text()
+    header = next(ln for ln in text.splitlines() if ln.strip() and not ln.startswith("#"))
+    return datetime(int(float(header.split()[-1])), 1, 1, tzinfo=UTC)
+
+
+def field_model_dates(sc) -> None:
+    """The field model covers every date it is evaluated at: the whole run with the
+    ephemeris's margin (one loop segment, one log interval, two grid steps), or the epoch
+    alone for the orbit dipole (whose axis is frozen at epoch)."""
+    env, sim = sc.environment, sc.simulation
+    end = field_model_end(env.igrf_model)
+    margin_s = SEGMENT_S + sim.log_interval_s + 2 * sim.ephemeris_step_s
+    span_s = 0.0 if env.magnetic_field == "orbit-dipole" else sc.duration_s + margin_s
+    left_s = (end - parse_epoch(sc.epoch_utc)).total_seconds()
+    model = f"environment.igrf_model = \"{env.igrf_model}\" ends on {end:%Y-%m-%d}"
+    if left_s <= 0:
+        raise ValueError(f"epoch_utc = {sc.epoch_utc!r}: {model}; expected an earlier epoch")
+    if span_s > left_s:
+        raise ValueError(
+            f"epoch_utc = {sc.epoch_utc!r}: the run needs the field for {span_s:.6g} s (its "
+            f"duration and {margin_s:g} s of ephemeris margin); {model}, {left_s:.6g} s after "
+            "the epoch; expected a run that ends by then")
+
+
 def surfaces_for_surface_forces(sc) -> None:
     """Drag and solar pressure act on the spacecraft's surfaces: it needs some."""
     env = sc.environment
@@ -89,6 +126,59 @@ def wheel_initial_speeds(sc) -> None:
             f"expected one per wheel ({len(wheels.axes)})")
 
 
+#: (w_c Ts)^order of a filter at least this: below, the Butterworth design's coefficients lose
+#: its gain at rest to round-off (off by 1.3e-6 at the bound for order 8, by 1 at a tenth of
+#: it; then lfilter_zi's matrix is singular), and the first-order filters' time constant
+#: exceeds 1e8 samples
+MIN_FILTER_CUTOFF_POWER = 1e-8
+
+
+def filter_cutoffs(sc) -> None:
+    """The flight software's filter cutoffs w_c lie where their discrete filters work:
+    (w_c fsw.period_s)^order >= ``MIN_FILTER_CUTOFF_POWER``, and the Butterworth filters
+    (bilinear transform) below the Nyquist rate pi / fsw.period_s."""
+    ts, fsw = sc.fsw.period_s, sc.fsw
+    if ts is None:
+        return
+    det, trk = fsw.detumble, fsw.tracking
+    filters = (("fsw.bdot.cutoff_rad_s", fsw.bdot.cutoff_rad_s, 1, False),
+               ("fsw.detumble.derivative_cutoff_rad_s", det.derivative_cutoff_rad_s,
+                det.derivative_order, True),
+               ("fsw.tracking.attitude_cutoff_rad_s", trk.attitude_cutoff_rad_s,
+                trk.attitude_filter_order, True),
+               ("fsw.tracking.rate_cutoff_rad_s", trk.rate_cutoff_rad_s, trk.rate_filter_order,
+                True))
+    for key, cutoff, order, butterworth in filters:
+        if cutoff is None:
+            continue
+        low = MIN_FILTER_CUTOFF_POWER ** (1 / order) / ts
+        high = math.pi / ts if butterworth else math.inf
+        if not low <= cutoff < high:
+            nyquist = " and w_c < pi / Ts (Nyquist)" if butterworth else ""
+            expected = f"{low:.3g} <= w_c < {high:.4g}" if butterworth else f"w_c >= {low:.3g}"
+            raise ValueError(
+                f"{key} = {cutoff:g}: a filter of order {order} at fsw.period_s = Ts = {ts:g} s "
+                f"needs (w_c Ts)^{order} >= {MIN_FILTER_CUTOFF_POWER:g}{nyquist}; expected "
+                f"{expected} rad/s")
+
+
+def wheel_speed_limits(sc) -> None:
+    """Each wheel starts within its speed limit."""
+    wheels = sc.actuators.wheels
+    if wheels is None or wheels.initial_speed_rpm is None:
+        return
+    n = len(wheels.axes)
+    limits = wheels.max_speed_rpm if isinstance(wheels.max_speed_rpm, list) else \
+        [wheels.max_speed_rpm] * n
+    for i, (speed, limit) in enumerate(zip(wheels.initial_speed_rpm, limits, strict=True)):
+        if abs(speed) > limit:
+            raise ValueError(
+                f"actuators.wheels.initial_speed_rpm = {wheels.initial_speed_rpm}: wheel {i} "
+                f"starts at {speed:g} rpm, beyond its max_speed_rpm = {limit:g}; expected "
+                "|initial_speed_rpm| <= max_speed_rpm")
+
+
 CHECKS = (required_values, sample_periods, coil_measurement_window, field_model_epoch,
           surfaces_for_surface_forces, deployment, dispersion_paths, wheel_initial_speeds,
-          flight_software_laws, check_budget)
+          wheel_speed_limits, filter_cutoffs, flight_software_laws, check_budget,
+          field_model_dates)

@@ -8,6 +8,7 @@ the same value in a TOML file would be, raising the same one-line ``ScenarioErro
 
 import functools
 import math
+import types
 import typing
 from datetime import UTC, datetime
 from typing import Annotated
@@ -124,15 +125,37 @@ def _is_type_tag(part) -> bool:
 
 
 def _allowed_keys(model: type[BaseModel], path: list[str]) -> list[str]:
+    """The keys of the table at ``path`` below ``model``: a field's name steps into its table
+    (alone or optional), an index or a key into the table of a list or dict."""
+    annotation = model
     for key in path:
-        field = model.model_fields.get(key)
-        tables = [a for a in (typing.get_args(getattr(field, "annotation", None))
-                              or (getattr(field, "annotation", None),))
-                  if isinstance(a, type) and issubclass(a, BaseModel)]  # a table, or optional
-        if len(tables) != 1:
+        tables = _tables(annotation)
+        if len(tables) == 1:
+            field = tables[0].model_fields.get(key)
+            if field is None:
+                return []
+            annotation = field.annotation
+            continue
+        items = [a for a in _members(annotation) if typing.get_origin(a) in (list, dict)]
+        if len(items) != 1:
             return []
-        model = tables[0]
-    return list(model.model_fields)
+        annotation = typing.get_args(items[0])[-1]  # list[X], dict[str, X]: X
+    tables = _tables(annotation)
+    return list(tables[0].model_fields) if len(tables) == 1 else []
+
+
+def _members(annotation) -> list:
+    """The alternatives of a union or an optional (the annotation itself otherwise)."""
+    if typing.get_origin(annotation) is Annotated:
+        return _members(typing.get_args(annotation)[0])
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType):
+        return [m for a in typing.get_args(annotation) for m in _members(a)]
+    return [annotation]
+
+
+def _tables(annotation) -> list[type[BaseModel]]:
+    return [a for a in _members(annotation) if typing.get_origin(a) is None
+            and isinstance(a, type) and issubclass(a, BaseModel)]
 
 
 Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
@@ -183,3 +206,11 @@ def nonzero_vector(v, what: str):
     if np.linalg.norm(v) < 1e-12:
         raise ValueError(f"zero vector; expected {what}")
     return v
+
+
+def distinct(items: list, what: str) -> list:
+    """``items`` unless one is given twice: ValueError "<item> twice; expected distinct <what>"."""
+    twice = next((x for i, x in enumerate(items) if x in items[:i]), None)
+    if twice is not None:
+        raise ValueError(f"{twice!r} given twice; expected distinct {what}")
+    return items

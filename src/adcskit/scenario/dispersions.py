@@ -17,7 +17,9 @@ Each entry names a numeric field of the scenario by its dotted path and a distri
   (and its checksum); ``epoch_offset_s`` moves the epoch.
 - Refused when the scenario loads: fields that set the shape of a run (every
   ``simulation.*`` key, ``fsw.period_s``, the sensors' ``rate_hz``, the coils'
-  ``measurement_window_s``), integer fields (sizes and orders), parameters whose length is
+  ``measurement_window_s``), integer fields (sizes, orders, wheel indices), fields the
+  scenario leaves out or gives as an empty list (no draw would reach the run: ``initial.q_bn``
+  beside ``euler_312_deg``, ``actuators.wheels.failed = []``), parameters whose length is
   neither 1 nor the field's, and ``truncate_sigma`` below 0.5 (each redraw then keeps only
   38 % of the draws or fewer).
 
@@ -98,6 +100,11 @@ def check_paths(dispersions: dict[str, Distribution], data: dict) -> None:
             continue
         value = _get(data, path)
         if value is None and path != "orbit.raan_deg":
+            node = _node(data, path)
+            if node is None or node == []:  # a draw of it would never reach the run
+                raise ValueError(f"dispersions.{path}: "
+                                 + ("left out of the scenario" if node is None else
+                                    "an empty list") + "; expected a field with a value to draw")
             raise ValueError(f"dispersions.{path}: no such numeric field in the scenario; "
                              "expected a dotted path such as initial.w_bn_body_rad_s")
         if path.startswith(SHAPE_FIELDS) or path.endswith(".rate_hz"):
@@ -126,15 +133,25 @@ def _broadcasts(param, shape: tuple) -> bool:
     return True
 
 
-def _get(data: dict, path: str):
+_ABSENT = object()
+
+
+def _node(data: dict, path: str):
+    """The value at ``path`` in ``data``, or ``_ABSENT``."""
     node = data
     for key in path.split("."):
         if not isinstance(node, dict) or key not in node:
-            return None
+            return _ABSENT
         node = node[key]
+    return node
+
+
+def _get(data: dict, path: str):
+    """The number or non-empty list of numbers at ``path``, or None."""
+    node = _node(data, path)
     numeric = isinstance(node, int | float) and not isinstance(node, bool)
-    return node if numeric or (isinstance(node, list) and np.asarray(node).dtype.kind in "if") \
-        else None
+    return node if numeric or (isinstance(node, list) and node and
+                               np.asarray(node).dtype.kind in "if") else None
 
 
 def _set(data: dict, path: str, value) -> None:

@@ -12,7 +12,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from adcskit.scenario.common import NonNegative, PositiveFloat, Strict, Vector3
+from adcskit.scenario.common import NonNegative, PositiveFloat, Strict, Vector3, distinct
 from adcskit.scenario.laws import known_law
 from adcskit.scenario.pointing import Pointing, Sequence
 from adcskit.scenario.tle import require_tle
@@ -190,6 +190,11 @@ class MEKFTable(Strict):
     feeds_controller: bool = Field(
         True, description="the controller (magnetic-lqr, detumble-track, pointing and the "
         "pointing modes of a sequence) takes the estimate")
+
+    @field_validator("measurements")
+    @classmethod
+    def _distinct(cls, v):
+        return distinct(v, "sensors")
 
     @field_validator("initial_covariance")
     @classmethod

@@ -12,6 +12,7 @@ from adcskit.scenario.common import (
     PositiveFloat,
     Strict,
     Vector3,
+    distinct,
     nonzero_vector,
 )
 
@@ -105,6 +106,15 @@ class MagnetometerTable(Strict):
     coil_coupling_t_per_am2: list[list[float]] = [[0.0] * 3] * 3
     """3x3 coupling K of the torquer dipole into the reading [T per A m^2]"""
 
+    @field_validator("coil_coupling_t_per_am2")
+    @classmethod
+    def _matrix(cls, v):
+        rows = [len(row) for row in v]
+        if rows != [3, 3, 3]:
+            raise ValueError(f"rows of {rows} values; expected a 3x3 matrix (three rows of "
+                             "three) in T per A m^2")
+        return v
+
     @model_validator(mode="after")
     def _one_noise(self):
         given = [k for k in ("noise_density_nt_per_sqrt_hz", "noise_sigma_nt", "noise_peak_nt")
@@ -129,6 +139,22 @@ class SunSensors(Strict):
     """sample rate [Hz] (default: the flight-software rate)"""
     misalignment_deg: Vector3 = [0.0, 0.0, 0.0]
     """mounting misalignment of the heads, rotation vector [deg]"""
+
+    @field_validator("boresights")
+    @classmethod
+    def _distinct_heads(cls, v):
+        for b in v:
+            nonzero_vector(b, "each head's boresight direction (body axes)")
+        unit = np.asarray(v, float).reshape(-1, 3)
+        unit /= np.linalg.norm(unit, axis=1, keepdims=True)
+        cos = unit @ unit.T
+        same = [(i, j) for i in range(len(v)) for j in range(i + 1, len(v))
+                if cos[i, j] > 1 - 1e-12]
+        if same:
+            i, j = same[0]
+            raise ValueError(f"heads {i} and {j} have one boresight direction ({v[i]} and "
+                             f"{v[j]}); expected one head per direction")
+        return v
 
     @model_validator(mode="after")
     def _custom(self):
@@ -282,6 +308,11 @@ class Wheels(Strict):
     failed: list[Annotated[int, Field(ge=0)]] = Field(
         [], description="indices (from 0) of failed wheels: no motor torque, friction only; "
         "the flight software allocates to the others")
+
+    @field_validator("failed")
+    @classmethod
+    def _distinct(cls, v):
+        return distinct(v, "wheel indices")
 
     @field_validator("axes")
     @classmethod

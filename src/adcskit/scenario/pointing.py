@@ -1,6 +1,7 @@
 """Scenario tables of three-axis pointing with reaction wheels (``fsw.controller = "pointing"``):
 the guidance target, the quaternion-feedback gains, the slew limit and momentum dumping."""
 
+import itertools
 from typing import Annotated, Literal
 
 import numpy as np
@@ -186,6 +187,14 @@ class Mode(Strict):
     transitions: list[Transition] = []
     """the ways out of this mode, tried in order"""
 
+    @field_validator("name")
+    @classmethod
+    def _named(cls, v):
+        if not v.strip():
+            raise ValueError("no name; expected the mode's name (its transitions and commands "
+                             "refer to it)")
+        return v
+
 
 class Command(Strict):
     """A time-tagged command: ``mode`` from start_s to end_s [s from epoch], then back to the
@@ -228,6 +237,16 @@ class Sequence(Strict):
         for where, name in refs:
             if name not in names:
                 raise ValueError(f"{where} = {name!r}: unknown mode; expected one of {names}")
+        return self
+
+    @model_validator(mode="after")
+    def _one_command_at_a_time(self):
+        windows = sorted((c.start_s, c.end_s, i) for i, c in enumerate(self.commands))
+        for (start_a, end_a, a), (start_b, end_b, b) in itertools.pairwise(windows):
+            if start_b < end_a:
+                raise ValueError(
+                    f"commands[{a}] ({start_a:g} to {end_a:g} s) and commands[{b}] ({start_b:g} "
+                    f"to {end_b:g} s) overlap; expected windows one after the other")
         return self
 
     def index(self, name: str | None) -> int:

@@ -179,10 +179,11 @@ class Dynamics(Strict):
 class Initial(Strict):
     w_bn_body_rad_s: Vector3 = [0.0, 0.0, 0.0]
     """initial body rate, body axes [rad/s] (w.r.t. the frame of relative_to)"""
-    q_bn: Annotated[list[float], Field(min_length=4, max_length=4)] = [0.0, 0.0, 0.0, 1.0]
-    """initial quaternion [q1, q2, q3, q4], scalar last (w.r.t. the frame of relative_to)"""
+    q_bn: Annotated[list[float], Field(min_length=4, max_length=4)] | None = Field(
+        None, description="initial quaternion [q1, q2, q3, q4], scalar last (w.r.t. the frame "
+        "of relative_to); this or euler_312_deg, default [0, 0, 0, 1]")
     euler_312_deg: Vector3 | None = Field(
-        None, description="initial attitude as 312 angles (phi, theta, psi); replaces q_bn")
+        None, description="initial attitude as 312 angles (phi, theta, psi): this or q_bn")
     relative_to: Literal["inertial", "compass1-orbit", "nadir-x-orbit"] = Field(
         "inertial", description="q_bn / euler_312_deg / w_bn_body_rad_s given w.r.t. this "
         "frame at epoch: inertial, or an orbit frame (then the rate is w_bo in body axes)")
@@ -190,7 +191,21 @@ class Initial(Strict):
     @field_validator("q_bn")
     @classmethod
     def _unit(cls, v):
-        return unit_quaternion(v)
+        return v if v is None else unit_quaternion(v)
+
+    @model_validator(mode="after")
+    def _one_attitude(self):
+        """One of q_bn and euler_312_deg, as duration_s and duration_orbits: the other is left
+        out (None), and q_bn is the identity when neither is given."""
+        if self.euler_312_deg is None:
+            if self.q_bn is None:  # not an assignment: nothing to validate again
+                self.__dict__["q_bn"] = [0.0, 0.0, 0.0, 1.0]
+        elif self.q_bn is not None and "q_bn" in self.model_fields_set:
+            raise ValueError("q_bn and euler_312_deg both given; expected one of them (the "
+                             "initial attitude)")
+        else:
+            self.__dict__["q_bn"] = None
+        return self
 
 
 MAX_SEED = 2**63 - 1  # the loop's random keys take a signed 64-bit seed
