@@ -49,7 +49,7 @@ CASES = {
     "negative initial sigma": (
         {"sensors": {"gyro": {}}, "fsw": {"estimator": "mekf", "mekf": {
             "initial_attitude_sigma_deg": -1.0}}},
-        "fsw.mekf.initial_attitude_sigma_deg", "greater than 0"),
+        "fsw.mekf.initial_attitude_sigma_deg", "greater than or equal to 0.000000001"),
     "mekf without a gyro": ({"fsw": {"estimator": "mekf"}}, "fsw.estimator", "[sensors.gyro]"),
     "nothing to start from": (
         {"sensors": {"gyro": {}}, "fsw": {"estimator": "mekf"}}, "fsw.mekf.measurements",

@@ -136,7 +136,7 @@ def test_ephemeris_grid_limit_is_the_orbit_angle():
 
 
 @pytest.mark.parametrize("simulation, field, expected", [
-    ({"duration_s": 1e12}, "simulation.duration_s", "integration steps"),
+    ({"duration_s": 1e9}, "simulation.duration_s", "integration steps"),
     ({"log_interval_s": 1e9}, "simulation.log_interval_s", "longer than the run"),
     ({"ephemeris_step_s": 1e-6, "duration_s": 1e5},
      "simulation: duration_s, ephemeris_step_s", "GiB"),
@@ -148,9 +148,9 @@ def test_resources_are_estimated_before_work(simulation, field, expected):
 
 def test_step_too_large_for_the_body_rate():
     d = kepler(step_s=0.1, log_interval_s=1.0)
-    d["initial"]["w_bn_body_rad_s"] = [200.0, 0.0, 0.0]
+    d["initial"]["w_bn_body_rad_s"] = [5.0, 0.0, 0.0]
     message = refused(d)
-    assert message.startswith("simulation.step_s = 0.1") and "0.001 s" in message  # 0.2 / 200
+    assert message.startswith("simulation.step_s = 0.1") and "0.04 s" in message  # 0.2 / 5
 
 
 def test_unstable_bdot_filter_is_refused():

@@ -77,7 +77,7 @@ def test_per_axis_dipole_limits_reach_the_torquers():
      "actuators.wheels.rotor_inertia_kg_m2", "missing"),
     (_with(sensors__magnetometer={"periodic_amplitude_nt": [30.0, 30.0, 30.0]}),
      "sensors.magnetometer", "needs periodic_period_s"),
-    (_with(spacecraft__mass_kg=-4.0), "spacecraft.mass_kg", "greater than 0"),
+    (_with(spacecraft__mass_kg=-4.0), "spacecraft.mass_kg", "greater than or equal to 0.001"),
 ])
 def test_bad_hardware_names_the_field(data, start, expected):
     with pytest.raises(ScenarioError) as err:

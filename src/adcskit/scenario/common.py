@@ -140,6 +140,50 @@ PositiveFloat = Annotated[float, Field(gt=0)]
 NonNegative = Annotated[float, Field(ge=0)]
 FOV = Annotated[float, Field(gt=0, le=180, description="full cone angle [deg], at most 180")]
 
+# Physical ranges that several fields share (each field's range shows in docs/scenario.md): far
+# beyond any spacecraft's values, well short of what overflows or underflows in the loop.
+MAX_ANGLE_DEG = 360.0  # an angle: -360 to 360 deg
+MAX_TIME_S = 1e10  # a time, a delay or a period: about 300 years
+MIN_FREQUENCY_RAD_S = 1e-6  # a filter cutoff or natural frequency: a period of 72 days
+MAX_FREQUENCY_RAD_S = 1e3  # far above any flight-software rate's Nyquist frequency
+MIN_RATE_RAD_S = 1e-6  # a rate limit or threshold: 0.2 deg/h
+MAX_RATE_RAD_S = 10.0  # a body rate, its limit or threshold: 573 deg/s
+MIN_SIGMA_DEG = 1e-9  # an angle's least sigma where 0 is not allowed: 4e-6 arcsec
+MAX_DIRECTION = 1e6  # a component of a direction that is normalised on use
+MAX_LENGTH_M = 1e3  # a size or offset on the spacecraft
+MAX_FIELD_NT = 1e6  # a magnetometer error: 1 mT, the Earth's field is below 7e4 nT
+MAX_DIPOLE_AM2 = 1e4  # a magnetic dipole: large spacecraft have 1e2 to 1e3 A m^2
+MAX_TORQUE_NM = 1e3  # a torque
+MAX_MOMENTUM_NMS = 1e4  # an angular momentum
+MAX_GYRO_DEG_PER_H = 1e5  # a gyro's noise, bias or drift: 28 deg/s
+MAX_SCALE_FACTOR = 1.0  # a scale-factor error: 100 %
+MAX_GAIN = 1e6  # a control gain in N m per unit error (quaternion, rad/s, rad s)
+
+
+def within(low: float, high: float, *, low_excluded: bool = False):
+    """A float from ``low`` (excluded with ``low_excluded``) to ``high``."""
+    return Annotated[float, Field(gt=low, le=high) if low_excluded else Field(ge=low, le=high)]
+
+
+def positive(high: float):
+    """A float above 0, at most ``high``."""
+    return within(0.0, high, low_excluded=True)
+
+
+def signed(limit: float):
+    """A float from -``limit`` to ``limit``."""
+    return within(-limit, limit)
+
+
+def vector3(limit: float):
+    """Three floats, each from -``limit`` to ``limit``."""
+    return Annotated[list[signed(limit)], Field(min_length=3, max_length=3)]
+
+
+Direction = vector3(MAX_DIRECTION)  # normalised on use
+Angle = signed(MAX_ANGLE_DEG)
+Misalignment = vector3(180.0)  # a small rotation vector [deg]
+
 
 def is_multiple(x: float, step: float) -> bool:
     k = x / step

@@ -12,23 +12,43 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from adcskit.scenario.common import NonNegative, PositiveFloat, Strict, Vector3
+from adcskit.scenario.common import (
+    MAX_DIPOLE_AM2,
+    MAX_FREQUENCY_RAD_S,
+    MAX_GAIN,
+    MAX_GYRO_DEG_PER_H,
+    MAX_RATE_RAD_S,
+    MAX_TIME_S,
+    MIN_FREQUENCY_RAD_S,
+    MIN_RATE_RAD_S,
+    MIN_SIGMA_DEG,
+    Angle,
+    PositiveFloat,
+    Strict,
+    vector3,
+    within,
+)
 from adcskit.scenario.laws import known_law
 from adcskit.scenario.pointing import Pointing, Sequence
 from adcskit.scenario.tle import require_tle
 
+Cutoff = within(MIN_FREQUENCY_RAD_S, MAX_FREQUENCY_RAD_S)  # a filter's cutoff [rad/s]
+Duration = within(0.0, MAX_TIME_S)
+MAX_BDOT_GAIN = 1e12  # |C| [A m^2 s/T]: Compass-1's bound is 3.4e3
+MAX_RESET_SAMPLES = 10**6
+
 
 class BDot(Strict):
-    gain: Annotated[float, Field(lt=0)] | None = Field(
+    gain: Annotated[float, Field(ge=-MAX_BDOT_GAIN, lt=0)] | None = Field(
         None, description="C of m = C dB/dt [A m^2 s/T], negative; none: the bound "
         "-m_max / (|w_0| B_max) of Gießelmann eq. 7.3 for this spacecraft "
         "(adcskit.synthesis.default_gains)")
-    cutoff_rad_s: PositiveFloat | None = Field(
+    cutoff_rad_s: Cutoff | None = Field(
         None, description="state-variable filter w_c [rad/s] of the field rate, required "
         "where B-dot runs (Gießelmann: 2.0)")
     discretisation: Literal["forward-euler", "exact"] = Field(
         "forward-euler", description="forward-euler (Gießelmann eq. 5.13) or exact exp(-w_c Ts)")
-    engage_delay_s: Annotated[float, Field(ge=0)] = 0.0
+    engage_delay_s: Duration = 0.0
     """no command for this long after the start (filter settling) [s]"""
 
 
@@ -49,7 +69,7 @@ class OnboardModels(Strict):
     ones Gießelmann 2006 prints (thesis)"""
     field: Literal["truth", "map"] = "truth"
     """on-board field: the truth, or a latitude-argument map of the IGRF (Gießelmann §6.3)"""
-    map_step_deg: PositiveFloat | None = None
+    map_step_deg: within(0.01, 90.0) | None = None
     """field = map: grid step of the map [deg]"""
 
     @model_validator(mode="after")
@@ -57,6 +77,9 @@ class OnboardModels(Strict):
         if self.orbit != "truth":
             require_tle(self, f"orbit '{self.orbit}'")
         return self
+
+
+Weights = Annotated[list[within(0.0, 1e6)], Field(min_length=3, max_length=3)]
 
 
 class Determination(Strict):
@@ -68,10 +91,10 @@ class Determination(Strict):
     method: Literal["svd", "quest", "quest-sum-of-weights", "q-method", "triad"] = Field(
         "svd", description="quest-sum-of-weights: QUEST with the thesis's lambda ~ sum w "
         "(Gießelmann 2006, eq. 6.22) in place of the Newton-refined eigenvalue")
-    weights: Vector3 | None = Field(
+    weights: Weights | None = Field(
         None, description="weights of the magnetometer, Sun and horizon vectors; none: from "
         "the sensors' noise (inverse variance, normalised)")
-    weights_no_horizon: Vector3 | None = Field(
+    weights_no_horizon: Weights | None = Field(
         None, description="the weights while the horizon sensor sees no Earth; none: from the "
         "magnetometer's and Sun sensors' noise")
 
@@ -79,22 +102,22 @@ class Determination(Strict):
 class Detumble(Strict):
     """Normalised B-dot D = -(k_w/|B|) d(B/|B|)/dt (Pareschi eq. 33-36)."""
 
-    gain_kw: PositiveFloat | None = Field(
+    gain_kw: within(1e-9, MAX_GAIN) | None = Field(
         None, description="k_w [kg m^2/s]; default 2 n (1 + sin xi) I_min (eq. 36)")
-    xi_deg: float | None = Field(
+    xi_deg: Angle | None = Field(
         None, description="orbit inclination to the magnetic equator; default from the IGRF "
         "dipole axis at epoch")
     derivative_order: Annotated[int, Field(ge=1, le=8)] = 1
     """order of the Butterworth filter of the field derivative"""
-    derivative_cutoff_rad_s: PositiveFloat | None = Field(
+    derivative_cutoff_rad_s: Cutoff | None = Field(
         None, description="cutoff of that filter [rad/s]; required when detumble-track starts "
         "in detumble (Pareschi: 0.06)")
-    exit_rate_per_s: PositiveFloat | None = Field(
+    exit_rate_per_s: within(MIN_RATE_RAD_S, MAX_RATE_RAD_S) | None = Field(
         None, description="leave detumble when the norm of the filtered d(B/norm B)/dt falls "
         "below this [1/s]; required unless exit_time_s is given (Pareschi: 0.003)")
-    exit_time_s: PositiveFloat | None = Field(
+    exit_time_s: within(0.0, MAX_TIME_S, low_excluded=True) | None = Field(
         None, description="exit by timer instead (Giesselmann §7.5: one orbit)")
-    min_time_s: Annotated[float, Field(ge=0)] | None = Field(
+    min_time_s: Duration | None = Field(
         None, description="stay in detumble at least this long (derivative filter settling) "
         "[s]; required with exit_rate_per_s (Pareschi: 60)")
 
@@ -102,10 +125,10 @@ class Detumble(Strict):
 class Tracking(Strict):
     """Nonlinear PD tracking of LVLH (Pareschi eq. 37-40) and its allocation."""
 
-    k1: PositiveFloat | None = Field(
+    k1: within(1e-9, MAX_GAIN) | None = Field(
         None, description="proportional gain k1 of M = -k1 eps - k2 w_BL [N m] (Pareschi eq. "
         "40, eps of eq. 37), required for detumble-track (Pareschi: 0.001)")
-    k2: PositiveFloat | None = Field(
+    k2: within(1e-9, MAX_GAIN) | None = Field(
         None, description="derivative gain k2 [N m s] (Pareschi eq. 40), required for "
         "detumble-track (Pareschi: 0.6)")
     filters: bool = Field(True, description="Butterworth filters on the determined attitude")
@@ -117,17 +140,17 @@ class Tracking(Strict):
         "for a Keplerian orbit)")
     attitude_filter_order: Annotated[int, Field(ge=1, le=8)] = 2
     """order of the Butterworth filter on the determined attitude"""
-    attitude_cutoff_rad_s: PositiveFloat | None = Field(
+    attitude_cutoff_rad_s: Cutoff | None = Field(
         None, description="its cutoff [rad/s], required with filters (Pareschi: 0.5)")
     rate_filter_order: Annotated[int, Field(ge=1, le=8)] = 1
     """order of the Butterworth filter on the rate estimate"""
-    rate_cutoff_rad_s: PositiveFloat | None = Field(
+    rate_cutoff_rad_s: Cutoff | None = Field(
         None, description="its cutoff [rad/s], required with filters (Pareschi: 1.0)")
     rate_source: Literal["attitude", "gyro"] = "attitude"
     """rate from differentiated attitudes, or from the gyro"""
     allocation: Literal["magnetorquers-wheels", "magnetorquers"] = "magnetorquers-wheels"
     """share the torque between torquers and wheels (Pareschi eq. 45-48), or torquers only"""
-    wheel_threshold_t: PositiveFloat | None = None
+    wheel_threshold_t: within(1e-9, 1e-2) | None = None
     """magnetorquers-wheels: use the x wheel while |B_x| >= this, else the y wheel [T]
     (Pareschi eq. 45-48)"""
 
@@ -141,7 +164,7 @@ class LQR(Strict):
         None, description="compass1 (eq. 7.8), reduced-yaw (eq. 7.9), a 3x6 matrix, or none: "
         "synthesised for this inertia and orbit as in eq. 5.31-5.44 "
         "(adcskit.synthesis.default_gains)")
-    parasitic_dipole_am2: Vector3 = [0.0, 0.0, 0.0]
+    parasitic_dipole_am2: vector3(MAX_DIPOLE_AM2) = [0.0, 0.0, 0.0]
     """known parasitic dipole m_p subtracted from the command, body axes [A m^2] (§7.3.7)"""
     attitude: Literal["determined", "ideal"] = "determined"
     """feed back the determined attitude, or the true one (ideal)"""
@@ -164,28 +187,28 @@ class MEKFTable(Strict):
     adcskit.fsw.estimation). The noise it assumes comes from the sensors' tables unless
     given here."""
 
-    initial_attitude_sigma_deg: PositiveFloat = Field(
+    initial_attitude_sigma_deg: within(MIN_SIGMA_DEG, 180.0) = Field(
         2.0, description="P0 attitude block: this 1 sigma per axis")
-    initial_bias_sigma_deg_per_h: PositiveFloat = Field(
+    initial_bias_sigma_deg_per_h: within(MIN_SIGMA_DEG, MAX_GYRO_DEG_PER_H) = Field(
         10.0, description="P0 bias block: this 1 sigma per axis")
     initial_covariance: list[list[float]] | None = Field(
         None, description="6x6 P0 (rad^2, rad^2/s, rad^2/s^2) replacing the two sigmas")
     measurements: list[Literal["star_tracker", "magnetometer", "sun", "horizon"]] = Field(
         ["star_tracker", "magnetometer", "sun", "horizon"],
         description="updates used where the spacecraft has the sensor")
-    sigma_v_deg_per_sqrt_h: NonNegative | None = Field(
+    sigma_v_deg_per_sqrt_h: within(0.0, MAX_GYRO_DEG_PER_H) | None = Field(
         None, description="assumed angle random walk; default the gyro's")
-    sigma_u_deg_per_h_per_sqrt_h: NonNegative | None = Field(
+    sigma_u_deg_per_h_per_sqrt_h: within(0.0, MAX_GYRO_DEG_PER_H) | None = Field(
         None, description="assumed rate random walk; default the gyro's, with its bias "
         "instability's short-term drift 2 sigma_b^2 / tau added")
-    field_model_sigma_deg: NonNegative = Field(
+    field_model_sigma_deg: within(0.0, 180.0) = Field(
         0.5, description="error of the on-board field direction, added to the magnetometer's")
-    vector_sigma_floor_deg: PositiveFloat = Field(
+    vector_sigma_floor_deg: within(MIN_SIGMA_DEG, 180.0) = Field(
         0.05, description="least angular sigma of a unit-vector observation")
-    reset_nis: PositiveFloat = Field(
+    reset_nis: within(1.0, 1e6) = Field(
         21.1, description="normalised innovation above which a step counts as diverging "
         "(chi-square, 3 dof, 1 - 1e-4)")
-    reset_samples: Annotated[int, Field(ge=1)] = 5
+    reset_samples: Annotated[int, Field(ge=1, le=MAX_RESET_SAMPLES)] = 5
     """consecutive samples above reset_nis before the filter restarts"""
     feeds_controller: bool = Field(
         True, description="the controller (magnetic-lqr, detumble-track, pointing and the "

@@ -8,12 +8,31 @@ from pydantic import Field, field_validator, model_validator
 
 from adcskit.scenario.common import (
     FOV,
-    NonNegative,
+    MAX_DIPOLE_AM2,
+    MAX_FIELD_NT,
+    MAX_GYRO_DEG_PER_H,
+    MAX_LENGTH_M,
+    MAX_SCALE_FACTOR,
+    MAX_TIME_S,
+    MAX_TORQUE_NM,
+    Angle,
+    Direction,
+    Misalignment,
     PositiveFloat,
     Strict,
-    Vector3,
     nonzero_vector,
+    positive,
+    signed,
+    vector3,
+    within,
 )
+
+MAX_DRAG_COEFFICIENT = 10.0  # a flat plate in free-molecular flow: 2 to 3
+MIN_PERIOD_S = 1e-3  # a periodic error or a correlation time
+MAX_GYRO_RANGE_DEG_S = 1e4  # a gyro's range or resolution: 175 rad/s
+MAX_TRACKER_SIGMA_ARCSEC = 648000.0  # 180 deg
+MAX_WHEEL_SPEED_RPM = 1e6
+MAX_COUPLING_T_PER_AM2 = 1e-2  # a 1 A m^2 coil about 3 mm from the magnetometer
 
 
 class OpticalCoefficients(Strict):
@@ -23,7 +42,7 @@ class OpticalCoefficients(Strict):
     """diffuse reflection coefficient"""
     rho_a: Annotated[float, Field(ge=0, le=1)] = 1.0
     """absorption coefficient; rho_s + rho_d + rho_a = 1"""
-    drag_coefficient: NonNegative = 2.2
+    drag_coefficient: within(0.0, MAX_DRAG_COEFFICIENT) = 2.2
     """drag coefficient C_D of the surface"""
 
     @model_validator(mode="after")
@@ -37,11 +56,11 @@ class OpticalCoefficients(Strict):
 
 
 class Facet(OpticalCoefficients):
-    area_m2: PositiveFloat
+    area_m2: positive(MAX_LENGTH_M**2)
     """facet area [m^2]"""
-    normal: Vector3
+    normal: Direction
     """outward normal, body axes (normalised on use)"""
-    centre_m: Vector3
+    centre_m: vector3(MAX_LENGTH_M)
     """facet centre from the geometric centre, body axes [m]"""
 
     @field_validator("normal")
@@ -55,9 +74,10 @@ class Geometry(Strict):
         "none", description="none: no surfaces (no drag or SRP); cube: side cube_side_m; box: "
         "sides box_sides_m along x, y, z; microsat: 70 cm cube + four 70x70 cm panels along y "
         "(Pareschi §3.1), stowed panels add no facets; custom: the facets list")
-    cube_side_m: PositiveFloat | None = Field(
+    cube_side_m: within(1e-3, MAX_LENGTH_M) | None = Field(
         None, description="cube: side length [m], required (a 1U CubeSat: 0.1)")
-    box_sides_m: Vector3 | None = Field(
+    box_sides_m: Annotated[list[within(1e-3, MAX_LENGTH_M)],
+                           Field(min_length=3, max_length=3)] | None = Field(
         None, description="box: side lengths along body x, y, z [m] (a 3U CubeSat: 0.1, 0.1, 0.34)")
     body: OpticalCoefficients = OpticalCoefficients()
     """optical and drag coefficients of the body's faces (cube, box, microsat)"""
@@ -81,28 +101,28 @@ class Geometry(Strict):
 
 class MagnetometerTable(Strict):
     rate_hz: PositiveFloat | None = Field(None, description="default: the flight-software rate")
-    noise_density_nt_per_sqrt_hz: NonNegative | None = None
+    noise_density_nt_per_sqrt_hz: within(0.0, MAX_FIELD_NT) | None = None
     """white noise as a density [nT/sqrt(Hz)], sigma = NSD sqrt(rate)"""
-    noise_sigma_nt: NonNegative | None = None
+    noise_sigma_nt: within(0.0, MAX_FIELD_NT) | None = None
     """white Gaussian noise, standard deviation per sample [nT]"""
-    noise_peak_nt: NonNegative | None = None
+    noise_peak_nt: within(0.0, MAX_FIELD_NT) | None = None
     """uniform noise within +- this peak [nT] (Gießelmann Table 7.4)"""
-    periodic_amplitude_nt: Vector3 = [0.0, 0.0, 0.0]
+    periodic_amplitude_nt: vector3(MAX_FIELD_NT) = [0.0, 0.0, 0.0]
     """amplitude of a periodic (thermal) error per axis [nT]"""
-    periodic_period_s: PositiveFloat | None = Field(
+    periodic_period_s: within(MIN_PERIOD_S, MAX_TIME_S) | None = Field(
         None, description="period of the periodic error [s] (Compass-1: one orbit, 5920.8 s); "
         "needed when periodic_amplitude_nt is not zero")
-    periodic_phase_deg: float = 0.0
+    periodic_phase_deg: Angle = 0.0
     """phase of the periodic error at epoch [deg]"""
-    resolution_nt: NonNegative = 0.0
+    resolution_nt: within(0.0, MAX_FIELD_NT) = 0.0
     """quantisation step of the reading [nT] (0: none)"""
-    bias_nt: Vector3 = [0.0, 0.0, 0.0]
+    bias_nt: vector3(MAX_FIELD_NT) = [0.0, 0.0, 0.0]
     """constant bias per axis [nT]"""
-    scale_factor: Vector3 = [0.0, 0.0, 0.0]
+    scale_factor: vector3(MAX_SCALE_FACTOR) = [0.0, 0.0, 0.0]
     """scale-factor error per axis (0.01: reads 1 % high)"""
-    misalignment_deg: Vector3 = [0.0, 0.0, 0.0]
+    misalignment_deg: Misalignment = [0.0, 0.0, 0.0]
     """mounting misalignment as a small rotation vector, body axes [deg]"""
-    coil_coupling_t_per_am2: list[list[float]] = [[0.0] * 3] * 3
+    coil_coupling_t_per_am2: list[list[signed(MAX_COUPLING_T_PER_AM2)]] = [[0.0] * 3] * 3
     """3x3 coupling K of the torquer dipole into the reading [T per A m^2]"""
 
     @model_validator(mode="after")
@@ -120,14 +140,14 @@ class MagnetometerTable(Strict):
 class SunSensors(Strict):
     layout: Literal["compass1", "custom"] = Field(
         description="compass1: five heads on all faces but +b3 (nadir); custom: boresights")
-    boresights: list[Vector3] = []
+    boresights: list[Direction] = []
     """custom: boresight of each head, body axes"""
     fov_deg: FOV
-    accuracy_deg: NonNegative = 0.0
+    accuracy_deg: within(0.0, 180.0) = 0.0
     """angular noise of each measured Sun direction, 1 sigma [deg]"""
     rate_hz: PositiveFloat | None = None
     """sample rate [Hz] (default: the flight-software rate)"""
-    misalignment_deg: Vector3 = [0.0, 0.0, 0.0]
+    misalignment_deg: Misalignment = [0.0, 0.0, 0.0]
     """mounting misalignment of the heads, rotation vector [deg]"""
 
     @model_validator(mode="after")
@@ -138,13 +158,13 @@ class SunSensors(Strict):
 
 
 class HorizonSensorTable(Strict):
-    boresight: Vector3 = Field(description="boresight, body axes (nominally nadir)")
+    boresight: Direction = Field(description="boresight, body axes (nominally nadir)")
     fov_deg: FOV
-    accuracy_deg: NonNegative = 0.0
+    accuracy_deg: within(0.0, 180.0) = 0.0
     """angular noise of the measured nadir, 1 sigma [deg]"""
     rate_hz: PositiveFloat | None = None
     """sample rate [Hz] (default: the flight-software rate)"""
-    misalignment_deg: Vector3 = [0.0, 0.0, 0.0]
+    misalignment_deg: Misalignment = [0.0, 0.0, 0.0]
     """mounting misalignment, rotation vector [deg]"""
 
     @field_validator("boresight")
@@ -156,41 +176,44 @@ class HorizonSensorTable(Strict):
 class GyroTable(Strict):
     rate_hz: PositiveFloat | None = None
     """sample rate [Hz] (default: the flight-software rate)"""
-    arw_deg_per_sqrt_h: NonNegative = 0.0
+    arw_deg_per_sqrt_h: within(0.0, MAX_GYRO_DEG_PER_H) = 0.0
     """angle random walk [deg/sqrt(h)]"""
-    bias_instability_deg_per_h: NonNegative = 0.0
+    bias_instability_deg_per_h: within(0.0, MAX_GYRO_DEG_PER_H) = 0.0
     """steady-state standard deviation of the drifting bias [deg/h]"""
-    bias_correlation_s: PositiveFloat = 3600.0
+    bias_correlation_s: within(MIN_PERIOD_S, MAX_TIME_S) = 3600.0
     """correlation time of the bias (first-order Gauss-Markov) [s]"""
-    initial_bias_deg_per_h: Vector3 = [0.0, 0.0, 0.0]
+    initial_bias_deg_per_h: vector3(MAX_GYRO_DEG_PER_H) = [0.0, 0.0, 0.0]
     """bias at epoch per axis [deg/h]"""
-    misalignment_deg: Vector3 = [0.0, 0.0, 0.0]
+    misalignment_deg: Misalignment = [0.0, 0.0, 0.0]
     """mounting misalignment, rotation vector [deg]"""
-    rrw_deg_per_h_per_sqrt_h: NonNegative = Field(
+    rrw_deg_per_h_per_sqrt_h: within(0.0, MAX_GYRO_DEG_PER_H) = Field(
         0.0, description="rate random walk (bias drift) sigma_u; with it the noise follows "
         "the discrete Farrenkopf model")
-    scale_factor: Vector3 = Field([0.0, 0.0, 0.0], description="per-axis scale-factor error")
-    quantisation_deg_s: NonNegative = Field(0.0, description="output resolution; 0: none")
-    range_deg_s: PositiveFloat | None = Field(None, description="output clipped to +-range")
+    scale_factor: vector3(MAX_SCALE_FACTOR) = Field(
+        [0.0, 0.0, 0.0], description="per-axis scale-factor error")
+    quantisation_deg_s: within(0.0, MAX_GYRO_RANGE_DEG_S) = Field(
+        0.0, description="output resolution; 0: none")
+    range_deg_s: positive(MAX_GYRO_RANGE_DEG_S) | None = Field(
+        None, description="output clipped to +-range")
 
 
 class StarTrackerTable(Strict):
     """Star tracker: body quaternion with datasheet noise, exclusions and latency."""
 
     rate_hz: PositiveFloat | None = Field(None, description="default: the flight-software rate")
-    boresight: Vector3 = [0.0, 0.0, 1.0]
+    boresight: Direction = [0.0, 0.0, 1.0]
     """the tracker's optical axis, body axes"""
-    cross_boresight_sigma_arcsec: NonNegative = 10.0
+    cross_boresight_sigma_arcsec: within(0.0, MAX_TRACKER_SIGMA_ARCSEC) = 10.0
     """noise about the two axes across the boresight, 1 sigma [arcsec]"""
-    about_boresight_sigma_arcsec: NonNegative = 70.0
+    about_boresight_sigma_arcsec: within(0.0, MAX_TRACKER_SIGMA_ARCSEC) = 70.0
     """noise about the boresight (roll), 1 sigma [arcsec]"""
-    misalignment_deg: Vector3 = [0.0, 0.0, 0.0]
+    misalignment_deg: Misalignment = [0.0, 0.0, 0.0]
     """mounting error, rotation vector [deg]"""
     sun_exclusion_deg: Annotated[float, Field(ge=0, le=180)] = 45.0
     """no output with the Sun closer than this to the boresight [deg]"""
     earth_exclusion_deg: Annotated[float, Field(ge=0, le=180)] = Field(
         20.0, description="from the Earth's limb")
-    max_rate_deg_s: PositiveFloat = 1.0
+    max_rate_deg_s: within(1e-3, MAX_GYRO_RANGE_DEG_S) = 1.0
     """no output above this body rate [deg/s]"""
     latency_samples: Annotated[int, Field(ge=0, le=100)] = 0
     """the output is this many samples old"""
@@ -214,24 +237,29 @@ class Sensors(Strict):
     """star tracker (none: no star tracker)"""
 
 
+MIN_MAX_DIPOLE_AM2 = 1e-6
+
+
 class MagnetorquerHardware(Strict):
     max_dipole_am2: float | list[float] | None = Field(
         None, description="saturation dipole of each coil [A m^2]: one value for all three, or "
         "one per body axis x, y, z; required when the flight software can command the coils "
         "(bdot, detumble-track, magnetic-lqr, momentum dumping, a sequence using them, a "
-        "user's controller)")
+        f"user's controller); each from {MIN_MAX_DIPOLE_AM2:g} to {MAX_DIPOLE_AM2:g}")
     saturation: Literal["direction-preserving", "per-axis-clip"] = "direction-preserving"
     """scale the whole command (direction kept) or clip each axis"""
-    quantisation_am2: NonNegative = 0.0
+    quantisation_am2: within(0.0, MAX_DIPOLE_AM2) = 0.0
     """command quantisation step [A m^2] (0: none)"""
-    rate_limit_am2_s: NonNegative = Field(0.0, description="0: no rate limit")
-    noise_am2: NonNegative = 0.0
+    rate_limit_am2_s: within(0.0, MAX_DIPOLE_AM2 / MIN_PERIOD_S) = Field(
+        0.0, description="0: no rate limit")
+    noise_am2: within(0.0, MAX_DIPOLE_AM2) = 0.0
     """white noise on the produced dipole, 1 sigma [A m^2]"""
-    time_constant_s: NonNegative = Field(0.0, description="RL time constant L/R; 0: instantaneous")
-    turns_area_m2: PositiveFloat | None = Field(
+    time_constant_s: within(0.0, MAX_TIME_S) = Field(
+        0.0, description="RL time constant L/R; 0: instantaneous")
+    turns_area_m2: within(1e-6, 1e6) | None = Field(
         None, description="N A of one coil [m^2] (current = m / NA; Compass-1: 2.082); none: "
         "coil current and charge are not reported")
-    measurement_window_s: NonNegative = Field(
+    measurement_window_s: within(0.0, MAX_TIME_S) = Field(
         0.0, description="time-division multiplexing: coils off for this long at the start of "
         "each flight-software period while the magnetometer samples (0: off)")
 
@@ -242,13 +270,17 @@ class MagnetorquerHardware(Strict):
         if v is None:
             return v
         values = v if isinstance(v, list) else [v]
-        if len(values) not in (1, 3) or min(values) <= 0:
-            raise ValueError("expected one positive value or three (x, y, z) in A m^2")
+        if len(values) not in (1, 3) or not MIN_MAX_DIPOLE_AM2 <= min(values) <= max(values) <= \
+                MAX_DIPOLE_AM2:
+            raise ValueError(f"expected one positive value or three (x, y, z) in A m^2, each from "
+                             f"{MIN_MAX_DIPOLE_AM2:g} to {MAX_DIPOLE_AM2:g}")
         return v
 
 
-PerWheel = PositiveFloat | list[PositiveFloat]
-PerWheelNonNegative = NonNegative | list[NonNegative]
+def per_wheel(low: float, high: float):
+    """One number for all wheels or a list of one per wheel, each from low to high."""
+    value = within(low, high)
+    return value | list[value]
 
 
 class Wheels(Strict):
@@ -258,26 +290,27 @@ class Wheels(Strict):
     layout: Literal["custom", "orthogonal", "pyramid"] = Field(
         "custom", description="custom: the axes list; orthogonal: x, y, z; pyramid: four wheels "
         "about +z at azimuths 45, 135, 225, 315 deg, canted cant_deg from the x-y plane")
-    cant_deg: Annotated[float, Field(gt=0, lt=90)] = Field(
+    cant_deg: within(1.0, 89.0) = Field(
         35.26438968275466, description="pyramid: elevation of each axis above the x-y plane "
         "(default asin(1/sqrt 3): equal torque capacity about x, y and z)")
-    axes: list[Vector3] | None = Field(
+    axes: list[Direction] | None = Field(
         None, description="spin axis of each wheel, body axes (layout custom; otherwise the "
         "layout's)")
-    rotor_inertia_kg_m2: PerWheel = Field(description="rotor inertia about its spin axis")
-    max_speed_rpm: PerWheel = Field(description="speed limit [rpm]")
-    max_torque_nm: PerWheel = Field(description="motor torque limit [N m]")
-    torque_rate_limit_nm_s: NonNegative = 0.0
+    rotor_inertia_kg_m2: per_wheel(1e-9, 10.0) = Field(
+        description="rotor inertia about its spin axis")
+    max_speed_rpm: per_wheel(1.0, MAX_WHEEL_SPEED_RPM) = Field(description="speed limit [rpm]")
+    max_torque_nm: per_wheel(1e-9, MAX_TORQUE_NM) = Field(description="motor torque limit [N m]")
+    torque_rate_limit_nm_s: within(0.0, MAX_TORQUE_NM / MIN_PERIOD_S) = 0.0
     """limit on the change of motor torque [N m/s] (0: none)"""
-    torque_noise_nm: NonNegative = 0.0
+    torque_noise_nm: within(0.0, MAX_TORQUE_NM) = 0.0
     """white noise on the motor torque, 1 sigma [N m]"""
-    speed_noise_rpm: NonNegative = 0.0
+    speed_noise_rpm: within(0.0, MAX_WHEEL_SPEED_RPM) = 0.0
     """white noise on the measured speed, 1 sigma [rpm]"""
-    initial_speed_rpm: list[float] | None = None
+    initial_speed_rpm: list[signed(MAX_WHEEL_SPEED_RPM)] | None = None
     """speed of each wheel at epoch [rpm] (default: at rest)"""
-    coulomb_friction_nm: PerWheelNonNegative = Field(
+    coulomb_friction_nm: per_wheel(0.0, MAX_TORQUE_NM) = Field(
         0.0, description="bearing friction -c sgn(Omega) on each rotor")
-    viscous_friction_nm_s_per_rad: PerWheelNonNegative = Field(
+    viscous_friction_nm_s_per_rad: per_wheel(0.0, MAX_TORQUE_NM) = Field(
         0.0, description="viscous friction -c_v Omega on each rotor")
     failed: list[Annotated[int, Field(ge=0)]] = Field(
         [], description="indices (from 0) of failed wheels: no motor torque, friction only; "

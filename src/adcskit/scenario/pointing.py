@@ -7,15 +7,26 @@ import numpy as np
 from pydantic import Field, field_validator, model_validator
 
 from adcskit.scenario.common import (
-    NonNegative,
-    PositiveFloat,
+    MAX_GAIN,
+    MAX_MOMENTUM_NMS,
+    MAX_RATE_RAD_S,
+    MAX_TIME_S,
+    MIN_FREQUENCY_RAD_S,
+    MIN_RATE_RAD_S,
+    Direction,
     Strict,
-    Vector3,
     nonzero_vector,
+    positive,
+    signed,
     unit_quaternion,
+    vector3,
+    within,
 )
 
-GainVector = NonNegative | Vector3
+Gain = within(0.0, MAX_GAIN)
+GainVector = Gain | Annotated[list[Gain], Field(min_length=3, max_length=3)]
+NaturalFrequency = within(MIN_FREQUENCY_RAD_S, 10.0)  # [rad/s]
+MAX_GAIN_PER_S = 100.0  # a rate of approach [1/s]
 
 
 def _nonzero(v, what):
@@ -30,8 +41,8 @@ class GuidanceTable(Strict):
         "point (latitude, longitude, altitude); velocity: along v")
     q_target: Annotated[list[float], Field(min_length=4, max_length=4)] = Field(
         [0.0, 0.0, 0.0, 1.0], description="inertial: the reference A_RN, scalar last")
-    boresight_body: Vector3 = Field([0.0, 0.0, 1.0], description="body axis on the target")
-    secondary_body: Vector3 = Field([1.0, 0.0, 0.0], description="body axis turned as close "
+    boresight_body: Direction = Field([0.0, 0.0, 1.0], description="body axis on the target")
+    secondary_body: Direction = Field([1.0, 0.0, 0.0], description="body axis turned as close "
                                     "as it can to secondary_target")
     secondary_target: Literal["velocity", "orbit-normal", "sun", "nadir"] = Field(
         "velocity", description="direction the secondary body axis is constrained towards")
@@ -71,13 +82,13 @@ class Dumping(Strict):
 
     enabled: bool = False
     """dump wheel momentum with the magnetorquers"""
-    gain_per_s: PositiveFloat = 0.005
+    gain_per_s: positive(MAX_GAIN_PER_S) = 0.005
     """k of m = k (h_w - h_target) x B / |B|^2 [1/s]"""
-    target_momentum_nms: Vector3 = [0.0, 0.0, 0.0]
+    target_momentum_nms: vector3(MAX_MOMENTUM_NMS) = [0.0, 0.0, 0.0]
     """wheel momentum to dump towards, body axes [N m s]"""
-    start_nms: NonNegative = 0.0
+    start_nms: within(0.0, MAX_MOMENTUM_NMS) = 0.0
     """hysteresis: start dumping when |h_w - h_target| exceeds this [N m s] (0: continuous)"""
-    stop_nms: NonNegative = 0.0
+    stop_nms: within(0.0, MAX_MOMENTUM_NMS) = 0.0
     """hysteresis: stop dumping below this [N m s]"""
 
     @model_validator(mode="after")
@@ -94,14 +105,14 @@ class Pointing(Strict):
 
     guidance: GuidanceTable = GuidanceTable()
     """the reference attitude: target and constrained axes"""
-    natural_frequency_rad_s: PositiveFloat | None = None
+    natural_frequency_rad_s: NaturalFrequency | None = None
     """wn of the small-angle response: Kp = 2 wn^2 I"""
-    damping_ratio: PositiveFloat | None = None
+    damping_ratio: within(1e-3, 1e3) | None = None
     """zeta of the small-angle response: Kd = 2 zeta wn I"""
     kp_nm: GainVector | None = Field(None, description="Kp (diagonal), N m per unit quaternion")
     kd_nm_s: GainVector | None = Field(None, description="Kd (diagonal), N m per rad/s")
     ki_nm_per_s: GainVector = Field(0.0, description="integral gain on the quaternion error")
-    rate_limit_rad_s: PositiveFloat | None = Field(
+    rate_limit_rad_s: within(MIN_RATE_RAD_S, MAX_RATE_RAD_S) | None = Field(
         None, description="eigenaxis slew rate limit (Wie's saturation-limited slew); none: off")
     gyroscopic_compensation: bool = True
     """add w x (I w + h_w) to the torque command"""
@@ -114,11 +125,11 @@ class Pointing(Strict):
         "ideal", description="attitude knowledge: the true q and w; with fsw.estimator = "
         "\"mekf\" (and fsw.mekf.feeds_controller) the estimate replaces them (an estimator "
         "object can also be passed from Python, see adcskit.fsw.pointing)")
-    null_space_speed_rpm: float | None = Field(
+    null_space_speed_rpm: signed(1e6) | None = Field(
         None, description="four or more wheels: drive the null-space motion towards speeds of "
         "this magnitude along the null vector (+-b for a pyramid: no net momentum, away from "
         "zero); none: off")
-    null_space_gain_per_s: PositiveFloat = 0.01
+    null_space_gain_per_s: positive(MAX_GAIN_PER_S) = 0.01
     """four wheels: rate at which the null-space command drives speeds to their bias [1/s]"""
     dumping: Dumping = Dumping()
     """momentum dumping with the magnetorquers"""
@@ -157,11 +168,11 @@ class Transition(Strict):
     """the condition: body rate below threshold_rad_s, Sun seen, eclipse, a timer, the
     pointing error below threshold_deg, or the estimate's largest attitude sigma below
     threshold_deg"""
-    threshold_rad_s: PositiveFloat | None = None
+    threshold_rad_s: within(MIN_RATE_RAD_S, MAX_RATE_RAD_S) | None = None
     """rate-below: the body-rate threshold [rad/s]"""
-    threshold_deg: PositiveFloat | None = None
+    threshold_deg: within(1e-6, 180.0) | None = None
     """error-below: the pointing-error threshold [deg]"""
-    for_s: NonNegative = 0.0
+    for_s: within(0.0, MAX_TIME_S) = 0.0
     """the condition must hold this long (timer: the time in the mode) [s]"""
 
     @model_validator(mode="after")
@@ -193,9 +204,9 @@ class Command(Strict):
 
     mode: str
     """the mode a time-tagged command holds (a name of fsw.sequence.modes)"""
-    start_s: NonNegative
+    start_s: within(0.0, MAX_TIME_S)
     """start of the commanded window, time since epoch [s]"""
-    end_s: PositiveFloat
+    end_s: within(0.0, MAX_TIME_S, low_excluded=True)
     """end of the commanded window, time since epoch [s]"""
 
     @model_validator(mode="after")

@@ -6,7 +6,9 @@
 import types
 import typing
 
+import annotated_types as at
 from pydantic import BaseModel
+from pydantic.fields import FieldInfo
 
 from adcskit.scenario.dispersions import Distribution
 from adcskit.scenario.required import required_paths
@@ -28,6 +30,35 @@ def _type_name(annotation) -> str:
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
         return f"table [{annotation.__name__}]"
     return getattr(annotation, "__name__", str(annotation)).replace("NoneType", "none")
+
+
+def _constraints(annotation) -> typing.Iterator[list]:
+    """The bounds (``Ge``, ``Gt``, ``Le``, ``Lt``) of each number type inside ``annotation``."""
+    args = typing.get_args(annotation)
+    if typing.get_origin(annotation) is typing.Annotated:
+        meta = [m for item in args[1:] for m in
+                (item.metadata if isinstance(item, FieldInfo) else [item])]
+        bounds = [m for m in meta if isinstance(m, at.Ge | at.Gt | at.Le | at.Lt)]
+        if bounds:
+            yield bounds
+        yield from _constraints(args[0])
+    else:
+        for arg in args:
+            yield from _constraints(arg)
+
+
+def _range(field) -> str:
+    """The field's range as written in its meaning, e.g. ``range: 0 < x <= 180``."""
+    texts = []
+    for bounds in [field.metadata] + list(_constraints(field.annotation)):
+        low = [f"{b.ge:g} <= " for b in bounds if isinstance(b, at.Ge)] + \
+            [f"{b.gt:g} < " for b in bounds if isinstance(b, at.Gt)]
+        high = [f" <= {b.le:g}" for b in bounds if isinstance(b, at.Le)] + \
+            [f" < {b.lt:g}" for b in bounds if isinstance(b, at.Lt)]
+        text = "".join(low[:1]) + "x" + "".join(high[:1])
+        if text != "x" and text not in texts:
+            texts.append(text)
+    return f" (range: {'; '.join(texts)})" if texts else ""
 
 
 def _default(field, path: str = "") -> str:
@@ -77,7 +108,7 @@ def reference() -> str:
             lines += [" ".join(doc.split()), ""]
         lines += ["| key | type | default | meaning |", "|---|---|---|---|"]
         for name, field in model.model_fields.items():
-            desc = " ".join((field.description or "").split())
+            desc = " ".join((field.description or "").split()) + _range(field)
             key = f"{path}.{name}" if path else name
             lines.append(f"| `{name}` | {_type_name(field.annotation)} | {_default(field, key)} | "
                          f"{desc} |")

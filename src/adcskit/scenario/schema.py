@@ -17,12 +17,23 @@ from pydantic import Field, field_validator, model_validator
 from adcskit.constants import MU_EARTH
 from adcskit.scenario.checks import CHECKS
 from adcskit.scenario.common import (
+    MAX_ANGLE_DEG,
+    MAX_DIPOLE_AM2,
+    MAX_LENGTH_M,
+    MAX_RATE_RAD_S,
+    MAX_TIME_S,
+    MIN_RATE_RAD_S,
+    Angle,
+    Direction,
     PositiveFloat,
     Strict,
     TimeRangeError,
     Vector3,
     parse_epoch,
+    positive,
     unit_quaternion,
+    vector3,
+    within,
 )
 from adcskit.scenario.common import is_multiple as _is_multiple
 from adcskit.scenario.dispersions import Distribution
@@ -30,21 +41,27 @@ from adcskit.scenario.flight_software import FlightSoftware
 from adcskit.scenario.hardware import Actuators, Geometry, Sensors
 from adcskit.scenario.tle import check_tle_line, parse_tle, require_tle
 
+MIN_INERTIA_KG_M2 = 1e-9  # a principal moment: a 1 g body of 1 mm
+MAX_INERTIA_KG_M2 = 1e9  # the International Space Station: about 1e8
+MAX_INERTIA_CONDITION = 1e6  # largest over least principal moment (a boom: about 1e2 to 1e3)
+
 
 class Spacecraft(Strict):
     inertia_kg_m2: list[list[float]] | Vector3 = Field(
-        description="inertia about the centre of mass in body axes: 3x3 matrix or its diagonal"
-    )
+        description="inertia about the centre of mass in body axes: 3x3 matrix or its diagonal; "
+        f"principal moments from {MIN_INERTIA_KG_M2:g} to {MAX_INERTIA_KG_M2:g} kg m^2, the "
+        f"largest at most {MAX_INERTIA_CONDITION:g} times the least")
     inertia_deployed_kg_m2: list[list[float]] | Vector3 | None = Field(
         None, description="inertia after deployment (Pareschi §4); none: no deployment")
-    deploy_time_s: Annotated[float, Field(ge=0)] | None = Field(
+    deploy_time_s: within(0.0, MAX_TIME_S) | None = Field(
         None, description="deploy at this time (otherwise on the flight software's mode flag)")
-    residual_dipole_am2: Vector3 = [0.0, 0.0, 0.0]
+    residual_dipole_am2: vector3(MAX_DIPOLE_AM2) = [0.0, 0.0, 0.0]
     """the spacecraft's own dipole, body axes [A m^2] (see environment.residual_dipole)"""
-    cg_m: Vector3 = Field([0.0, 0.0, 0.0], description="centre of mass from the geometric centre")
+    cg_m: vector3(MAX_LENGTH_M) = Field(
+        [0.0, 0.0, 0.0], description="centre of mass from the geometric centre")
     geometry: Geometry = Geometry()
     """the surfaces that drag and solar pressure act on"""
-    mass_kg: PositiveFloat | None = Field(
+    mass_kg: within(1e-3, 1e6) | None = Field(
         None, description="total mass [kg] (recorded with the results; the attitude loop does "
         "not need it)")
 
@@ -56,6 +73,9 @@ class Spacecraft(Strict):
         I = np.diag(v) if np.ndim(v) == 1 else np.asarray(v, float)
         if I.shape != (3, 3):
             raise ValueError(f"shape {I.shape}: expected a 3x3 matrix or 3 diagonal values")
+        if np.abs(I).max() > MAX_INERTIA_KG_M2:
+            raise ValueError(f"an element above {MAX_INERTIA_KG_M2:g}; expected a physical inertia "
+                             "in kg m^2")
         if not np.allclose(I, I.T, rtol=1e-12, atol=0):
             raise ValueError("not symmetric; expected a symmetric 3x3 matrix in kg m^2")
         ev = np.linalg.eigvalsh(I)
@@ -64,6 +84,10 @@ class Spacecraft(Strict):
                 f"eigenvalues {ev.tolist()} are not all positive; expected a positive-definite "
                 "matrix in kg m^2"
             )
+        if ev[0] < MIN_INERTIA_KG_M2 or ev[2] > MAX_INERTIA_CONDITION * ev[0]:
+            raise ValueError(
+                f"principal moments {ev.tolist()}: expected each at least {MIN_INERTIA_KG_M2:g} "
+                f"kg m^2 and the largest at most {MAX_INERTIA_CONDITION:g} times the least")
         if ev[0] + ev[1] < ev[2] * (1 - 1e-12):
             raise ValueError(
                 f"principal moments {ev.tolist()} break the triangle inequality "
@@ -86,11 +110,11 @@ class Orbit(Strict):
     """kepler: eccentricity, 0 <= e < 1"""
     inclination_deg: Annotated[float, Field(ge=0, le=180)] | None = None
     """kepler: inclination to the GCRS equator [deg]"""
-    raan_deg: float | None = None
+    raan_deg: Angle | None = None
     """kepler: right ascension of the ascending node [deg]"""
-    arg_perigee_deg: float | None = None
+    arg_perigee_deg: Angle | None = None
     """kepler: argument of perigee [deg]"""
-    true_anomaly_deg: float | None = None
+    true_anomaly_deg: Angle | None = None
     """kepler: true anomaly at epoch [deg]"""
 
     @field_validator("tle_line1", "tle_line2")
@@ -146,29 +170,29 @@ class Environment(Strict):
         "optical", description="optical: Pareschi eq. 12; reflectance: Giesselmann eq. 3.5")
     reflectance: Annotated[float, Field(ge=0, le=1)] | None = None
     """srp_model = reflectance: the reflectivity r of Gießelmann eq. 3.5"""
-    solar_flux_w_m2: PositiveFloat = 1361.0
+    solar_flux_w_m2: positive(1e5) = 1361.0
     """solar flux at 1 AU [W/m^2]"""
     shadow: Literal["cylindrical", "conical"] = "cylindrical"
     """Earth's shadow: cylindrical (umbra only) or conical (umbra and penumbra)"""
     atmosphere: Literal["exponential", "exponential-table", "nrlmsis"] = "exponential-table"
     """drag density: exponential (one layer), exponential-table (layers), nrlmsis (2.1)"""
-    exponential_rho0_kg_m3: PositiveFloat | None = Field(
+    exponential_rho0_kg_m3: positive(10.0) | None = Field(
         None, description="exponential: rho0 of rho = rho0 exp(-(h - h0) / H), required (the "
         "layer of the orbit's altitudes: Vallado 2013, Table 8-4, e.g. 1.585e-12 at 450 km)")
-    exponential_h0_km: Annotated[float, Field(ge=0)] | None = Field(
+    exponential_h0_km: within(0.0, 1e5) | None = Field(
         None, description="exponential: base altitude h0 [km], required")
-    exponential_scale_height_km: PositiveFloat | None = Field(
+    exponential_scale_height_km: within(0.1, 1e5) | None = Field(
         None, description="exponential: scale height H [km], required (Vallado 2013, Table 8-4: "
         "60.828 at 450 km)")
-    f107_sfu: PositiveFloat = Field(150.0, description="F10.7 of the previous day (nrlmsis)")
-    f107a_sfu: PositiveFloat = Field(150.0, description="81-day mean F10.7 (nrlmsis)")
+    f107_sfu: within(1.0, 1000.0) = Field(150.0, description="F10.7 of the previous day (nrlmsis)")
+    f107a_sfu: within(1.0, 1000.0) = Field(150.0, description="81-day mean F10.7 (nrlmsis)")
     ap: Annotated[float, Field(ge=0, le=400)] = Field(15.0, description="daily Ap (nrlmsis)")
 
 
 class Dynamics(Strict):
     kinematics: Literal["quaternion", "euler-312-313"] = "quaternion"
     """attitude state: a quaternion, or Euler angles switching 312/313 (Pareschi §5)"""
-    euler_switch_tolerance: Annotated[float, Field(gt=0, lt=0.7)] = Field(
+    euler_switch_tolerance: Annotated[float, Field(ge=0.01, lt=0.7)] = Field(
         0.1, description="switch 312 -> 313 when |cos theta| < tol, 313 -> 312 when |sin theta| "
         "< tol (Pareschi §5); below 0.7 so that the new set is never near its own singularity")
     wheel_gyroscopic: bool = Field(
@@ -177,11 +201,11 @@ class Dynamics(Strict):
 
 
 class Initial(Strict):
-    w_bn_body_rad_s: Vector3 = [0.0, 0.0, 0.0]
+    w_bn_body_rad_s: vector3(MAX_RATE_RAD_S) = [0.0, 0.0, 0.0]
     """initial body rate, body axes [rad/s] (w.r.t. the frame of relative_to)"""
     q_bn: Annotated[list[float], Field(min_length=4, max_length=4)] = [0.0, 0.0, 0.0, 1.0]
     """initial quaternion [q1, q2, q3, q4], scalar last (w.r.t. the frame of relative_to)"""
-    euler_312_deg: Vector3 | None = Field(
+    euler_312_deg: vector3(MAX_ANGLE_DEG) | None = Field(
         None, description="initial attitude as 312 angles (phi, theta, psi); replaces q_bn")
     relative_to: Literal["inertial", "compass1-orbit", "nadir-x-orbit"] = Field(
         "inertial", description="q_bn / euler_312_deg / w_bn_body_rad_s given w.r.t. this "
@@ -199,9 +223,9 @@ MAX_SEED = 2**63 - 1  # the loop's random keys take a signed 64-bit seed
 class Simulation(Strict):
     step_s: PositiveFloat = 0.1
     """integration step of the truth dynamics (RK4) [s]"""
-    duration_s: PositiveFloat | None = None
+    duration_s: positive(MAX_TIME_S) | None = None
     """run length [s] (or duration_orbits)"""
-    duration_orbits: PositiveFloat | None = None
+    duration_orbits: positive(1e6) | None = None
     """run length in orbital periods (or duration_s)"""
     log_interval_s: PositiveFloat = 1.0
     """interval of the logged samples in results.nc [s], a multiple of step_s"""
@@ -225,18 +249,18 @@ class Simulation(Strict):
 class Metrics(Strict):
     """What summary.json reports; pointing metrics need a target frame."""
 
-    detumble_threshold_rad_s: PositiveFloat = Field(
+    detumble_threshold_rad_s: within(MIN_RATE_RAD_S, MAX_RATE_RAD_S) = Field(
         0.005, description="detumbled once |w_bn| stays below this [rad/s] (the criterion of "
         "Gießelmann 2006, §7.2: a rate a controller can take over from)")
     target_frame: Literal["compass1-orbit", "nadir-x-orbit", "none"] | None = Field(
         None, description="attitude target: default compass1-orbit for magnetic-lqr, "
         "nadir-x-orbit for detumble-track, none otherwise")
-    boresight_body: Vector3 | None = Field(
+    boresight_body: Direction | None = Field(
         None, description="payload boresight, body axes, nominally nadir: default +b3 for "
         "compass1-orbit, +x_b for nadir-x-orbit")
-    settled_from_s: Annotated[float, Field(ge=0)] | None = Field(
+    settled_from_s: within(0.0, MAX_TIME_S) | None = Field(
         None, description="start of the settled window; default: the last half of the run")
-    pointing_requirement_deg: PositiveFloat = Field(
+    pointing_requirement_deg: within(1e-6, 180.0) = Field(
         1.0, description="pointing controllers: the boresight error a slew must reach and the "
         "requirement line of the pointing plot")
 
