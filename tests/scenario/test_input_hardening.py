@@ -4,6 +4,7 @@ naming the field; resources and numerics are checked before any work starts."""
 import math
 import tomllib
 
+import numpy as np
 import pytest
 
 from adcskit.scenario import ScenarioError, load_scenario, scenario_from_dict, to_toml
@@ -234,3 +235,40 @@ def test_tle_that_decays_during_the_run_is_refused():
     d["simulation"]["duration_s"] = 5 * 86400.0
     message = refused(d)
     assert message.startswith("orbit.tle_line1/2: SGP4 fails") and "decayed" in message
+
+
+@pytest.mark.parametrize("preset, path, value", [
+    ("cubesat-3u", "fsw.pointing.natural_frequency_rad_s", 1e300),  # Kp = 2 wn^2 I overflowed
+    ("cubesat-3u-mekf", "fsw.mekf.initial_attitude_sigma_deg", 1e300),
+    ("cubesat-3u-mekf", "fsw.mekf.initial_bias_sigma_deg_per_h", 1e300),
+    ("cubesat-3u-mekf", "sensors.gyro.bias_instability_deg_per_h", 1e300),  # OverflowError
+    ("cubesat-3u-mekf", "sensors.gyro.rrw_deg_per_h_per_sqrt_h", 1e300),
+    ("cubesat-3u-mekf", "fsw.mekf.reset_samples", 2**63),  # no int64 in the loop
+    ("cubesat-3u", "spacecraft.inertia_kg_m2", [1e-12, 1e-12, 1e-12]),  # least moment
+    ("cubesat-3u", "spacecraft.inertia_kg_m2", [1.0, 1.0, 1e-7]),  # condition 1e7
+])
+def test_values_that_crashed_the_build_are_refused_by_name(preset, path, value):
+    assert refused(edited(path, value, preset)).startswith(path)
+
+
+def test_bounds_at_the_stated_limits_load():
+    sc = scenario_from_dict(edited("fsw.mekf.reset_samples", 10**6, "cubesat-3u-mekf"))
+    assert sc.fsw.mekf.reset_samples == 10**6
+    assert refused(edited("fsw.mekf.reset_samples", 10**6 + 1, "cubesat-3u-mekf")).startswith(
+        "fsw.mekf.reset_samples = 1000001")
+    sc = scenario_from_dict(edited("fsw.pointing.natural_frequency_rad_s", 10.0, "cubesat-3u"))
+    assert sc.fsw.pointing.natural_frequency_rad_s == 10.0
+
+
+def test_rotor_inertia_per_wheel_builds_as_the_same_number_for_all():
+    from adcskit.component import LoopClock
+    from adcskit.fsw.detumble_track import DetumbleTrack
+
+    def wheel_inertia(value):
+        sc = scenario_from_dict(edited("actuators.wheels.rotor_inertia_kg_m2", value,
+                                       "microsat-mission"))
+        law = DetumbleTrack.from_config(sc.fsw.tracking, LoopClock.of(sc), sc)
+        return np.asarray(law.wheel_inertia).tolist()
+
+    assert wheel_inertia([6.3662e-3, 1e-3]) == [6.3662e-3, 1e-3]  # was a TypeError in build
+    assert wheel_inertia(6.3662e-3) == [6.3662e-3, 6.3662e-3]

@@ -104,7 +104,8 @@ class DetumbleTrack(Law):
             inertia=jnp.asarray(sc.spacecraft.inertia_deployed_kg_m2
                                 or sc.spacecraft.inertia_kg_m2),
             wheel_axes=jnp.asarray(wheels.axes if wheels else np.zeros((0, 3))),
-            wheel_inertia=jnp.full(len(wheels.axes), wheels.rotor_inertia_kg_m2) if wheels
+            wheel_inertia=jnp.asarray(np.broadcast_to(np.asarray(
+                wheels.rotor_inertia_kg_m2, float), len(wheels.axes))) if wheels
             else jnp.zeros(0),
             gyroscopic_compensation=trk.gyroscopic_compensation,
             use_wheels=trk.allocation == "magnetorquers-wheels", rate_source=trk.rate_source,
