@@ -127,6 +127,7 @@ def load_controller(spec: str):
     arguments), named by the user on the command line; ``ValueError`` in one line otherwise.
     A scenario file never names code: this is the only way code enters a run from the CLI."""
     import importlib
+    import inspect
 
     module_name, sep, attr = spec.partition(":")
     if not sep or not module_name or not attr:
@@ -138,7 +139,15 @@ def load_controller(spec: str):
     factory = getattr(module, attr, None)
     if not callable(factory):
         raise ValueError(f"--controller {spec!r}: {module_name} has no callable {attr!r}")
-    controller = factory()
+    if inspect.isbuiltin(factory):  # os:system, os:abort: no factory of a controller
+        raise ValueError(f"--controller {spec!r}: {attr} is a built-in function; expected a "
+                         "Python function or class that returns a controller")
+    try:
+        controller = factory()
+    except Exception as exc:
+        raise ValueError(f"--controller {spec!r}: calling {attr}() failed "
+                         f"({type(exc).__name__}: {exc}); expected a factory taking no "
+                         "arguments") from None
     try:
         return loop_controller(controller)
     except TypeError as exc:

@@ -27,6 +27,17 @@ def _finite(**options):
             _fail(f"--{name.replace('_', '-')} {value}: expected a finite number")
 
 
+MAX_ALTITUDE_KM = 1e6  # the Earth's sphere of influence: 0.9e6 km
+MAX_SIDE_M = 1e3
+
+
+def _at_most(**options):
+    """Refuse an option given (not None) above its limit: ``name=(value, limit)``."""
+    for name, (value, limit) in options.items():
+        if value is not None and value > limit:
+            _fail(f"--{name.replace('_', '-')} {value}: expected at most {limit:g}")
+
+
 def _plot_path(plot: Path | None) -> Path | None:
     """``--plot``'s folder must exist and be writable before the analysis runs."""
     if plot is not None:
@@ -336,6 +347,7 @@ def disturbance_budget_cmd(preset: str = PresetOpt, file: Path = FileOpt,
     from adcskit.design.sizing import box_max_projected_area_m2, disturbance_budget
 
     _finite(altitude_km=altitude_km or 1.0, side_m=side_m or 1.0)
+    _at_most(altitude_km=(altitude_km, MAX_ALTITUDE_KM), side_m=(side_m, MAX_SIDE_M))
     c = _optional_case(preset, file)
     sides = c.box_sides_m if c is not None else None
     altitude_km = altitude_km or (c.altitude_km if c is not None else 600.0)
@@ -367,6 +379,7 @@ def sun_coverage_cmd(preset: str = PresetOpt, file: Path = FileOpt,
     from adcskit.design.sizing import sun_coverage
 
     _finite(fov_half_deg=fov_deg or 1.0, altitude_km=altitude_km or 1.0)
+    _at_most(altitude_km=(altitude_km, MAX_ALTITUDE_KM))
     c = _optional_case(preset, file)
     fov_deg = fov_deg or (c.sun_fov_half_deg if c is not None else None) or 60.0
     altitude_km = altitude_km or (c.altitude_km if c is not None else 800.0)

@@ -70,7 +70,10 @@ def test_campaign_with_a_user_controller_equals_its_batch(user_module, tmp_path)
 
 @pytest.mark.parametrize("spec, words", [("nomodule", "expected package.module:factory"),
                                          ("no_such_module_xyz:make", "cannot import"),
-                                         ("json:no_such_factory", "no callable")])
+                                         ("json:no_such_factory", "no callable"),
+                                         ("os:system", "built-in function"),
+                                         ("math:sqrt", "built-in function"),
+                                         ("json:dumps", "calling dumps() failed (TypeError")])
 def test_bad_controller_spec_is_one_line(spec, words, tmp_path):
     res = CliRunner().invoke(app, ["run", "compass1-detumble-ideal", "--out", str(tmp_path),
                                    "--quiet", "--controller", spec])

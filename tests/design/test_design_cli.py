@@ -73,6 +73,9 @@ def test_table_output_reads_well():
     (["gg-stability", "--preset", "compass1", "--plot", "/no/such/folder/x.png"],
      "--plot '/no/such/folder/x.png': no folder"),
     (["disturbance-budget", "--altitude-km", "inf"], "--altitude-km inf"),
+    (["disturbance-budget", "--altitude-km", "1e300"], "--altitude-km 1e+300: expected at most"),
+    (["disturbance-budget", "--side-m", "1e300"], "--side-m 1e+300: expected at most"),
+    (["sun-coverage", "--altitude-km", "1e300"], "--altitude-km 1e+300: expected at most"),
     (["bdot-gain", "--preset", "compass1", "--file", "x.toml"], "not both"),
     (["pole-placement", "--preset", "microsat", "--poles", "nan,-0.1"], "finite poles"),
 ])
