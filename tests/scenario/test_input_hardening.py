@@ -251,13 +251,13 @@ def test_a_coil_coupling_that_is_not_3x3_is_refused(coupling, rows):
 
 
 @pytest.mark.parametrize("preset, path, value, expected", [
+    # a cutoff of 1e-300 (a "Singular matrix" in the filter design once) is below the field's
+    # own range; the discrete filter's bound below matters where the range allows more
     ("compass1-detumble-ideal", "fsw.bdot.cutoff_rad_s", 1e-300,
-     "fsw.bdot.cutoff_rad_s = 1e-300: a filter of order 1 at fsw.period_s = Ts = 0.5 s needs "
-     "(w_c Ts)^1 >= 1e-08; expected w_c >= 2e-08 rad/s"),
+     "fsw.bdot.cutoff_rad_s = 1e-300: Input should be greater than or equal to 0.000001"),
     ("microsat-mission", "fsw.detumble.derivative_cutoff_rad_s", 1e-300,
-     "fsw.detumble.derivative_cutoff_rad_s = 1e-300: a filter of order 1 at fsw.period_s = Ts = "
-     "0.0333333 s needs (w_c Ts)^1 >= 1e-08 and w_c < pi / Ts (Nyquist); expected "
-     "3e-07 <= w_c < 94.25 rad/s"),
+     "fsw.detumble.derivative_cutoff_rad_s = 1e-300: Input should be greater than or equal to "
+     "0.000001"),
     ("microsat-mission", "fsw.tracking.attitude_cutoff_rad_s", 1e-6,  # order 2: 3e-3 rad/s
      "fsw.tracking.attitude_cutoff_rad_s = 1e-06: a filter of order 2 at fsw.period_s = Ts = "
      "0.0333333 s needs (w_c Ts)^2 >= 1e-08 and w_c < pi / Ts (Nyquist); expected "
