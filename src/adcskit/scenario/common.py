@@ -218,7 +218,8 @@ def is_multiple(x: float, step: float) -> bool:
 def unit_quaternion(v: list) -> list:
     """A quaternion given to 1e-6 of unit norm, normalised (one already unit to the last bits
     is left as is, so that scenarios round-trip); ValueError otherwise."""
-    n = float(np.linalg.norm(v))
+    with np.errstate(over="ignore"):  # a component of 1e300: inf, refused below
+        n = float(np.linalg.norm(v))
     if abs(n - 1) > 1e-6:
         raise ValueError(f"norm {n:.9g}: expected a unit quaternion [q1, q2, q3, q4]")
     return [x / n for x in v] if abs(n - 1) > 1e-12 else list(v)
