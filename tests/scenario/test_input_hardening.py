@@ -234,3 +234,133 @@ def test_tle_that_decays_during_the_run_is_refused():
     d["simulation"]["duration_s"] = 5 * 86400.0
     message = refused(d)
     assert message.startswith("orbit.tle_line1/2: SGP4 fails") and "decayed" in message
+
+
+def _loads_without_blocking(source, fifo):
+    """``load_scenario(source)``'s ScenarioError message; fails (after releasing the reader
+    with a writer) if reading blocks on ``fifo``."""
+    import os
+    import threading
+
+    outcome = {}
+
+    def load():
+        try:
+            load_scenario(source)
+        except ScenarioError as exc:
+            outcome["message"] = str(exc)
+
+    reader = threading.Thread(target=load, daemon=True)
+    reader.start()
+    reader.join(5.0)
+    if reader.is_alive():  # blocked in open(): a writer lets it go on
+        os.close(os.open(fifo, os.O_WRONLY | os.O_NONBLOCK))
+        reader.join(5.0)
+        pytest.fail(f"reading {source} waited for a writer of {fifo}")
+    return outcome.get("message", "")
+
+
+def test_a_fifo_is_refused_without_waiting_for_a_writer(tmp_path):
+    import os
+
+    fifo = tmp_path / "fifo.toml"
+    os.mkfifo(fifo)
+    assert _loads_without_blocking(fifo, fifo) == (
+        f"scenario file {str(fifo)!r}: a FIFO, not a regular file; expected a TOML scenario "
+        "of a few kB")
+    (tmp_path / "child.toml").write_text('base = "fifo.toml"\n')
+    assert _loads_without_blocking(tmp_path / "child.toml", fifo).startswith(
+        "base = 'fifo.toml': ") and "a FIFO, not a regular file" in \
+        _loads_without_blocking(tmp_path / "child.toml", fifo)
+
+
+@pytest.mark.parametrize("name, kind", [("folder.toml", "a folder"),
+                                        ("/dev/null", "a character device")])
+def test_folders_and_devices_are_refused_as_scenarios(tmp_path, name, kind):
+    path = tmp_path / name
+    if name == "folder.toml":
+        path.mkdir()
+    with pytest.raises(ScenarioError, match=f"{kind}, not a regular file"):
+        load_scenario(path)
+
+
+def _refused_in_time(text: str, tmp_path, seconds: float = 1.0) -> str:
+    import time
+
+    path = tmp_path / "big.toml"
+    path.write_text(text)
+    t0 = time.perf_counter()
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(path)
+    assert time.perf_counter() - t0 < seconds
+    assert "\n" not in str(err.value)
+    return str(err.value)
+
+
+@pytest.mark.parametrize("text", [
+    "a" + ".a" * 99_999 + " = 1\n",  # 200 kB: minutes in tomllib (its cost is quadratic)
+    "[a" + ".a" * 99_999 + "]\n",
+    "x = { " + '"a" . ' * 20_000 + "a = 1 }\n",
+])
+def test_a_key_of_many_parts_is_refused_before_parsing(text, tmp_path):
+    from adcskit.scenario.loading import MAX_KEY_PARTS
+
+    message = _refused_in_time(text, tmp_path)
+    assert "line 1: key " in message and message.endswith(
+        f"parts; expected at most {MAX_KEY_PARTS}")
+
+
+def test_dots_in_strings_comments_and_numbers_are_no_key_parts(tmp_path):
+    from adcskit.scenario.loading import MAX_KEY_PARTS
+
+    dotted = ".".join(["a"] * (MAX_KEY_PARTS + 1))
+    path = tmp_path / "dots.toml"
+    path.write_text(f'base = "compass1-detumble-ideal"  # {dotted}\nname = "{dotted}"\n'
+                    f"description = '''\n{dotted}\n'''\n[initial]\n"
+                    "w_bn_body_rad_s = [0.01, 0.0125, 0.015]\n")
+    sc = load_scenario(path)
+    assert sc.name == dotted and sc.initial.w_bn_body_rad_s == [0.01, 0.0125, 0.015]
+
+
+@pytest.mark.parametrize("text, what", [
+    ("a = [" + "1," * 145_000 + "]\n", "an array of more than"),
+    ("a = {" + ", ".join(f"k{i} = 1" for i in range(20_000)) + "}\n",
+     "an inline table of more than"),
+])
+def test_an_array_of_many_items_is_refused_before_parsing(text, what, tmp_path):
+    from adcskit.scenario.loading import MAX_ARRAY_ITEMS
+
+    message = _refused_in_time(text, tmp_path)
+    assert f"line 1: {what} {MAX_ARRAY_ITEMS} items; expected at most" in message
+
+
+def test_the_error_of_a_long_array_is_found_in_linear_time():
+    import time
+
+    long = edited("spacecraft.inertia_kg_m2", [1.0] * 20_000)  # 20,001 errors: 40 s when
+    t0 = time.perf_counter()  # each was compared with all the others
+    message = refused(long)
+    assert time.perf_counter() - t0 < 3.0
+    assert message.startswith("spacecraft.inertia_kg_m2 = [1.0, 1.0") and \
+        message.endswith("at most 3 items after validation, not 20000")
+
+
+def _chain(tmp_path, files: int):
+    """``files`` scenario files, each the base of the one before, the last on a preset."""
+    for k in range(files):
+        base = f"f{k + 1}.toml" if k + 1 < files else "compass1-detumble-ideal"
+        (tmp_path / f"f{k}.toml").write_text(f'base = "{base}"\n')
+    return tmp_path / "f0.toml"
+
+
+def test_a_chain_of_bases_is_bounded(tmp_path):
+    from adcskit.scenario.loading import MAX_BASE_CHAIN
+
+    assert load_scenario(_chain(tmp_path, MAX_BASE_CHAIN)).name == "compass1-detumble-ideal"
+    for files in (MAX_BASE_CHAIN + 2, 3000):  # 3000: a RecursionError before
+        with pytest.raises(ScenarioError) as err:
+            load_scenario(_chain(tmp_path, files))
+        named_by = (tmp_path / f"f{MAX_BASE_CHAIN}.toml").resolve()
+        assert str(err.value) == (
+            f"base = 'f{MAX_BASE_CHAIN + 1}.toml': a chain of more than {MAX_BASE_CHAIN} bases;"
+            f" expected at most {MAX_BASE_CHAIN} (named in {named_by})")

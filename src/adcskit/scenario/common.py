@@ -96,9 +96,8 @@ def echo(value) -> str:
 def one_line(exc: ValidationError, model: type[BaseModel] | None = None, prefix: str = "") -> str:
     """The first error of ``exc`` as one line: field, value, expectation."""
     errors = exc.errors()
-    mismatch = [e for e in errors if e["type"].endswith("_type") or e["type"] == "literal_error"]
     err = next((e for e in errors if e["type"] == "extra_forbidden"), None) or \
-        next((e for e in errors if e not in mismatch), errors[0])  # a union: the closest member
+        next((e for e in errors if not _is_mismatch(e)), errors[0])  # a union: the closest member
     loc = [str(x) for x in err["loc"] if not _is_type_tag(x)]
     field = ".".join(([prefix] if prefix else []) + loc) or "scenario"
     value = err.get("input")
@@ -113,6 +112,11 @@ def one_line(exc: ValidationError, model: type[BaseModel] | None = None, prefix:
     if isinstance(value, dict):  # a whole table failed a cross-field check
         return f"{field}: {msg}"
     return f"{field} = {echo(value)}: {msg}"
+
+
+def _is_mismatch(err) -> bool:
+    """A value of the wrong type or literal (in a union: a member the value is not)."""
+    return err["type"].endswith("_type") or err["type"] == "literal_error"
 
 
 _TYPE_NAMES = {"float", "int", "str", "bool", "list", "dict", "none", "tuple"}

@@ -5,19 +5,35 @@ A scenario may start from a preset or another file: ``base = "compass1-lqr-reduc
 resolved the same way) and the file's tables replace its values key by key.
 
 Every failure becomes a ``ScenarioError`` whose message is one line naming the field, the
-value and what was expected.
+value and what was expected. What could make the loading itself wait or work without end is
+refused first: a file that is not a regular file (a FIFO, a device), one over MAX_FILE_BYTES,
+keys, nesting and arrays past the bounds below (before the text is parsed), a chain of more
+than MAX_BASE_CHAIN bases.
 """
 
+import os
+import re
+import stat
 import tomllib
 from importlib import resources
 from pathlib import Path
+from typing import BinaryIO
 
 from pydantic import BaseModel, ValidationError
 
-from adcskit.scenario.common import ScenarioError, one_line
+from adcskit.scenario.common import ScenarioError, echo, one_line
 from adcskit.scenario.schema import Scenario
 
 MAX_FILE_BYTES = 1 << 20  # a scenario file is a few kB; larger is not a scenario
+# Bounds checked in the text before it is parsed, each far above any scenario, so that no file
+# under MAX_FILE_BYTES makes tomllib work for seconds:
+MAX_KEY_PARTS = 16  # the schema's deepest key has 4 parts; tomllib's time grows with the
+# square of a key's parts (a 100,000-part key: minutes)
+MAX_NESTING = 16  # a scenario nests arrays and inline tables at most 4 deep (a matrix in a
+# table in a list); tomllib recurses once a level
+MAX_ARRAY_ITEMS = 10_000  # the longest arrays of a scenario (facets, commands) have tens of
+# items; a 145,000-item array took seconds to parse and to refuse
+MAX_BASE_CHAIN = 32  # bases below a scenario (a preset on a file on a file: 3)
 
 
 def preset_names() -> list[str]:
@@ -52,10 +68,11 @@ def read_text_file(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES,
                    expected: str = "a TOML scenario of a few kB") -> str:
     """The UTF-8 text of ``path``, at most ``max_bytes`` read; a ScenarioError otherwise."""
     try:
-        with open(path, "rb") as f:
+        with open_regular(path) as f:
             raw = f.read(max_bytes + 1)
     except OSError as exc:
-        raise ScenarioError(f"{what} {str(path)!r}: {exc.strerror}") from None
+        raise ScenarioError(f"{what} {str(path)!r}: {exc.strerror}; expected {expected}") \
+            from None
     if len(raw) > max_bytes:
         raise ScenarioError(f"{what} {str(path)!r}: larger than {max_bytes} bytes; expected "
                             f"{expected}")
@@ -66,14 +83,79 @@ def read_text_file(path: Path, what: str, max_bytes: int = MAX_FILE_BYTES,
                             f"{expected}") from None
 
 
+_IRREGULAR = {stat.S_ISDIR: "a folder", stat.S_ISFIFO: "a FIFO", stat.S_ISSOCK: "a socket",
+              stat.S_ISCHR: "a character device", stat.S_ISBLK: "a block device"}
+
+
+def open_regular(path: "str | Path") -> BinaryIO:
+    """``path`` opened for reading in binary; an OSError whose ``strerror`` says what it is
+    if it is not a regular file (a FIFO would wait for a writer, a device never end). Checked
+    before the file is opened, and again on the open file (opened without waiting), in case it
+    was replaced between."""
+    def refuse_irregular(mode: int) -> None:
+        for is_kind, kind in _IRREGULAR.items():
+            if is_kind(mode):
+                raise OSError(0, f"{kind}, not a regular file")
+
+    refuse_irregular(os.stat(path).st_mode)
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+    f = os.fdopen(fd, "rb")
+    try:
+        refuse_irregular(os.fstat(fd).st_mode)
+    except OSError:
+        f.close()
+        raise
+    return f
+
+
+_BARE = r"[A-Za-z0-9_-]+"
+_QUOTED = r'"(?:[^"\\\n]|\\.)*"?|\'[^\'\n]*\'?'  # unterminated: to the line's end
+_KEY_PART = re.compile(f"{_BARE}|{_QUOTED}")
+_TOKENS = re.compile(  # the tokens that the bounds count; multi-line strings and comments skipped
+    r'"""(?:[^\\]|\\.)*?(?:"{3,5}|\Z)|\'\'\'.*?(?:\'{3,5}|\Z)|#[^\n]*'
+    rf"|(?P<key>(?:{_BARE}|{_QUOTED})(?:[ \t]*\.[ \t]*(?:{_BARE}|{_QUOTED}))*)"
+    r"|(?P<open>[\[{])|(?P<close>[\]}])|(?P<comma>,)", re.S)
+
+
+def check_toml_bounds(text: str, origin: str) -> None:
+    """Refuse, before parsing, a key of more than MAX_KEY_PARTS parts, arrays and inline
+    tables nested more than MAX_NESTING deep or with more than MAX_ARRAY_ITEMS items (a key
+    token also matches values and quoted strings: a dot inside a string or a number is no
+    part)."""
+    def refuse(match, problem: str, limit: int):
+        line = text.count("\n", 0, match.start()) + 1
+        raise ScenarioError(f"{origin}: line {line}: {problem}; expected at most {limit}")
+
+    open_items: list[list] = []  # [opening token, items so far] of each open bracket
+    for match in _TOKENS.finditer(text):
+        kind = match.lastgroup
+        if kind == "key":
+            key = match.group()
+            if key.count(".") >= MAX_KEY_PARTS and \
+                    (parts := len(_KEY_PART.findall(key))) > MAX_KEY_PARTS:
+                refuse(match, f"key {echo(key)} has {parts} parts", MAX_KEY_PARTS)
+        elif kind == "open":
+            open_items.append([match, 1])
+            if len(open_items) > MAX_NESTING:
+                refuse(match, f"arrays or tables nested more than {MAX_NESTING} deep",
+                       MAX_NESTING)
+        elif kind == "close" and open_items:
+            open_items.pop()
+        elif kind == "comma" and open_items:
+            opening = open_items[-1]
+            opening[1] += 1
+            if opening[1] > MAX_ARRAY_ITEMS:
+                what = "an array" if opening[0].group() == "[" else "an inline table"
+                refuse(opening[0], f"{what} of more than {MAX_ARRAY_ITEMS} items",
+                       MAX_ARRAY_ITEMS)
+
+
 def _parse(text: str, origin: str) -> dict:
+    check_toml_bounds(text, origin)
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{origin}: invalid TOML: {str(exc).splitlines()[0]}") from None
-    except RecursionError:
-        raise ScenarioError(f"{origin}: arrays or tables nested too deeply; expected at most "
-                            "a 3x6 matrix") from None
 
 
 def _resolve_base(data: dict, folder: Path | None = None, chain: tuple[str, ...] = ()) -> dict:
@@ -90,7 +172,7 @@ def _resolve_base(data: dict, folder: Path | None = None, chain: tuple[str, ...]
     elif base.endswith(".toml"):
         path = (folder or Path.cwd()) / base
         key, origin, parent_folder = str(path.resolve()), base, path.resolve().parent
-        if not path.is_file():
+        if not path.exists():
             raise ScenarioError(f"base = {base!r}: No such file ({path}); expected a TOML "
                                 "file relative to the file that names it")
         text = read_text_file(path, f"base = {base!r}:")
@@ -100,6 +182,9 @@ def _resolve_base(data: dict, folder: Path | None = None, chain: tuple[str, ...]
     if key in chain:
         raise ScenarioError(f"base = {base!r}: scenarios name each other in a cycle "
                             + " -> ".join(chain + (key,)))
+    if len(chain) == MAX_BASE_CHAIN:
+        raise ScenarioError(f"base = {base!r}: a chain of more than {MAX_BASE_CHAIN} bases; "
+                            f"expected at most {MAX_BASE_CHAIN} (named in {chain[-1]})")
     parent = _resolve_base(_parse(text, origin), parent_folder, chain + (key,))
     return _merge(parent, data)
 
