@@ -22,3 +22,9 @@ def test_validate_help_lists_every_row_id():
     assert proc.returncode == 0
     text = " ".join(proc.stdout.split())
     assert all(f" {r.id}," in text or f" {r.id} " in text for r in ROWS)
+
+
+def test_campaign_help_says_how_the_workers_are_capped():
+    proc = _run("adcskit", "campaign", "--help")
+    assert proc.returncode == 0
+    assert "at most one a chunk and one a core" in " ".join(proc.stdout.split())

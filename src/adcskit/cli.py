@@ -180,7 +180,8 @@ def campaign(
                                  help="local, dask (a LocalCluster) or dask://HOST:PORT"),
     resume: bool = typer.Option(False, "--resume", help="continue the campaign in OUT"),
     workers: int = typer.Option(None, "--workers", "-j",
-                                help="local executor: processes (default: the CPU count)"),
+                                help="local executor: processes, at most one a chunk and one "
+                                "a core (default: one a core)"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar or table"),
     controller: str = typer.Option(
         None, "--controller", help="package.module:factory of your own controller (an "
@@ -190,7 +191,6 @@ def campaign(
     noise). Writes OUT/campaign.nc (per-run metrics, decimated histories; rewritten
     atomically as chunks finish), OUT/summary.json (p50/p95/p99/max, failed seeds),
     plots and report.html. A killed campaign continues with --resume."""
-    import os
     import time
 
     from rich.console import Console
@@ -205,6 +205,7 @@ def campaign(
     from rich.table import Table
 
     from adcskit.campaign import CampaignError, run_campaign
+    from adcskit.campaign.runner import available_cores
     from adcskit.results.dataset import OutputError
     from adcskit.scenario import ScenarioError
 
@@ -231,7 +232,7 @@ def campaign(
     try:
         summ = run_campaign(sc, runs, out, chunk=chunk, executor=executor, resume=resume,
                             progress=progress,
-                            workers=(os.cpu_count() or 1) if workers is None else workers,
+                            workers=available_cores() if workers is None else workers,
                             controller=controller)
     except (CampaignError, ScenarioError, OutputError) as exc:
         refused = str(exc)

@@ -333,6 +333,38 @@ def test_garbage_record_is_refused_in_one_line(tmp_path):
     assert "\n" not in str(err.value)
 
 
+def test_a_fifo_record_is_refused_without_waiting_for_a_writer(tmp_path):
+    import threading
+
+    os.mkfifo(tmp_path / "campaign.json")
+    outcome = []
+    resume = threading.Thread(daemon=True, target=lambda: outcome.append(pytest.raises(
+        CampaignError, run_campaign, scenario(), 6, tmp_path, chunk=6, resume=True)))
+    resume.start()
+    resume.join(10.0)
+    if resume.is_alive():
+        os.close(os.open(tmp_path / "campaign.json", os.O_WRONLY | os.O_NONBLOCK))
+        resume.join(10.0)
+        pytest.fail("--resume waited for a writer of campaign.json")
+    assert "is not a campaign record (a FIFO, not a regular file)" in str(outcome[0].value)
+
+
+@pytest.mark.parametrize("workers", [3, 100_000])
+def test_local_workers_are_capped_at_the_chunks_and_the_cores(tmp_path, monkeypatch, workers):
+    from adcskit.campaign import runner
+
+    class Started(Exception):
+        pass
+
+    def executor_map(executor, workers):
+        raise Started(workers)  # no chunk needs to run
+
+    monkeypatch.setattr(runner, "executor_map", executor_map)
+    with pytest.raises(Started) as started:
+        run_campaign(scenario(), 4, tmp_path, chunk=2, workers=workers)
+    assert started.value.args == (min(2, len(os.sched_getaffinity(0))),)  # 2 chunks
+
+
 def test_a_second_campaign_into_the_same_folder_is_refused(tmp_path):
     import fcntl
 

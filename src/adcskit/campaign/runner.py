@@ -187,6 +187,13 @@ class CampaignError(ValueError):
     """A campaign that cannot start or resume; the message says why and what to do."""
 
 
+def available_cores() -> int:
+    """The cores this process may run on (its affinity set where the system has one)."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
+
+
 @contextlib.contextmanager
 def _local(workers: int = 1):
     """Chunks in this process, or in ``workers`` processes (one chunk each at a time) that
@@ -303,12 +310,10 @@ def _dask(address: str | None, tasks) -> Iterator:
     except ImportError:
         raise CampaignError("--executor dask needs the optional extra: pip install "
                             "'adcskit[dask]'") from None
-    import os
-
     cluster = None
-    if address is None:
-        cluster = LocalCluster(n_workers=os.cpu_count() or 1, threads_per_worker=1,
-                               processes=True, dashboard_address=None)
+    if address is None:  # one worker a core, at most one a chunk
+        cluster = LocalCluster(n_workers=max(1, min(len(tasks), available_cores())),
+                               threads_per_worker=1, processes=True, dashboard_address=None)
     try:
         client = Client(cluster if cluster is not None else address, timeout="10s")
     except (OSError, TimeoutError) as exc:
@@ -345,7 +350,8 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
                  workers: int = 1, controller: str | None = None) -> dict:
     """Run the campaign into ``out``; returns the summary (also written as summary.json).
 
-    ``workers``: processes of the local executor. ``progress(done_runs, total_runs)`` is
+    ``workers``: processes of the local executor, at most one a chunk to run and one a core
+    (``available_cores``). ``progress(done_runs, total_runs)`` is
     called after each chunk. ``controller``: ``package.module:factory`` of a user's
     controller (``adcskit.Controller``) replacing the scenario's ``[fsw]``."""
     from adcskit.scenario import load_scenario, to_toml
@@ -386,7 +392,8 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
                                                seed0 + min(runs, (k + 1) * chunk))), controller)
                  for k in range(n_chunks)]
         todo = [t for t in tasks if not _chunk_is_sound(out, manifest, t)]
-        with executor_map(executor, workers if todo else 1) as run_tasks:
+        with executor_map(executor, max(1, min(workers, len(todo), available_cores()))) \
+                as run_tasks:
             results = run_tasks(todo)  # the local workers start on the first chunks
             # meanwhile: the check that every draw is valid, finished before the first chunk
             # is written, and the report's import (matplotlib, ~0.5 s)
@@ -549,13 +556,17 @@ def _manifest(out: Path, wanted: dict, resume: bool) -> dict:
     if not resume:
         raise CampaignError(f"{out} holds a campaign already; expected --resume to "
                             "continue it, or another --out")
+    from adcskit.scenario.loading import open_regular
+
     try:
-        previous = json.loads(path.read_text())
+        with open_regular(path) as f:  # a FIFO would wait for a writer
+            previous = json.load(f)
         if not isinstance(previous.get("chunks"), dict):
             raise ValueError("no chunks table")
-    except (ValueError, UnicodeDecodeError, AttributeError) as exc:
-        raise CampaignError(f"--resume: {path} is not a campaign record ({exc}); expected the "
-                            "campaign.json adcskit wrote, or another --out") from None
+    except (OSError, ValueError, UnicodeDecodeError, AttributeError) as exc:
+        cause = exc.strerror if isinstance(exc, OSError) else exc
+        raise CampaignError(f"--resume: {path} is not a campaign record ({cause}); expected "
+                            "the campaign.json adcskit wrote, or another --out") from None
     for key in ("format", "scenario_sha256", "runs", "chunk", "seed0", "controller"):
         if previous.get(key) != wanted[key]:
             shown = "the scenario" if key == "scenario_sha256" else \
