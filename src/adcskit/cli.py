@@ -65,14 +65,17 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
 warnings.showwarning = _one_line_warning
 
 
-def _output_dir(out: Path) -> Path:
-    """``out`` checked writable before any work starts (exit 2 in one line otherwise)."""
+def _run_dir(out: Path) -> Path:
+    """``out`` checked writable and no campaign's before any work starts (exit 2 in one line
+    otherwise)."""
+    from adcskit.report.run_report import check_run_folder
     from adcskit.results.dataset import OutputError, check_output_dir
 
     try:
-        return check_output_dir(out)
+        check_run_folder(check_output_dir(out))
     except OutputError as exc:
         _fail(str(exc))
+    return out
 
 
 def _load(source: str):
@@ -95,7 +98,8 @@ def run(
         "adcskit.Controller), replacing the scenario's [fsw]"),
 ):
     """Run a scenario: writes results.nc (NetCDF), summary.json (metrics), PNG plots and a
-    self-contained report.html into OUT. Dispersions, if any, are drawn from --seed."""
+    self-contained report.html into OUT. Dispersions, if any, are drawn from --seed. An
+    earlier run's files in OUT are replaced; a campaign's folder is refused."""
     import json
     import time
 
@@ -113,7 +117,7 @@ def run(
         user_controller = None if controller is None else load_controller(controller)
     except ValueError as exc:  # an impossible dispersion, a seed outside the keys, a controller
         _fail(str(exc))
-    _output_dir(out)
+    _run_dir(out)
     t0 = time.perf_counter()
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
                   TextColumn("{task.completed}/{task.total} segments"), TimeRemainingColumn(),
@@ -189,7 +193,9 @@ def campaign(
     """Monte Carlo campaign: run i has the seed simulation.seed + i (its dispersions and
     noise). Writes OUT/campaign.nc (per-run metrics, decimated histories; rewritten
     atomically as chunks finish), OUT/summary.json (p50/p95/p99/max, failed seeds),
-    plots and report.html. A killed campaign continues with --resume."""
+    plots and report.html. A killed campaign continues with --resume. OUT may not hold
+    the files of an `adcskit run` (results.nc, its plots): they are refused, never mixed in
+    or removed."""
     import os
     import time
 

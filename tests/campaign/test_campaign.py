@@ -280,8 +280,11 @@ def test_draws_beyond_the_step_are_refused_before_any_chunk(tmp_path, workers):
                                         "apply": "set"}}
     with pytest.raises(ScenarioError, match="100 draws in a row.*rad per step"):
         run_campaign(scenario(**wild), 8, tmp_path, chunk=4, workers=workers)
-    assert not list((tmp_path / "chunks").glob("*.nc"))
+    # no campaign.json (it blocked the corrected start: "holds a campaign already"), no chunks/
+    assert [p.name for p in tmp_path.iterdir()] == ["campaign.lock"]
     assert not multiprocessing.active_children()
+    if workers == 1:  # the corrected campaign starts in the same folder
+        assert run_campaign(scenario(), 2, tmp_path, chunk=2)["runs"] == 2
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="a thread's own priority")
@@ -459,3 +462,92 @@ def test_chunks_of_one_shape_compile_once():
     assert len(simulate.PROGRAMS.programs) == compiled
     simulate_chunk(toml, list(range(14, 23)))
     assert len(simulate.PROGRAMS.programs) == compiled + 1
+
+
+def test_a_campaign_into_a_runs_folder_is_refused_before_work(tmp_path):
+    """A campaign would leave an earlier run's results.nc and plots beside its own files:
+    refused (never removed: they are another command's results), before anything is
+    written."""
+    from adcskit.results.dataset import OutputError
+
+    for name in ("results.nc", "rates.png", "summary.json"):
+        (tmp_path / name).write_text("the run's")
+    with pytest.raises(OutputError, match=rf"^--out '{tmp_path}' holds a run of adcskit run "
+                       r"\(results.nc, rates.png\); expected another folder"):
+        run_campaign(scenario(), 2, tmp_path, chunk=2)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rates.png", "results.nc",
+                                                          "summary.json"]
+
+
+@pytest.mark.parametrize("name", ["chunks", "campaign.lock", "campaign.json"])
+def test_a_link_where_the_campaign_writes_is_refused_in_one_line(tmp_path, name):
+    """A planted chunks/ link took the chunks out of --out; a linked lock was a raw OSError."""
+    out, elsewhere = tmp_path / "out", tmp_path / "elsewhere"
+    out.mkdir()
+    if name == "chunks":
+        elsewhere.mkdir()
+    else:
+        elsewhere.write_text("keep me")
+    (out / name).symlink_to(elsewhere)
+    with pytest.raises(CampaignError, match=rf"^{out / name}: .*a symbolic link") as err:
+        run_campaign(scenario(), 2, out, chunk=2)
+    assert "\n" not in str(err.value)
+    assert (not list(elsewhere.iterdir())) if name == "chunks" else \
+        elsewhere.read_text() == "keep me"
+
+
+def test_campaign_plots_are_written_atomically(reference, tmp_path, monkeypatch):
+    """A plot that fails half-way leaves the previous one whole, and no temporary file."""
+    from adcskit.campaign import report
+
+    def half_written(ds, path):
+        path.write_bytes(b"half a png")
+        raise OSError(5, "Input/output error")
+
+    (tmp_path / "envelopes.png").write_bytes(b"the previous plot")
+    monkeypatch.setattr(report, "plot_envelopes", half_written)
+    with pytest.raises(OSError, match="Input/output error"):
+        report.write_campaign_report(load(reference[0]), reference[1], "", tmp_path)
+    assert (tmp_path / "envelopes.png").read_bytes() == b"the previous plot"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["envelopes.png", "metrics.png"]
+
+
+def test_a_full_disk_ends_in_one_line_and_the_campaign_resumes(reference, tmp_path,
+                                                               monkeypatch):
+    """No space left at the second chunk: one line naming the file (exit 2), the first chunk
+    intact and recorded, no temporary file; the temporaries a killed campaign left are
+    removed, only those; the resume computes the rest, bit for bit the uninterrupted runs."""
+    import errno
+    from pathlib import Path
+
+    from typer.testing import CliRunner
+
+    from adcskit.cli import app
+    from adcskit.scenario import to_toml
+
+    toml, out = tmp_path / "s.toml", tmp_path / "out"
+    toml.write_text(to_toml(scenario()))
+    (out / "chunks").mkdir(parents=True)
+    stale = [out / ".campaign.nc.abcdefgh.part.nc", out / "chunks/.chunk-00002.nc.x1.part.nc"]
+    foreign = [out / ".notes.txt.part", out / ".results.nc.abcdefgh.part.nc"]
+    for path in stale + foreign:
+        path.write_text("")
+    write_bytes = Path.write_bytes
+
+    def full_at_the_second_chunk(self, data):
+        if self.name.startswith(".chunk-00001.nc."):
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(self))
+        return write_bytes(self, data)
+
+    monkeypatch.setattr(Path, "write_bytes", full_at_the_second_chunk)
+    result = CliRunner().invoke(app, ["campaign", str(toml), "--runs", "6", "--chunk", "2",
+                                      "--out", str(out), "-q", "-j", "1"])
+    assert result.exit_code == 2, result.output
+    assert result.output == f"error: {out}/chunks/chunk-00001.nc: no space left on device\n"
+    assert sorted(p.name for p in (out / "chunks").iterdir()) == ["chunk-00000.nc"]
+    assert list(json.loads((out / "campaign.json").read_text())["chunks"]) == ["chunk-00000.nc"]
+    assert sorted(out.glob(".*")) == sorted(foreign)
+    monkeypatch.undo()
+    resumed = run_campaign(scenario(), 6, out, chunk=2, resume=True)
+    assert resumed["runs_computed_this_session"] == 4
+    assert_same_runs(load(reference[0]), load(out))

@@ -116,11 +116,79 @@ def test_a_full_disk_is_one_line_and_leaves_no_temporary_file(tmp_path, monkeypa
     from adcskit.results import dataset
     from adcskit.results.dataset import OutputError, atomic_path
 
-    with pytest.raises(OutputError, match="no space left"):
+    with pytest.raises(OutputError, match="x.nc: no space left on device"):
         with atomic_path(tmp_path / "x.nc"):
             raise OSError(errno.ENOSPC, "No space left on device")
     assert not list(tmp_path.iterdir())
     monkeypatch.setattr(dataset.shutil, "disk_usage", lambda p: type("U", (), {"free": 10})())
     with pytest.raises(OutputError, match="MiB free; expected at least"):
         dataset.write_netcdf(xr.Dataset({"a": ("t", np.zeros(1000))}), tmp_path / "y.nc")
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("held", ["campaign.json", "chunks", "campaign.nc", "lock"])
+def test_a_run_into_a_campaigns_folder_is_refused_before_work(tmp_path, held):
+    """A run would overwrite a campaign's summary.json and report.html: refused in one line,
+    a finished campaign by its files and a running one by its held lock."""
+    import fcntl
+
+    from typer.testing import CliRunner
+
+    from adcskit.cli import app
+
+    (tmp_path / "summary.json").write_text("the campaign's")
+    if held == "chunks":
+        (tmp_path / "chunks").mkdir()
+    elif held != "lock":
+        (tmp_path / held).write_text("")
+    with open(tmp_path / "campaign.lock", "w") as lock:
+        if held == "lock":
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        result = CliRunner().invoke(app, ["run", "compass1-detumble-ideal", "--out",
+                                          str(tmp_path), "-q"])
+    assert result.exit_code == 2 and result.output.count("\n") == 1, result.output
+    shown = {"chunks": "(chunks/)", "lock": "campaign.lock is held"}.get(held, f"({held})")
+    assert result.output.startswith(f"error: --out '{tmp_path}'") and shown in result.output
+    assert (tmp_path / "summary.json").read_text() == "the campaign's"
+
+
+def test_a_run_removes_only_its_own_temporary_files(free_runs, tmp_path):
+    """A killed run's temporaries (.NAME.XXXXXXXX.part.EXT of its own files) go; another's
+    file of a like name stays."""
+    ds, sc = free_runs[0.1]
+    stale = [tmp_path / ".results.nc.k3j4h2a1.part.nc", tmp_path / ".rates.png.abcdefgh.part.png"]
+    foreign = [tmp_path / ".notes.txt.part", tmp_path / ".campaign.nc.abcdefgh.part.nc"]
+    for path in stale + foreign:
+        path.write_text("")
+    write_run(ds, sc, summary(ds, sc), tmp_path)
+    assert not any(p.exists() for p in stale) and all(p.exists() for p in foreign)
+
+
+HDF5_WRITE_FAILS = """
+import resource, signal, sys
+import numpy as np, xarray as xr
+from adcskit.results.dataset import OutputError, write_netcdf
+
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit fails with EFBIG
+resource.setrlimit(resource.RLIMIT_FSIZE, (50_000, resource.RLIM_INFINITY))
+try:
+    write_netcdf(xr.Dataset({"a": ("t", np.arange(100_000.0))}), sys.argv[1])
+except OutputError as exc:
+    print(exc)
+"""
+
+
+def test_a_write_that_fails_inside_the_file_is_one_line_not_a_crash(tmp_path):
+    """A NetCDF write that fails part-way (a full disk; here the file-size limit, a real
+    failed write(2)) was an h5py traceback and then a segmentation fault, when h5netcdf's
+    __del__ flushed the HDF5 file whose close had failed: one OutputError naming the file,
+    and no temporary file left."""
+    import subprocess
+    import sys
+
+    target = tmp_path / "x.nc"
+    proc = subprocess.run([sys.executable, "-c", HDF5_WRITE_FAILS, str(target)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, (proc.returncode, proc.stderr[-2000:])
+    assert proc.stdout == f"{target}: file too large\n"
     assert not list(tmp_path.iterdir())

@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from adcskit.report.html import write_report  # noqa: E402
-from adcskit.results.dataset import label_from_name  # noqa: E402
+from adcskit.results.dataset import atomic_path, label_from_name  # noqa: E402
 
 KEY_METRICS = ("detumble_time_s", "final_body_rate_rad_s", "nadir_error_deg_max",
                "nadir_error_deg_mean", "mode_switch_first_s", "charge_consumed_c",
@@ -27,12 +27,16 @@ def _fixed_margins(fig, rows: int, cols: int, top_in: float = 0.35, gap_in: floa
                         top=1 - top_in / height, hspace=gap_in / ax_h, wspace=wgap / ax_w)
 
 
-def plot_metric_distributions(ds, path) -> bool:
+def reached_metrics(ds) -> list[str]:
+    """The key metrics some run that did not fail reached."""
     ok = ~ds["failed"].values.astype(bool)
-    names = [n for n in KEY_METRICS if n in ds and np.isfinite(ds[n].values[ok]).any()]
+    return [n for n in KEY_METRICS if n in ds and np.isfinite(ds[n].values[ok]).any()]
+
+
+def plot_metric_distributions(ds, path) -> None:
+    ok = ~ds["failed"].values.astype(bool)
+    names = reached_metrics(ds)
     unreached = [n for n in KEY_METRICS if n in ds and n not in names]
-    if not names:
-        return False
     fig, axes = plt.subplots(len(names), 2, figsize=(10, 2.6 * len(names)), squeeze=False)
     _fixed_margins(fig, len(names), 2, top_in=0.7 if unreached else 0.35)
     for (ax_h, ax_c), name in zip(axes, names, strict=True):
@@ -59,7 +63,6 @@ def plot_metric_distributions(ds, path) -> bool:
     axes[0, 1].set_title("empirical CDFs")
     fig.savefig(path, dpi=100)
     plt.close(fig)
-    return True
 
 
 def plot_envelopes(ds, path) -> None:
@@ -97,13 +100,14 @@ def _metric_row(stats: dict) -> str:
 
 
 def write_campaign_report(ds, summary: dict, scenario_toml: str, out: Path) -> None:
-    for name in ("metrics.png", "envelopes.png"):  # never a stale plot, never through a link
-        (out / name).unlink(missing_ok=True)
-    images = []
-    if plot_metric_distributions(ds, out / "metrics.png"):
-        images.append(out / "metrics.png")
-    plot_envelopes(ds, out / "envelopes.png")
-    images.append(out / "envelopes.png")
+    plots = {"metrics.png": plot_metric_distributions} if reached_metrics(ds) else {}
+    plots["envelopes.png"] = plot_envelopes
+    if "metrics.png" not in plots:  # never a stale plot
+        (out / "metrics.png").unlink(missing_ok=True)
+    for name, plot in plots.items():
+        with atomic_path(out / name) as tmp:  # never a half-written plot, never through a link
+            plot(ds, tmp)
+    images = [out / name for name in plots]
     table = {"runs": summary["runs"], "failed": summary["failed"],
              "failed_seeds": summary["failed_seeds"],
              **{label_from_name(name): _metric_row(stats)

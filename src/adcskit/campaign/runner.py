@@ -10,11 +10,14 @@ file rewritten after every chunk would cost the campaign time quadratic in its c
 crash loses at most the chunks in flight, and ``--resume`` computes only the missing ones.
 
 ``DIR/campaign.json`` records the campaign (scenario, its SHA-256, runs, chunk, first seed) and
-the SHA-256 of every finished chunk. A resume with other parameters is refused; a chunk whose
-bytes, seeds, scenario or history length do not match the record is computed again. A lock
-(``DIR/campaign.lock``) keeps a second campaign from writing into the same folder, the draws of
-every run are validated before the first chunk is written, and worker processes die with their
-parent.
+the SHA-256 of every finished chunk; it is first written with the first chunk, so that a start
+refused before (a bad draw) leaves nothing that blocks the next one. A resume with other
+parameters is refused; a chunk whose bytes, seeds, scenario or history length do not match the
+record is computed again. A lock (``DIR/campaign.lock``) keeps a second campaign from writing
+into the same folder, the draws of every run are validated before the first chunk is written,
+and worker processes die with their parent. The folder may hold no run of ``adcskit run`` and
+no symbolic link where the campaign writes; the temporary files a killed campaign left are
+removed when the next one starts.
 """
 
 import contextlib
@@ -31,8 +34,12 @@ import numpy as np
 import xarray as xr
 
 from adcskit.results.dataset import (
+    CAMPAIGN_LOCK,
+    RUN_MARKS,
     check_free_space,
     check_output_dir,
+    refuse_outputs_of,
+    remove_temporaries,
     unit_from_name,
     write_json,
     write_netcdf,
@@ -42,6 +49,9 @@ HISTORY_POINTS = 200
 ASSEMBLE_EVERY_S = 10.0  # campaign.nc follows the finished chunks at most this often
 BYTES_PER_RUN = 2 * (2 * HISTORY_POINTS + 100) * 8  # histories and metrics, chunk + campaign.nc
 MANIFEST_FORMAT = 1
+#: what a campaign writes into its folder, besides chunks/chunk-K.nc and campaign.lock
+CAMPAIGN_FILES = ("campaign.json", "campaign.nc", "summary.json", "report.html", "metrics.png",
+                  "envelopes.png")
 
 
 def flat_metrics(summary: dict) -> dict[str, float]:
@@ -374,9 +384,11 @@ def run_campaign(scenario, runs: int, out: Path, chunk: int = 64, executor: str 
                             f"{in_memory / 2**30:.3g} GiB of memory; expected at most "
                             f"{memory_limit_bytes() / 2**30:.3g} GiB (half this machine's)")
     out = check_output_dir(out)
+    refuse_outputs_of(out, RUN_MARKS, "a run of adcskit run")
     check_free_space(out, runs * BYTES_PER_RUN)
     scenario_toml = to_toml(base)
     with _locked(out):
+        _own_folder(out)
         manifest = _manifest(out, {"format": MANIFEST_FORMAT, "scenario_toml": scenario_toml,
                                    "scenario_sha256": sha256_text(scenario_toml), "runs": runs,
                                    "chunk": chunk, "seed0": seed0, "controller": controller},
@@ -471,6 +483,7 @@ def _compute(out: Path, manifest: dict, tasks: list, todo: list, results: Iterat
     read: dict = {}
     for k, (task, result) in enumerate(results, 1):
         path = _chunk_path(out, task[0])
+        path.parent.mkdir(exist_ok=True)  # a new campaign's first chunk: its record follows
         write_netcdf(result, path)
         manifest.setdefault("history_points", result.sizes["history_time"])
         manifest["chunks"][path.name] = {"seeds": task[2][:1] + task[2][-1:],
@@ -512,12 +525,32 @@ def _chunk_path(out: Path, k: int) -> Path:
     return out / "chunks" / f"chunk-{k:05d}.nc"
 
 
+def _own_folder(out: Path) -> None:
+    """Refuse a symbolic link where the campaign writes (a planted ``chunks`` link would take
+    the chunks out of ``out``), and remove the temporary files a killed campaign left."""
+    for name in (*CAMPAIGN_FILES, "chunks"):
+        if (out / name).is_symlink():
+            raise CampaignError(f"{out / name}: a symbolic link; expected the campaign's own "
+                                f"{'folder' if name == 'chunks' else 'file'} (remove the link)")
+    chunks = out / "chunks"
+    if chunks.exists() and not chunks.is_dir():
+        raise CampaignError(f"{chunks}: not a folder; expected the campaign's chunks folder")
+    remove_temporaries(out, CAMPAIGN_FILES)
+    remove_temporaries(chunks, ["chunk-*.nc"])
+
+
 @contextlib.contextmanager
 def _locked(out: Path):
     """Hold ``out/campaign.lock`` exclusively (refused at once if another campaign holds it)."""
     import fcntl
 
-    fd = os.open(out / "campaign.lock", os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+    path = out / CAMPAIGN_LOCK
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+    except OSError as exc:
+        why = "a symbolic link" if path.is_symlink() else exc.strerror
+        raise CampaignError(f"{path}: cannot take the campaign's lock ({why}); expected a "
+                            "regular file or none") from None
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -537,15 +570,13 @@ _HELD_LOCKS: set[int] = set()
 
 
 def _manifest(out: Path, wanted: dict, resume: bool) -> dict:
-    """The campaign record of ``out``: new, or the one being resumed if it matches."""
+    """The campaign record of ``out``: new (written with the first chunk, so that a start
+    refused before it leaves none), or the one being resumed if it matches."""
     path = out / "campaign.json"
     if not path.exists():
         if resume:
             raise CampaignError(f"--resume: no campaign in {out} (no campaign.json)")
-        (out / "chunks").mkdir(exist_ok=True)
-        manifest = {**wanted, "chunks": {}}
-        write_json(manifest, path)
-        return manifest
+        return {**wanted, "chunks": {}}
     if not resume:
         raise CampaignError(f"{out} holds a campaign already; expected --resume to "
                             "continue it, or another --out")
@@ -562,7 +593,6 @@ def _manifest(out: Path, wanted: dict, resume: bool) -> dict:
                 f"{key} ({wanted[key]}, was {previous.get(key)!r})"
             raise CampaignError(f"--resume: {key} differs from the campaign in {out}: "
                                 f"{shown}; expected the same scenario, --runs and --chunk")
-    (out / "chunks").mkdir(exist_ok=True)
     return previous
 
 

@@ -17,8 +17,15 @@ from adcskit.report.plots import (  # noqa: E402
     plot_rate_and_dipole,
 )
 from adcskit.results.dataset import (  # noqa: E402
+    CAMPAIGN_LOCK,
+    CAMPAIGN_MARKS,
+    RUN_FILES,
+    OutputError,
     atomic_path,
     label_from_name,
+    lock_held,
+    refuse_outputs_of,
+    remove_temporaries,
     unit_from_name,
     write_json,
     write_netcdf,
@@ -26,21 +33,29 @@ from adcskit.results.dataset import (  # noqa: E402
 from adcskit.results.metrics import BORESIGHTS, finite_samples, target_frame  # noqa: E402
 from adcskit.scenario.laws import controller_rules  # noqa: E402
 
-RUN_FILES = ("results.nc", "summary.json", "rates.png", "attitude.png", "disturbances.png",
-             "actuators.png", "ground_track.png", "knowledge.png", "pointing.png", "report.html")
+
+def check_run_folder(out: Path) -> None:
+    """Refuse a campaign's folder (an ``OutputError``): a run would overwrite its summary.json
+    and report.html."""
+    refuse_outputs_of(out, CAMPAIGN_MARKS, "a campaign")
+    if lock_held(out / CAMPAIGN_LOCK):
+        raise OutputError(f"--out {str(out)!r}: a campaign is writing into it (campaign.lock "
+                          "is held); expected another folder")
 
 
 def clear_previous_run(out: Path) -> None:
     """Remove what an earlier run wrote into ``out`` (so that no stale plot stays beside the
-    new ones), and any temporary file it left."""
-    for path in [out / name for name in RUN_FILES] + list(out.glob(".*.part*")):
-        path.unlink(missing_ok=True)
+    new ones), and the temporary files of those names a killed run left."""
+    for name in RUN_FILES:
+        (out / name).unlink(missing_ok=True)
+    remove_temporaries(out, RUN_FILES)
 
 
 def write_run(ds, scenario, summary: dict, out: Path) -> list[str]:
     """results.nc, summary.json, the PNG plots and report.html; returns the file names.
     The plots of a diverged run show it up to its last finite sample."""
     out.mkdir(parents=True, exist_ok=True)
+    check_run_folder(out)  # again: a campaign may have begun there during the run
     clear_previous_run(out)
     write_netcdf(ds, out / "results.nc")
     write_json(summary, out / "summary.json")

@@ -173,10 +173,13 @@ def _earth_orientation_note(epoch_utc: str, duration_s: float) -> str:
 
 def write_netcdf(ds: xr.Dataset, path) -> None:
     """Write atomically (a fresh temporary file beside the target, then rename), as CF
-    files carry it (``cf_encoded``)."""
+    files carry it (``cf_encoded``). HDF5 builds the file in memory and Python writes its
+    bytes: an HDF5 file whose write fails on a full disk cannot be closed, and h5netcdf's
+    ``__del__`` flushes it again, which crashed the interpreter (a segmentation fault)."""
     check_free_space(Path(path).parent, 1.2 * ds.nbytes + (1 << 20))
+    data = cf_encoded(ds).to_netcdf(engine="h5netcdf", invalid_netcdf=False)
     with atomic_path(path) as tmp:
-        cf_encoded(ds).to_netcdf(tmp, engine="h5netcdf", invalid_netcdf=False)
+        tmp.write_bytes(data)
 
 
 def finite_json(obj):
@@ -224,11 +227,15 @@ def check_free_space(out, need_bytes: float) -> None:
                           f"{need_bytes / 2**20:.3g} MiB for the results")
 
 
+#: what fills a device or a file's limit: an ``OutputError`` naming the file
+FULL = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG)
+
+
 @contextlib.contextmanager
 def atomic_path(path):
-    """A fresh temporary file beside ``path`` (created exclusively, so a planted link is never
-    followed), renamed onto ``path`` on success and removed on failure. A full disk becomes
-    a one-line ``OutputError``."""
+    """A fresh temporary file beside ``path``, ``.NAME.XXXXXXXX.part.EXT`` (created
+    exclusively, so a planted link is never followed), renamed onto ``path`` on success and
+    removed on failure. A full disk becomes a one-line ``OutputError`` naming ``path``."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".part{path.suffix}",
                                dir=path.parent)
@@ -240,9 +247,53 @@ def atomic_path(path):
     except BaseException as exc:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
-        if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):
-            raise OutputError(f"{path}: no space left on the device") from None
+        if isinstance(exc, OSError) and exc.errno in FULL:
+            raise OutputError(f"{path}: {os.strerror(exc.errno).lower()}") from None
         raise
+
+
+def remove_temporaries(folder: Path, names) -> None:
+    """Remove the temporary files ``atomic_path`` left in ``folder`` (a killed process) for
+    the targets ``names`` (glob patterns: ``chunk-*.nc``), and no other file."""
+    for name in names:
+        for tmp in folder.glob(f".{name}.*.part{Path(name).suffix}"):
+            tmp.unlink(missing_ok=True)
+
+
+#: the files ``adcskit run`` writes (summary.json and report.html a campaign writes too)
+RUN_FILES = ("results.nc", "summary.json", "rates.png", "attitude.png", "disturbances.png",
+             "actuators.png", "ground_track.png", "knowledge.png", "pointing.png", "report.html")
+RUN_MARKS = tuple(n for n in RUN_FILES if n not in ("summary.json", "report.html"))
+#: the files that make a folder a campaign's (besides its lock, while a campaign holds it)
+CAMPAIGN_MARKS = ("campaign.json", "chunks", "campaign.nc")
+CAMPAIGN_LOCK = "campaign.lock"
+
+
+def lock_held(path: Path) -> bool:
+    """Whether a process holds the lock (``flock``) of the file ``path`` now."""
+    import fcntl
+
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        return False
+    except BlockingIOError:
+        return True
+    finally:
+        os.close(fd)
+
+
+def refuse_outputs_of(out: Path, names, what: str) -> None:
+    """Refuse ``out`` if it holds any of ``names``: the outputs of ``what`` (each command
+    replaces only its own earlier outputs, never mixes with the other's)."""
+    held = [name + "/" * (out / name).is_dir() for name in names
+            if os.path.lexists(out / name)]
+    if held:
+        raise OutputError(f"--out {str(out)!r} holds {what} ({', '.join(held)}); expected "
+                          "another folder, or that one emptied")
 
 
 def _umask() -> int:
