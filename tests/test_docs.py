@@ -44,3 +44,37 @@ def test_controller_guide_runs_and_matches_the_built_in_lqr():
     mine, builtin = namespace["mine"], namespace["builtin"]
     np.testing.assert_allclose(mine["q_bn"].values, builtin["q_bn"].values, rtol=0, atol=1e-9)
     np.testing.assert_allclose(mine["m_cmd"].values, builtin["m_cmd"].values, rtol=0, atol=1e-12)
+
+
+def test_controller_guide_lists_every_reading_the_loop_gives():
+    """docs/controller.md's table of readings against what a controller is handed in a
+    scenario with every sensor and an estimator feeding it (cubesat-3u with a horizon)."""
+    import jax
+    import jax.numpy as jnp
+
+    from adcskit.build import build_model, initial_state
+    from adcskit.scenario.loading import _preset_text
+
+    seen = []
+
+    class Recorder:
+        def init(self):
+            return {}
+
+        def step(self, state, readings, refs):
+            seen.extend(readings)
+            return state, {}
+
+    data = tomllib.loads(_preset_text("cubesat-3u"))
+    data["sensors"]["horizon"] = {"boresight": [0.0, 0.0, 1.0], "fov_deg": 33.0,
+                                  "accuracy_deg": 1.0}
+    sc = scenario_from_dict(data)
+    model = build_model(sc, controller=Recorder())
+    s = initial_state(model, sc, jax.random.PRNGKey(0))
+    refs = {k: jnp.ones(3) for k in ("r_eci", "v_eci", "sun_eci", "b_eci")}
+    jax.eval_shape(lambda: model.controller.step(s.fsw, model.readings(s),
+                                                 {**refs, "eclipse": jnp.array(False)}))
+    text = (DOCS / "controller.md").read_text().split("## Readings", 1)[1]
+    documented = re.findall(r"^\| `(\w+)` \|", text, re.M)
+    assert sorted(documented) == sorted(set(seen))
+    assert {"b_meas", "nadir_valid", "st_valid", "wheel_speed_meas", "knowledge"} <= set(seen)

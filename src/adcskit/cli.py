@@ -84,6 +84,11 @@ def _load(source: str):
         _fail(str(exc))
 
 
+CONTROLLER_HELP = ("package.module:factory of your own controller (an adcskit.Controller), "
+                   "replacing the scenario's [fsw]; the module is looked up in the current "
+                   "folder first, as python -m does")
+
+
 @app.command(short_help="Run a scenario: results.nc, summary.json, plots, report.html.")
 def run(
     scenario: str = typer.Argument(..., help="preset name (see `adcskit presets`) or TOML file"),
@@ -91,8 +96,7 @@ def run(
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar or summary"),
     seed: int = typer.Option(None, "--seed", help="the run's seed (default: simulation.seed)"),
     controller: str = typer.Option(
-        None, "--controller", help="package.module:factory of your own controller (an "
-        "adcskit.Controller), replacing the scenario's [fsw]"),
+        None, "--controller", help=CONTROLLER_HELP),
 ):
     """Run a scenario: writes results.nc (NetCDF), summary.json (metrics), PNG plots and a
     self-contained report.html into OUT. Dispersions, if any, are drawn from --seed."""
@@ -162,6 +166,8 @@ def show(scenario: str = typer.Argument(..., help="preset name or TOML file")):
         _fail(str(exc))
     sys.stdout.write(to_toml(sc, mark_defaults=True))
     units = {"fsw.bdot.gain": " [A m^2 s/T]", "fsw.lqr.gains": " [columns dq1..3, dq1'..3']",
+             "fsw.pointing.kp_nm": " [N m, 3x3: 2 wn^2 I]",
+             "fsw.pointing.kd_nm_s": " [N m s, 3x3: 2 zeta wn I]",
              "fsw.determination.weights": " [magnetometer, Sun, horizon]",
              "fsw.determination.weights_no_horizon": " [magnetometer, Sun, horizon]"}
     for path, value in computed.items():
@@ -183,8 +189,7 @@ def campaign(
                                 help="local executor: processes (default: the CPU count)"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar or table"),
     controller: str = typer.Option(
-        None, "--controller", help="package.module:factory of your own controller (an "
-        "adcskit.Controller), replacing the scenario's [fsw]"),
+        None, "--controller", help=CONTROLLER_HELP),
 ):
     """Monte Carlo campaign: run i has the seed simulation.seed + i (its dispersions and
     noise). Writes OUT/campaign.nc (per-run metrics, decimated histories; rewritten
@@ -313,6 +318,8 @@ def validate(
         for r in rows:
             if r["status"] != "pass":
                 typer.echo(f"{r['id']} ({r['status']}): {r['reason']}")
+            if r["note"]:
+                typer.echo(f"{r['id']} (note): {r['note']}")
     if any(r["status"] == "fail" for r in rows):
         raise typer.Exit(1)
 

@@ -125,12 +125,18 @@ def controller_needs(controller) -> tuple:
 def load_controller(spec: str):
     """The controller made by ``package.module:factory`` (the factory called with no
     arguments), named by the user on the command line; ``ValueError`` in one line otherwise.
-    A scenario file never names code: this is the only way code enters a run from the CLI."""
+    The module is found as ``python -m`` finds it: the current folder first on the import
+    path. A scenario file never names code: this is the only way code enters a run from the
+    CLI."""
     import importlib
+    import os
+    import sys
 
     module_name, sep, attr = spec.partition(":")
     if not sep or not module_name or not attr:
         raise ValueError(f"--controller {spec!r}: expected package.module:factory")
+    if os.getcwd() not in sys.path:
+        sys.path.insert(0, os.getcwd())
     try:
         module = importlib.import_module(module_name)
     except ImportError as exc:

@@ -76,6 +76,17 @@ def settled_max(name: str, first: int = 3, last: int | None = None) -> float:
     return float(np.concatenate(nadir_by_orbit(name)[first:last]).max())
 
 
+def orbits_until_within(name: str, other: str, limit_deg: float) -> float:
+    """Orbits until the nadir error of ``name`` stays within ``limit_deg`` of ``other``'s
+    (the two runs on the same time grid)."""
+    from adcskit.scenario import load_scenario
+
+    t = run_preset(name)["time"].values
+    gap = np.abs(np.concatenate(nadir_by_orbit(name)) - np.concatenate(nadir_by_orbit(other)))
+    apart = np.flatnonzero(gap > limit_deg)
+    return float(t[apart[-1] + 1] / load_scenario(name).orbit.period_s) if apart.size else 0.0
+
+
 def settled_mean(name: str, first: int = 3) -> float:
     return float(np.concatenate(nadir_by_orbit(name)[first:]).mean())
 
@@ -243,6 +254,10 @@ def above(limit: float) -> Tolerance:
     return Tolerance(f"> {limit:g}", lambda v: v > limit)
 
 
+def at_least(limit: float) -> Tolerance:
+    return Tolerance(f">= {limit:g}", lambda v: v >= limit)
+
+
 def between(low: float, high: float) -> Tolerance:
     return Tolerance(f"{low:g} to {high:g}", lambda v: low <= v <= high)
 
@@ -265,6 +280,7 @@ class Row:
     expected: tuple[float, float] | None = None  # adcskit's value today, where it differs
     reason: str = ""
     detail: Callable[[], str] | None = None  # the rest of the quantity the document describes
+    note: str = ""  # what the verdict does not say, shown whatever it is
 
     def evaluate(self) -> dict:
         value = float(self.measure())
@@ -278,7 +294,7 @@ class Row:
                 "quantity": self.quantity, "unit": self.unit, "published": self.published,
                 "adcskit": value, "detail": self.detail() if self.detail else "",
                 "tolerance": self.tolerance.text, "status": status, "passed": status == "pass",
-                "reason": self.reason if status != "pass" else ""}
+                "reason": self.reason if status != "pass" else "", "note": self.note}
 
 
 G = "Gießelmann 2006"
@@ -288,13 +304,25 @@ DIPOLE_GAP = ("unknown: the dipole is given in body axes (§7.3.7) and the orbit
               "without the dipole (compass1-lqr-reduced-yaw) the same loop gives 8.9 deg "
               "against 8, with it 14.3 against about 10")
 
+MULTIPLEXING = (
+    "the time-division multiplexing alone makes the difference (compass1-detumble without it: "
+    "3787 s): switching the coils off for 50 ms of every 500 ms acts as a 10 % lower B-dot "
+    "gain, and the detumble time is not monotonic in the gain (C = 3600, 4000, 4400 A m^2 s/T: "
+    "3523, 3783, 4052 s); why the document's multiplexing delays instead is unknown")
+
 ROWS: list[Row] = [
     # --- simulations of Gießelmann 2006 ----------------------------------------------------
     Row("detumble-ideal", f"{G} §7.2.3", "detumble time, |w| < 0.005 rad/s", "s",
         "≈ 3500", about(3500),
         lambda: summary_of("compass1-detumble-ideal")["detumble_time_s"]),
     Row("detumble-realistic", f"{G} §7.2.5", "detumble time, full disturbances + hardware", "s",
-        "3500 (Fig. 7.3)", about(3500), lambda: summary_of("compass1-detumble")["detumble_time_s"]),
+        "3500 (Fig. 7.3)", about(3500), lambda: summary_of("compass1-detumble")["detumble_time_s"],
+        note="faster than detumble-ideal, against §7.2.5 (row detumble-multiplexing-delay)"),
+    Row("detumble-multiplexing-delay", f"{G} §7.2.5", "realistic detumble time / the ideal's",
+        "-", "multiplexing delays insignificantly", at_least(1.0),
+        lambda: summary_of("compass1-detumble")["detumble_time_s"]
+        / summary_of("compass1-detumble-ideal")["detumble_time_s"], expected=(0.85, 0.98),
+        reason=MULTIPLEXING),
     Row("detumble-worst", f"{G} §7.2.6", "detumble time, worst case (Table 7.5)", "s",
         "4500 (Fig. 7.4)", about(4500),
         lambda: summary_of("compass1-detumble-worst")["detumble_time_s"]),
@@ -324,9 +352,17 @@ ROWS: list[Row] = [
     Row("lqr-dipole", f"{G} §7.3.7", "max nadir error with residual dipole, orbits 4-5",
         "deg", "app. 10", about(10), lambda: settled_max("compass1-lqr-dipole"),
         expected=(12.0, 16.0), reason=DIPOLE_GAP),
-    Row("lqr-inverted", f"{G} §7.3.8", "inverted start: orbits 4-5 max / the non-inverted "
-        "case's", "-", "consistent with Fig. 7.13 after one orbit", about(1.0),
-        lambda: settled_max("compass1-lqr-inverted") / settled_max("compass1-lqr-dipole")),
+    Row("lqr-inverted", f"{G} §7.3.8", "inverted start: max nadir error of orbits 3-5 (the "
+        "whole orbits after 'a little more than one orbit') / the non-inverted case's", "-",
+        "consistent with Fig. 7.13 after a little more than one orbit", about(1.0),
+        lambda: settled_max("compass1-lqr-inverted", first=2)
+        / settled_max("compass1-lqr-dipole", first=2), expected=(1.2, 1.7),
+        reason="unknown: adcskit's inverted run rejoins the non-inverted one later than "
+        "the document's, in orbit 4 (orbit 3: 20.1 against 12.8 deg)",
+        detail=lambda: "within 2 deg of compass1-lqr-dipole from "
+        f"{orbits_until_within('compass1-lqr-inverted', 'compass1-lqr-dipole', 2.0):.2f} orbits; "
+        "inverted " + _per_orbit_text("compass1-lqr-inverted") + "; non-inverted "
+        + _per_orbit_text("compass1-lqr-dipole")),
     Row("lqr-discrete", f"{G} §7.3.9", "max nadir error, 1 Hz + hardware, orbits 4-5", "deg",
         "5 to 10", between(5.0, 10.0), lambda: settled_max("compass1-lqr-discrete", last=5),
         expected=(11.0, 15.0),
@@ -339,7 +375,9 @@ ROWS: list[Row] = [
     Row("lqr-outage-mean", f"{G} §7.3.10", "mean nadir error with outages, orbits 2-5", "deg",
         "about 12 mean", about(12), lambda: settled_mean("compass1-lqr-outage", first=1),
         expected=(6.0, 10.0),
-        reason="between outages the loop settles lower than the document's (3-8 deg)"),
+        reason="unknown: the peaks follow the outages as published, and between outages the "
+        "loop settles to 3-8 deg, lower than a 12 deg mean needs; the outage scenario's initial "
+        "condition (Table 7.9) is not printed"),
     Row("passive", f"{G} §7.4", "max inertial |w| over 20 passive orbits", "rad/s",
         "< 0.005 after 20 orbits", below(0.005),
         lambda: float(np.linalg.norm(run_preset("compass1-passive")["w_bn_body"].values,
@@ -414,21 +452,30 @@ RAYLEIGH = ("with the noise isotropic about the true direction, phi is Rayleigh 
             "sigma_phi / E[phi] = sqrt(4 / pi - 1) = 0.523: adcskit 0.52, the document 0.76-0.88 "
             "(0.2720 / 0.3124, 0.8544 / 1.1301, 0.0078 / 0.0089); its noise models are not "
             "given in full")
-TABLE_6 = (  # sensor, label, (E[phi], sigma_phi) published, expected where it differs
-    ("magnetometer", "magnetometer", (0.0089, 0.0078), ((0.011, 0.015), None)),
-    ("sun_sensor", "Sun sensor", (0.3124, 0.2720), (None, (0.17, 0.21))),
-    ("earth_sensor", "Earth sensor", (1.1301, 0.8544), (None, (0.6, 0.68))),
+MAGNETOMETER_NOISE = (
+    "unknown: the noise is set as §7.2 says ('The value of N_p is the square of NSD presented "
+    "in Table 4'; a band-limited white noise of power N_p sampled at T_s has sigma = "
+    "sqrt(N_p / T_s), 1.18 nT/sqrt(Hz) at 30 Hz: 6.46 nT), and adcskit sets sigma = "
+    "NSD / sqrt(T_s) alike; the ratio 1.46 is near sqrt 2, the factor between a one- and a "
+    "two-sided density, but the document does not say which it took, so the cause is open")
+MAGNETOMETER_SIGMA = (
+    "the pass is no evidence: E[phi] is 46 % above the document's while sigma_phi / E[phi] is "
+    "0.59 against its 0.88, and the two cancel; at the document's E[phi] the same shape gives "
+    "0.0052 deg, 33 % low like the Sun and Earth sensors' sigma_phi")
+TABLE_6 = (  # sensor, label, (E[phi], sigma_phi) published, expected where it differs, notes
+    ("magnetometer", "magnetometer", (0.0089, 0.0078), ((0.011, 0.015), None),
+     ("", MAGNETOMETER_SIGMA)),
+    ("sun_sensor", "Sun sensor", (0.3124, 0.2720), (None, (0.17, 0.21)), ("", "")),
+    ("earth_sensor", "Earth sensor", (1.1301, 0.8544), (None, (0.6, 0.68)), ("", "")),
 )
-for sensor, label, published, expected in TABLE_6:
+for sensor, label, published, expected, notes in TABLE_6:
     for k, (stat, key) in enumerate((("E[phi]", "mean_deg"), ("sigma_phi", "sigma_deg"))):
         ROWS.append(Row(
             f"table6-{sensor}-{key.removesuffix('_deg')}", f"{P} Table 6",
             f"{stat} of the {label}, settled tracking", "deg", f"{published[k]}",
             about(published[k]), lambda s=sensor, key=key: _microsat()["sensors"][s][key],
-            expected=expected[k], reason=(
-                "unknown: the noise density 1.18 nT/sqrt(Hz) of Table 3 sampled at 30 Hz gives "
-                "it; the document does not say how its band-limited noise was set") if k == 0 else
-            RAYLEIGH))
+            expected=expected[k], reason=MAGNETOMETER_NOISE if k == 0 else RAYLEIGH,
+            note=notes[k]))
 
 
 # --- Design tools of Gießelmann ch. 3-4 (issue 15, item 6) --------------------------------
@@ -446,8 +493,6 @@ def _design_tool(key: str) -> float:
 
         if key == "coil-settling":
             return driver_comparison()["max_source_settling_ms"]
-        if key == "coil-settled":
-            return max(abs(c["source_final_ma"] - 10.0) for c in driver_comparison()["cases"])
         return driver_table()[{"coil-m-max": "max_dipole_mam2",
                                "coil-m-res": "dipole_resolution_uam2"}[key]]
     from adcskit.design.magnetometer import magnetometer_performance
@@ -466,9 +511,8 @@ ROWS += [
     Row("coil-driver-dipole-resolution", f"{G} Table 4.6", "dipole resolution, 16-bit DAC"
         + ARITH, "uA m^2", "0.794", printed("0.794"), lambda: _design_tool("coil-m-res"),
         kind="design"),
-    Row("coil-driver-settled", f"{G} §4.1.7, Fig. 4.9", "largest |settled current - 10 mA| "
-        "over R_c 90-160 Ohm, L 26-30 mH (circuit model)", "mA", "10 mA in all cases",
-        below(0.5), lambda: _design_tool("coil-settled"), kind="model"),
+    # No row for the settled current (Fig. 4.9's "10 mA in all cases"): the integrating
+    # amplifier makes it U_in / R whatever the circuit, so agreeing tests nothing.
     Row("coil-driver-settling", f"{G} §4.1.7, Fig. 4.9", "longest 2 % settling of the "
         "current source over the same sweep (circuit model)", "ms", "app. 2", about(2.0),
         lambda: _design_tool("coil-settling"), kind="model", expected=(0.2, 0.5),

@@ -77,3 +77,21 @@ def test_bad_controller_spec_is_one_line(spec, words, tmp_path):
     assert res.exit_code == 2
     lines = res.output.strip().splitlines()
     assert len(lines) == 1 and words in lines[0] and "--controller" in lines[0]
+
+
+def test_a_module_in_the_current_folder_is_found_as_python_dash_m_finds_it(tmp_path,
+                                                                           monkeypatch):
+    """The `adcskit` script does not put the current folder on the import path; --controller
+    looks there first, as `python -m` would."""
+    import os
+
+    (tmp_path / "fsw_here.py").write_text(MODULE)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "path", [p for p in sys.path if p not in ("", os.getcwd())])
+    try:
+        controller = load_controller("fsw_here:make")
+    finally:
+        sys.modules.pop("fsw_here", None)
+    assert type(controller).__name__ == "PythonController"  # the module's Hold, wrapped
+    res = CliRunner().invoke(app, ["run", "--help"])
+    assert "current folder first" in " ".join(res.output.split())

@@ -259,3 +259,53 @@ def test_show_lists_the_computed_wahba_weights():
     assert "fsw.determination.weights_no_horizon" not in computed  # given: not computed
     assert computed["fsw.determination.weights"] == determination_weights(sc, LoopClock.of(sc))[0]
     assert determination_weights(sc, LoopClock.of(sc))[1] == [0.7, 0.3, 0.0]
+
+
+def test_show_prints_the_sequence_s_bdot_gain_and_the_modal_pointing_gains(tmp_path):
+    """cubesat-3u without its B-dot gain: its bdot mode's gain and the Kp = 2 wn^2 I,
+    Kd = 2 zeta wn I of its modal [fsw.pointing] are computed, and show prints them."""
+    import tomllib
+
+    from adcskit.components import computed_gains
+    from adcskit.fsw.bdot import default_gain
+    from adcskit.scenario.loading import _preset_text, _write_table
+
+    data = tomllib.loads(_preset_text("cubesat-3u"))
+    del data["fsw"]["bdot"]["gain"]
+    sc = scenario_from_dict(data)
+    computed = computed_gains(sc)
+    assert computed["fsw.bdot.gain"] == default_gain(sc) < 0
+    inertia = np.diag([0.033, 0.034, 0.007])
+    np.testing.assert_allclose(computed["fsw.pointing.kp_nm"], 2 * 0.05**2 * inertia, rtol=1e-12)
+    np.testing.assert_allclose(computed["fsw.pointing.kd_nm_s"], 2 * 0.7 * 0.05 * inertia,
+                               rtol=1e-12)
+    lines = []
+    _write_table(data, [], lines)
+    path = tmp_path / "mine.toml"
+    path.write_text("\n".join(lines) + "\n")
+    proc = subprocess.run([sys.executable, "-m", "adcskit.cli", "show", str(path)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    shown = [line for line in proc.stdout.splitlines() if line.startswith("# computed")]
+    assert [line.split(": ", 1)[1].split(" = ")[0] for line in shown] == [
+        "fsw.bdot.gain", "fsw.pointing.kp_nm", "fsw.pointing.kd_nm_s"]
+    assert shown[0].endswith("[A m^2 s/T]") and shown[1].endswith("[N m, 3x3: 2 wn^2 I]")
+    assert shown[2].endswith("[N m s, 3x3: 2 zeta wn I]")
+
+
+def test_products_of_inertia_enter_with_the_tensor_sign():
+    """The matrix is the inertia tensor sum m (|r|^2 1 - r r^T), off-diagonals -sum m x y,
+    and the schema says so: a spin about that tensor's principal axis is torque-free steady,
+    about the principal axis of the +sum m x y matrix it is not."""
+    from adcskit.dynamics.rigid_body import angular_acceleration
+    from adcskit.scenario.schema import Spacecraft
+
+    assert "I_xy = -∫ x y dm" in Spacecraft.model_fields["inertia_kg_m2"].description
+    r = np.array([[0.1, 0.05, 0.0], [-0.1, -0.05, 0.02], [0.02, -0.03, 0.08], [0.0, 0.0, -0.1]])
+    tensor = sum(np.dot(p, p) * np.eye(3) - np.outer(p, p) for p in r)
+    assert tensor[0, 1] == pytest.approx(-np.sum(r[:, 0] * r[:, 1]), rel=1e-12)
+    flipped = 2 * np.diag(np.diag(tensor)) - tensor
+    for inertia, steady in ((tensor, True), (flipped, False)):
+        w = 0.1 * np.linalg.eigh(tensor)[1][:, 0]
+        w_dot = np.asarray(angular_acceleration(inertia, np.linalg.inv(inertia), w, np.zeros(3)))
+        assert (np.abs(w_dot).max() < 1e-15) == steady

@@ -61,6 +61,13 @@ def pointing_gains(inertia, pointing):
     return kp, kd, np.diag(np.broadcast_to(pointing.ki_nm_per_s, 3)).astype(float)
 
 
+def _inertia(scenario) -> np.ndarray:
+    """The inertia the flight software controls (deployed where given), 3x3."""
+    inertia = np.asarray(scenario.spacecraft.inertia_deployed_kg_m2
+                         or scenario.spacecraft.inertia_kg_m2, float)
+    return np.diag(inertia) if inertia.ndim == 1 else inertia
+
+
 @pytree_dataclass
 class IdealKnowledge:
     """The true attitude and rate (the ideal sensor of ``readings``)."""
@@ -200,9 +207,7 @@ class PointingController(Law):
         n = len(wheels.axes)
         axes = np.asarray(wheels.axes, float)
         axes = axes / np.linalg.norm(axes, axis=1, keepdims=True)
-        inertia = np.asarray(scenario.spacecraft.inertia_deployed_kg_m2
-                             or scenario.spacecraft.inertia_kg_m2, float)
-        inertia = np.diag(inertia) if inertia.ndim == 1 else inertia
+        inertia = _inertia(scenario)
         kp, kd, ki = pointing_gains(inertia, p)
         bias = None if p.null_space_speed_rpm is None else p.null_space_speed_rpm * RAD_S_PER_RPM
         axes[wheels.failed] = 0.0  # the flight software allocates to the working wheels only
@@ -228,6 +233,15 @@ class PointingController(Law):
             sample_time_s=clock.fsw_period_s,
             start_time_s=clock.fsw_phase_steps * clock.step_s, dumping=dumper,
             gyroscopic_compensation=p.gyroscopic_compensation, feed_forward=p.feed_forward)
+
+    @classmethod
+    def computed_gains(cls, scenario):
+        """Kp and Kd (3x3) where ``[fsw.pointing]`` gives the modal form."""
+        p = scenario.fsw.pointing
+        if p.natural_frequency_rad_s is None:
+            return {}
+        kp, kd, _ = pointing_gains(_inertia(scenario), p)
+        return {"fsw.pointing.kp_nm": kp.tolist(), "fsw.pointing.kd_nm_s": kd.tolist()}
 
     def init(self):
         z = jnp.zeros(3)

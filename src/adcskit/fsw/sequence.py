@@ -84,6 +84,13 @@ class SequenceController(Law):
             start_time_s=clock.fsw_phase_steps * clock.step_s,
             mode_names=tuple(m.name for m in seq.modes))
 
+    @classmethod
+    def computed_gains(cls, scenario):
+        """The gains of the laws its modes use: B-dot's and pointing's."""
+        used = {m.law for m in scenario.fsw.sequence.modes}
+        return {**(BDotController.computed_gains(scenario) if "bdot" in used else {}),
+                **(PointingController.computed_gains(scenario) if "pointing" in used else {})}
+
     @property
     def signals(self):
         names = ", ".join(f"{i} {n}" for i, n in enumerate(self.mode_names))

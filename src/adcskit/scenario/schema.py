@@ -33,10 +33,13 @@ from adcskit.scenario.tle import check_tle_line, parse_tle, require_tle
 
 class Spacecraft(Strict):
     inertia_kg_m2: list[list[float]] | Vector3 = Field(
-        description="inertia about the centre of mass in body axes: 3x3 matrix or its diagonal"
+        description="inertia about the centre of mass in body axes: 3x3 matrix or its diagonal; "
+        "the matrix is the inertia tensor as used in H = I w, so its off-diagonal entries are "
+        "minus the products of inertia, I_xy = -∫ x y dm"
     )
     inertia_deployed_kg_m2: list[list[float]] | Vector3 | None = Field(
-        None, description="inertia after deployment (Pareschi §4); none: no deployment")
+        None, description="inertia after deployment (Pareschi §4), as inertia_kg_m2; none: no "
+        "deployment")
     deploy_time_s: Annotated[float, Field(ge=0)] | None = Field(
         None, description="deploy at this time (otherwise on the flight software's mode flag)")
     residual_dipole_am2: Vector3 = [0.0, 0.0, 0.0]
