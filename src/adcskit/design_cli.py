@@ -76,14 +76,16 @@ def _jsonable(x):
 UNITS = {"c_bound": "A m^2 s/T (|C| at most)", "gain_c": "A m^2 s/T (m = C dB/dt)",
          "k_w": "kg m^2/s", "K": "(u = -K x; columns dq1..3, dq1'..3')", "q_best": "(eq. 5.44)",
          "uncovered_sr": "sr", "earth_sr": "sr", "uncovered_fraction": "(of the sphere)",
-         "mean_motion_rad_s": "", "b0_nt": "", "region": ""}
+         "mean_motion_rad_s": "", "b0_nt": "", "region": "",
+         "saturation_error_deg": "(none: the torque stays below the wheels' limit at any error)"}
 
 
 def _text(value) -> str:
     if isinstance(value, float):
         return f"{value:+.6g}"
-    if isinstance(value, list) and value and isinstance(value[0], float):
-        return "[" + ", ".join(f"{v:+.6g}" for v in value) + "]"
+    if isinstance(value, list) and any(isinstance(v, float) for v in value) and all(
+            isinstance(v, float) or v is None for v in value):
+        return "[" + ", ".join("none" if v is None else f"{v:+.6g}" for v in value) + "]"
     return str(value)
 
 
@@ -329,13 +331,20 @@ def disturbance_budget_cmd(preset: str = PresetOpt, file: Path = FileOpt,
                            side_m: float = typer.Option(
                                None, "--side-m", help="cube side; default: the spacecraft's "
                                "geometry, else 0.1"),
+                           density: float = typer.Option(
+                               None, "--density-kg-m3", help="air density; default: the runs' "
+                               "exponential table (Vallado 2013, Table 8-4) at the altitude; "
+                               "Table 3.5 takes 6.2e-12"),
                            json_: bool = JsonOpt):
     """Worst-case drag, solar pressure and dipole torques (Table 3.5): for the spacecraft of
     --preset/--file (its altitude, box or cube, CG offset and residual dipole where given),
-    otherwise Gießelmann's 10 cm cube at 600 km."""
+    otherwise Gießelmann's 10 cm cube at 600 km; the density the runs' at that altitude unless
+    --density-kg-m3 is given (Table 3.5: --density-kg-m3 6.2e-12)."""
     from adcskit.design.sizing import box_max_projected_area_m2, disturbance_budget
 
-    _finite(altitude_km=altitude_km or 1.0, side_m=side_m or 1.0)
+    _finite(altitude_km=altitude_km or 1.0, side_m=side_m or 1.0, density_kg_m3=density or 1.0)
+    if density is not None and density <= 0:
+        _fail(f"--density-kg-m3 {density}: expected a positive density in kg/m^3")
     c = _optional_case(preset, file)
     sides = c.box_sides_m if c is not None else None
     altitude_km = altitude_km or (c.altitude_km if c is not None else 600.0)
@@ -350,8 +359,9 @@ def disturbance_budget_cmd(preset: str = PresetOpt, file: Path = FileOpt,
     if c is not None and c.residual_dipole_am2:
         extra["residual_dipole_am2"] = c.residual_dipole_am2
     cube = len(set(sides)) == 1
-    out = disturbance_budget(side_m=sides[0], altitude_km=altitude_km, projected_area_m2=None
-                             if cube else box_max_projected_area_m2(sides), **extra)
+    out = disturbance_budget(side_m=sides[0], altitude_km=altitude_km, density_kg_m3=density,
+                             projected_area_m2=None if cube
+                             else box_max_projected_area_m2(sides), **extra)
     _emit({"box_sides_m": list(sides), "altitude_km": altitude_km, **out}, json_)
 
 

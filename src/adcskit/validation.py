@@ -154,7 +154,8 @@ def _sizing(key: str) -> float:
         m = PRESETS["microsat-stowed"]
         return normalised_bdot_gain(m.mean_motion, math.radians(m.xi_deg), 8.1667)
     if key == "budget":
-        return sizing.disturbance_budget()["total_nm"]
+        return sizing.disturbance_budget(
+            density_kg_m3=sizing.TABLE_3_5_DENSITY_KG_M3)["total_nm"]
     return magnetorquer_table()["temperatures"]["0"]["dipole_mam2"]
 
 

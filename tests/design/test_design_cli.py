@@ -15,7 +15,7 @@ def cli(*args):
 @pytest.mark.parametrize("args, key, value, rel", [
     (["bdot-gain", "--preset", "compass1"], "c_bound", 3409.4, 1e-4),
     (["bdot-gain", "--preset", "microsat-stowed"], "k_w", 0.0363, 2e-3),
-    (["disturbance-budget"], "total_nm", 5.95e-7, 1e-2),
+    (["disturbance-budget", "--density-kg-m3", "6.2e-12"], "total_nm", 5.95e-7, 1e-2),
     (["sun-coverage"], "fov_gapless_deg", 54.73, 1e-3),
     (["lqr", "--preset", "compass1"], "max_multiplier_abs", 0.0684, 2e-2),
 ])
@@ -225,7 +225,8 @@ def test_compass1_coil_current_at_its_dipole_is_the_driver_limit():
     out = _in_process("magnetorquer", "--preset", "compass1")
     assert out["spacecraft"]["current_at_max_dipole_ma"] == pytest.approx(25.0, rel=2e-3)
     # Table 3.5 assumes 600 km; the preset's orbit is at 693 km (Table 7.1)
-    budget = _in_process("disturbance-budget", "--preset", "compass1", "--altitude-km", "600")
+    budget = _in_process("disturbance-budget", "--preset", "compass1", "--altitude-km", "600",
+                         "--density-kg-m3", "6.2e-12")
     assert budget["total_nm"] == pytest.approx(5.95e-7, rel=1e-2)
 
 
@@ -233,3 +234,55 @@ def test_printed_values_carry_sign_and_unit():
     proc = cli("bdot-gain", "--preset", "compass1")
     assert "c_bound                        +3409.39 A m^2 s/T" in proc.stdout
     assert "gain_c                         -3409.39 A m^2 s/T (m = C dB/dt)" in proc.stdout
+
+
+def test_knowledge_prints_a_right_handed_tracker_frame(tmp_path):
+    """A boresight along +y once gave eigh's frame (x, z, y): det -1."""
+    import numpy as np
+
+    from adcskit.scenario.loading import _preset_text
+
+    text = _preset_text("cubesat-3u").replace(
+        "[sensors.star_tracker]", "[sensors.star_tracker]\nboresight = [0.0, 1.0, 0.0]", 1)
+    text = "\n".join(line for line in text.splitlines()
+                     if not line.startswith("boresight = [0.0, 0.8660254037844386"))
+    path = tmp_path / "y-tracker.toml"
+    path.write_text(text)
+    out = _in_process("knowledge", "--file", str(path))["star_tracker"]
+    axes = np.asarray(out["tracker_axes_body"])
+    assert np.linalg.det(axes) == pytest.approx(1.0, abs=1e-12)
+    assert np.abs(axes[2]) == pytest.approx([0.0, 1.0, 0.0], abs=1e-12)  # about the boresight
+
+
+def test_pd_gains_says_an_axis_that_never_saturates(cube3u):
+    """Kp_ii <= tau_max: no error saturates that axis; the output says none, not 180 deg."""
+    import numpy as np
+
+    from adcskit.scenario.loading import _preset_text
+
+    path = cube3u.parent / "wheels.toml"
+    path.write_text(_preset_text("cubesat-3u"))
+    # cubesat-3u: Kp = 2 wn^2 diag(0.033, 0.034, 0.007), tau_max = 0.001 N m of its wheels
+    out = _in_process("pd-gains", "--file", str(path), "--wn", "0.2", "--zeta", "0.7")
+    kp = np.diag(out["kp_nm"])
+    assert kp[2] < 0.001 < kp[0]
+    assert out["saturation_error_deg"][2] is None
+    assert out["saturation_error_deg"][0] == pytest.approx(
+        np.degrees(2 * np.arcsin(0.001 / kp[0])), rel=1e-12)
+    text = cli("pd-gains", "--file", str(path), "--wn", "0.2", "--zeta", "0.7").stdout
+    line = next(x for x in text.splitlines() if x.startswith("saturation_error_deg"))
+    assert ", none] (none: the torque stays below the wheels' limit at any error)" in line
+
+
+def test_disturbance_budget_takes_the_runs_density_at_the_altitude():
+    """Vallado's table at 693 km (compass1's orbit): rho = 1.454e-13 exp(-(693 - 600) /
+    71.835), not Table 3.5's 6.2e-12 whatever the altitude; a given density wins."""
+    import math
+
+    out = _in_process("disturbance-budget", "--altitude-km", "693")
+    rho = 1.454e-13 * math.exp(-(693 - 600) / 71.835)
+    assert out["density_kg_m3"] == pytest.approx(rho, rel=1e-12)
+    given = _in_process("disturbance-budget", "--altitude-km", "693", "--density-kg-m3",
+                        "6.2e-12")
+    assert given["density_kg_m3"] == 6.2e-12
+    assert out["drag_nm"] == pytest.approx(given["drag_nm"] * rho / 6.2e-12, rel=1e-12)

@@ -121,7 +121,7 @@ def test_magnetorquer_tables_4_3_4_5_4_6():
 
 
 def test_disturbance_budget_table_3_5():
-    d = sizing.disturbance_budget()
+    d = sizing.disturbance_budget(density_kg_m3=sizing.TABLE_3_5_DENSITY_KG_M3)
     assert d["drag_nm"] == pytest.approx(1.34e-7, rel=0.01)
     assert d["srp_nm"] == pytest.approx(2.62e-9, rel=0.01)
     assert d["dipole_nm"] == pytest.approx(4.59e-7, rel=0.01)

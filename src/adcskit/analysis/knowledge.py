@@ -50,6 +50,7 @@ def knowledge_budget(sc) -> dict:
     if st is not None:
         period = clock.steps(1 / (st.rate_hz or 1 / clock.fsw_period_s)) * clock.step_s
         variances, axes = np.linalg.eigh(np.asarray(f.R_star_tracker))
+        axes[:, 0] *= np.sign(np.linalg.det(axes))  # a right-handed frame (eigh's may not be)
         budget = _budget(f.sigma_v, f.sigma_u, np.sqrt(variances), period)
         P_body = axes @ np.diag(np.radians(budget["sigma_att_post_deg"]) ** 2) @ axes.T
         out["star_tracker"] = {"tracker_axes_body": axes.T, **budget,

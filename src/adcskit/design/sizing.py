@@ -24,13 +24,22 @@ def box_max_projected_area_m2(sides_m) -> float:
     return math.sqrt((b * c) ** 2 + (c * a) ** 2 + (a * b) ** 2)
 
 
-def disturbance_budget(side_m=0.1, altitude_km=600.0, density_kg_m3=6.2e-12, cd=2.2,
+TABLE_3_5_DENSITY_KG_M3 = 6.2e-12  # Gießelmann §3.2: 600 km, high solar activity
+
+
+def disturbance_budget(side_m=0.1, altitude_km=600.0, density_kg_m3=None, cd=2.2,
                        cp_cg_offset_m=0.02, solar_flux_w_m2=1428.0, reflectance=0.6,
                        incidence_deg=0.0, residual_dipole_am2=0.01, dipole_moment_t_m3=7.79e15,
                        r_earth_m=R_EARTH_WGS72, speed_of_light=3e8, projected_area_m2=None):
-    """Worst-case torques [N m]; defaults are Gießelmann's §3.2 assumptions (600 km, high solar
-    activity, 2 cm CP-CG, the perihelion flux 1428 W/m^2 of Table 3.4). ``projected_area_m2``
-    replaces the cube's A_p (eq. 3.2) for other shapes."""
+    """Worst-case torques [N m]; defaults are Gießelmann's §3.2 assumptions (600 km, 2 cm
+    CP-CG, the perihelion flux 1428 W/m^2 of Table 3.4) but the density: none given, that of
+    the runs' exponential table (Vallado 2013, Table 8-4) at ``altitude_km``; Table 3.5's is
+    ``TABLE_3_5_DENSITY_KG_M3`` (high solar activity). ``projected_area_m2`` replaces the
+    cube's A_p (eq. 3.2) for other shapes."""
+    if density_kg_m3 is None:
+        from adcskit.ephemeris.atmosphere import tabulated_exponential_density
+
+        density_kg_m3 = float(tabulated_exponential_density(altitude_km * 1e3))
     area = side_m**2 / 2 * (1 + math.sqrt(6)) if projected_area_m2 is None else \
         projected_area_m2
     r = r_earth_m + altitude_km * 1e3
@@ -39,7 +48,8 @@ def disturbance_budget(side_m=0.1, altitude_km=600.0, density_kg_m3=6.2e-12, cd=
     srp = solar_flux_w_m2 / speed_of_light * area * (1 + reflectance) * math.cos(
         math.radians(incidence_deg)) * cp_cg_offset_m
     dipole = residual_dipole_am2 * 2 * dipole_moment_t_m3 / r**3
-    return {"projected_area_m2": area, "velocity_m_s": v, "drag_nm": drag, "srp_nm": srp,
+    return {"projected_area_m2": area, "velocity_m_s": v, "density_kg_m3": density_kg_m3,
+            "drag_nm": drag, "srp_nm": srp,
             "dipole_nm": dipole, "total_nm": drag + srp + dipole}
 
 

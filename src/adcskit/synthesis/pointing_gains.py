@@ -38,7 +38,8 @@ def pd_gains(inertia, wn: float, zeta: float, wheel_max_torque_nm: float | None 
            "kd_nm_s": kd.tolist(), "settle_time_2pct_s": settle, "overshoot_pct": 100 * overshoot,
            "torque_per_deg_nm": (np.diag(kp) * math.radians(1.0) / 2).tolist()}
     if wheel_max_torque_nm is not None:
-        # Kp_ii sin(theta/2) = tau_max
-        ratio = np.clip(wheel_max_torque_nm / np.diag(kp), 0, 1)
-        out["saturation_error_deg"] = np.degrees(2 * np.arcsin(ratio)).tolist()
+        # Kp_ii sin(theta/2) = tau_max; None where Kp_ii <= tau_max: it never saturates
+        ratio = wheel_max_torque_nm / np.diag(kp)
+        out["saturation_error_deg"] = [math.degrees(2 * math.asin(r)) if r < 1 else None
+                                       for r in ratio]
     return out
