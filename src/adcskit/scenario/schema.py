@@ -50,9 +50,12 @@ class Spacecraft(Strict):
     inertia_kg_m2: list[list[float]] | Vector3 = Field(
         description="inertia about the centre of mass in body axes: 3x3 matrix or its diagonal; "
         f"principal moments from {MIN_INERTIA_KG_M2:g} to {MAX_INERTIA_KG_M2:g} kg m^2, the "
-        f"largest at most {MAX_INERTIA_CONDITION:g} times the least")
+        f"largest at most {MAX_INERTIA_CONDITION:g} times the least; the matrix is the inertia "
+        "tensor as used in H = I w, so its off-diagonal entries are minus the products of "
+        "inertia, I_xy = -∫ x y dm")
     inertia_deployed_kg_m2: list[list[float]] | Vector3 | None = Field(
-        None, description="inertia after deployment (Pareschi §4); none: no deployment")
+        None, description="inertia after deployment (Pareschi §4), as inertia_kg_m2; none: no "
+        "deployment")
     deploy_time_s: within(0.0, MAX_TIME_S) | None = Field(
         None, description="deploy at this time (otherwise on the flight software's mode flag)")
     residual_dipole_am2: vector3(MAX_DIPOLE_AM2) = [0.0, 0.0, 0.0]
