@@ -171,13 +171,25 @@ def _earth_orientation_note(epoch_utc: str, duration_s: float) -> str:
     return "IERS Bulletin A (astropy-iers-data), interpolated"
 
 
+def _local_write():
+    """The context of an in-memory NetCDF write: dask's synchronous scheduler, so that xarray
+    takes a thread lock for the buffer rather than a cluster-wide lock named by it (which a
+    dask worker cannot make for an in-memory file)."""
+    try:
+        import dask
+    except ImportError:
+        return contextlib.nullcontext()
+    return dask.config.set(scheduler="synchronous")
+
+
 def write_netcdf(ds: xr.Dataset, path) -> None:
     """Write atomically (a fresh temporary file beside the target, then rename), as CF
     files carry it (``cf_encoded``). HDF5 builds the file in memory and Python writes its
     bytes: an HDF5 file whose write fails on a full disk cannot be closed, and h5netcdf's
     ``__del__`` flushes it again, which crashed the interpreter (a segmentation fault)."""
     check_free_space(Path(path).parent, 1.2 * ds.nbytes + (1 << 20))
-    data = cf_encoded(ds).to_netcdf(engine="h5netcdf", invalid_netcdf=False)
+    with _local_write():
+        data = cf_encoded(ds).to_netcdf(engine="h5netcdf", invalid_netcdf=False)
     with atomic_path(path) as tmp:
         tmp.write_bytes(data)
 
