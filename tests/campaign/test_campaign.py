@@ -185,17 +185,20 @@ def test_a_campaign_run_is_the_single_run_of_its_seed(reference):
 
 
 def test_nan_runs_are_marked_failed_and_leave_the_others_alone(tmp_path, monkeypatch):
-    # rates of ~40 rad/s at a 0.5 s step: RK4 on Euler's equation for w (the rate form,
-    # without wheels the same ODE as the momentum form, which diverges for every draw here)
-    # diverges for some draws (seeds 3-6); the load refuses such a step for such a rate, so its
-    # check is lifted to reach the loop
+    # rates of a few rad/s (sigma 4, below the field's 10 rad/s) at a 2 s step: RK4 on Euler's
+    # equation for w (the rate form, without wheels the same ODE as the momentum form)
+    # diverges for some draws (seeds 1, 5, 6); the load refuses such a step for such a rate, so
+    # its check is lifted to reach the loop
     from adcskit.scenario import budget
 
     monkeypatch.setattr(budget, "MAX_ROTATION_PER_STEP_RAD", float("inf"))
-    wild = {"initial.w_bn_body_rad_s": {"distribution": "normal", "sigma": 40.0,
-                                        "apply": "set"}}
-    sc = scenario(**wild)
-    sc.dynamics.wheel_gyroscopic = False
+    sc = scenario_from_dict({
+        "base": "compass1-detumble-ideal", "name": "campaign-test",
+        "simulation": {"step_s": 2.0, "duration_s": 300.0, "log_interval_s": 10.0},
+        "fsw": {"period_s": 2.0, "bdot": {"discretisation": "exact"}},
+        "dynamics": {"wheel_gyroscopic": False},
+        "dispersions": {"initial.w_bn_body_rad_s": {"distribution": "normal", "sigma": 4.0,
+                                                    "apply": "set"}}})
     summary = run_campaign(sc, 8, tmp_path / "all", chunk=8)
     assert summary["failed"] >= 1 and summary["failed"] < 8
     failed = summary["failed_seeds"]
@@ -276,8 +279,8 @@ def test_draws_beyond_the_step_are_refused_before_any_chunk(tmp_path, workers):
 
     from adcskit.scenario import ScenarioError
 
-    wild = {"initial.w_bn_body_rad_s": {"distribution": "normal", "sigma": 40.0,
-                                        "apply": "set"}}
+    wild = {"initial.w_bn_body_rad_s": {"distribution": "normal", "sigma": 2.0,
+                                        "apply": "set"}}  # ~3 rad/s at a 0.5 s step
     with pytest.raises(ScenarioError, match="100 draws in a row.*rad per step"):
         run_campaign(scenario(**wild), 8, tmp_path, chunk=4, workers=workers)
     # no campaign.json (it blocked the corrected start: "holds a campaign already"), no chunks/
