@@ -68,7 +68,7 @@ def test_table_output_reads_well():
     (["torsion-pendulum", "--rel-field", "-0.1"], "--rel-field"),
     (["torsion-pendulum", "--wire-length-m", "0"], "--wire-length-m"),
     (["lqr", "--preset", "compass1", "--q", "nan"], "--q nan: expected a finite number"),
-    (["lqr", "--preset", "microsat", "--gain", "/dev/zero"], "--gain '/dev/zero': larger"),
+    (["lqr", "--preset", "microsat", "--gain", "/dev/zero"], "--gain '/dev/zero': a character device, not a regular file"),
     (["floquet-sweep", "--preset", "compass1", "--points", "0"], "--points 0"),
     (["gg-stability", "--preset", "compass1", "--plot", "/no/such/folder/x.png"],
      "--plot '/no/such/folder/x.png': no folder"),

@@ -76,7 +76,7 @@ def test_both_bdot_forms_reduce_the_rate(controller):
         "simulation": {"step_s": 0.1, "duration_s": 3000.0, "log_interval_s": 10.0},
         "fsw": {"controller": controller, "period_s": 0.1,
                 "bdot": {"gain": -2e6, "cutoff_rad_s": 2.0}, "tracking": TRACKING,
-                "detumble": {**DETUMBLE, "exit_rate_per_s": 1e-9}},  # stay in detumble
+                "detumble": {**DETUMBLE, "exit_time_s": 1e6}},  # stays in detumble: 3000 s run
         "sensors": {"magnetometer": {"rate_hz": 10.0}},
         "actuators": {"magnetorquer": {"max_dipole_am2": 15.0}},
     }))

@@ -36,7 +36,7 @@ def lqr_scenario(gains, field="dipole"):
         "simulation": {"step_s": 0.5, "duration_orbits": 1.0},
         "fsw": {"controller": "magnetic-lqr", "period_s": 0.5,
                 "lqr": {"attitude": "ideal", "outage": False, "gains": gains}},
-        "actuators": {"magnetorquer": {"max_dipole_am2": 1e6}},  # linear: no saturation
+        "actuators": {"magnetorquer": {"max_dipole_am2": 1e4}},  # linear: no saturation
     })
 
 
