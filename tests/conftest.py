@@ -7,6 +7,11 @@ import pytest
 
 import adcskit  # noqa: F401  (enables float64 in JAX)
 
+# the suite leaves the user's compilation cache alone, and its tests that count compilations
+# or cache hits start from none: XLA's persistent cache off, in this process and those it starts
+# (tests/test_compile_cache.py turns it on in folders of its own)
+os.environ["ADCSKIT_CACHE_DIR"] = "off"
+
 
 @pytest.fixture
 def chromium_dom():

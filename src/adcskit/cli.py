@@ -103,7 +103,10 @@ def run(
 ):
     """Run a scenario: writes results.nc (NetCDF), summary.json (metrics), PNG plots and a
     self-contained report.html into OUT. Dispersions, if any, are drawn from --seed. An
-    earlier run's files in OUT are replaced; a campaign's folder is refused."""
+    earlier run's files in OUT are replaced; a campaign's folder is refused.
+
+    Compiled programs are kept in the user's cache folder (at most 1 GiB) for the next runs:
+    ADCSKIT_CACHE_DIR=path moves it, ADCSKIT_CACHE_DIR=off turns it off."""
     import json
     import time
 

@@ -2,6 +2,17 @@
 ephemeris arrays they read, how XLA compiles them, and the folder that processes share them
 through.
 
+XLA's persistent compilation cache is on by default (``configure_persistent_cache``, called
+before the first compilation of a process): compiled loop programs are kept in the user's cache
+folder (``platformdirs``, e.g. ``~/.cache/adcskit/xla``), at most ``CACHE_MAX_BYTES`` of them
+(the least recently used go first), so that a run of a scenario whose structure another run
+of any process compiled loads its executable (the same bits) instead of compiling it.
+``ADCSKIT_CACHE_DIR=path`` moves it, ``ADCSKIT_CACHE_DIR=off`` (or empty) turns it off; a
+``JAX_COMPILATION_CACHE_DIR`` that the user set is used as it is, with JAX's own settings.
+Concurrent processes are safe: with a size bound, JAX reads, writes and evicts the entries
+under a file lock of the folder (``filelock``). An entry that cannot be read (truncated,
+corrupt) is ignored: the program is compiled anew, the entry removed, and a warning says so.
+
 ``ProgramCache`` holds it all; ``adcskit.simulate`` uses one instance (``simulate.PROGRAMS``)
 for every scenario it runs, so that the chunks of a campaign compile once, and the workers of
 a campaign (``ProgramCache.share``) compile each program once and build a shared ephemeris
@@ -11,6 +22,8 @@ once between them. XLA's persistent compilation cache is configured here and now
 import contextlib
 import hashlib
 import os
+import time
+import warnings
 
 import jax
 import jax.numpy as jnp
@@ -40,6 +53,95 @@ CPU_BATCH_OPTIONS = {**CPU_LOOP_OPTIONS, "xla_cpu_prefer_vector_width": 512}
 #: two-float64 vectors in even batches, of none padded to multiples of 8 (8, 16, 24 runs).
 BATCH_MULTIPLE = 8
 
+#: The bound of the persistent compilation cache in the user's cache folder (JAX's
+#: ``jax_compilation_cache_max_size``): a loop program takes 0.3-3 MB compressed.
+CACHE_MAX_BYTES = 1 << 30
+
+#: What ``ADCSKIT_CACHE_DIR`` may say to turn the persistent cache off.
+CACHE_OFF = ("", "off", "0", "false", "no", "none")
+
+#: the persistent cache of this process once configured: its folder, or None when off
+_persistent: dict = {}
+#: events of XLA's persistent cache seen by this process (cache hits)
+_events = {"hits": 0}
+
+
+def cache_folder() -> str | None:
+    """The folder of the persistent compilation cache that ``ADCSKIT_CACHE_DIR`` asks for
+    (``user_cache_dir("adcskit")/xla`` where unset), or None where it says off."""
+    value = os.environ.get("ADCSKIT_CACHE_DIR")
+    if value is None:
+        import platformdirs
+
+        return os.path.join(platformdirs.user_cache_dir("adcskit"), "xla")
+    return None if value.strip().lower() in CACHE_OFF else os.path.expanduser(value)
+
+
+def configure_persistent_cache() -> str | None:
+    """Turn XLA's persistent compilation cache on for this process (once; before its first
+    compilation): in ``cache_folder()``, bounded by ``CACHE_MAX_BYTES``; a cache folder the
+    user gave JAX (``JAX_COMPILATION_CACHE_DIR`` or ``jax_compilation_cache_dir``) is kept with
+    JAX's settings, unless ``ADCSKIT_CACHE_DIR`` is set. A folder that cannot be made or
+    written is a warning, and the run goes on without the cache. Returns the folder in use
+    (None: off)."""
+    if "folder" in _persistent:
+        return _persistent["folder"]
+    given = jax.config.jax_compilation_cache_dir
+    if given and "ADCSKIT_CACHE_DIR" not in os.environ:
+        folder = given
+    else:
+        folder = cache_folder()
+        if folder is not None:
+            try:
+                os.makedirs(folder, exist_ok=True)
+                if not os.access(folder, os.W_OK | os.X_OK):
+                    raise PermissionError("not writable")
+            except OSError as exc:
+                warnings.warn(f"the compilation cache folder {folder} is not usable "
+                              f"({getattr(exc, 'strerror', None) or exc}); compiling without "
+                              "it (ADCSKIT_CACHE_DIR=path moves it, =off turns it off)",
+                              stacklevel=2)
+                folder = None
+        if folder is not None:
+            jax.config.update("jax_compilation_cache_max_size", CACHE_MAX_BYTES)
+        jax.config.update("jax_compilation_cache_dir", folder)
+    if folder is not None:
+        jax.monitoring.register_event_listener(_count_event)
+    _persistent["folder"] = folder
+    return folder
+
+
+def _count_event(event: str, **_) -> None:
+    if event == "/jax/compilation_cache/cache_hits":
+        _events["hits"] += 1
+
+
+def _keep_every_program():
+    """XLA's persistent cache keeps a loop program however fast it compiled (JAX's default
+    threshold, 1 s, applies to every other computation of the process): a context."""
+    from jax._src import config
+
+    state = getattr(config, "persistent_cache_min_compile_time_secs", None)
+    return state(0.0) if callable(state) else contextlib.nullcontext()
+
+
+def _forget_unreadable(folder: str, since: float) -> bool:
+    """Remove the entries of ``folder`` read since ``since`` (time.time()): one of them could
+    not be read, and JAX would not replace it (it keeps an existing entry). Whether any was
+    (JAX marks a read with an ``-atime`` file where the cache has a size bound)."""
+    removed = False
+    with contextlib.suppress(OSError):
+        for name in os.listdir(folder):
+            if not name.endswith("-atime"):
+                continue
+            atime = os.path.join(folder, name)
+            with contextlib.suppress(OSError):
+                if os.stat(atime).st_mtime >= since:
+                    os.remove(os.path.join(folder, name[: -len("-atime")] + "-cache"))
+                    os.remove(atime)
+                    removed = True
+    return removed
+
 
 class ProgramCache:
     """One process's store of compiled loop programs and of the arrays they read.
@@ -62,6 +164,10 @@ class ProgramCache:
         self.programs: dict = {}  # (function, tree, shapes and dtypes) -> compiled program
         self._functions: dict = {}
         self._arrays: dict = {}
+        #: the last ``compile``'s seconds and where its program came from: "memory" (this
+        #: process compiled it before), "hit" (XLA's persistent cache), "miss" (compiled;
+        #: kept in the persistent cache) or "off" (compiled; no persistent cache)
+        self.last_compile: dict = {"seconds": 0.0, "source": "memory"}
 
     def share(self, folder) -> None:
         """Let the processes that call this with the same ``folder`` (the workers of one
@@ -70,8 +176,11 @@ class ProgramCache:
         reach a program loads the first one's executable (bit for bit the same) instead of
         compiling it beside it. Lowering (tracing) still happens in each process. Arrays that
         ``arrays(..., share=True)`` keeps are built once between them too (saved in
-        ``folder``). XLA's cache is a setting of the whole process."""
-        jax.config.update("jax_compilation_cache_dir", str(folder))
+        ``folder``). XLA's cache is a setting of the whole process: where the persistent cache
+        is on (``configure_persistent_cache``), the processes share that one instead."""
+        if configure_persistent_cache() is None:
+            jax.config.update("jax_compilation_cache_dir", str(folder))
+            _persistent["folder"] = str(folder)
         jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
         self.folder = str(folder)
 
@@ -93,13 +202,32 @@ class ProgramCache:
     def compile(self, fn, *args, batch: bool = False):
         """Ahead-of-time compilation of the jitted ``fn`` for these arguments (``batch``: a
         batch's loop), cached on the function and the arguments' structure, shapes and dtypes
-        (campaign chunks compile once)."""
+        (campaign chunks compile once); ``last_compile`` says how long it took and where the
+        program came from."""
         leaves, tree = jax.tree_util.tree_flatten(args)
         key = (fn, tree, tuple((jnp.shape(x), jnp.result_type(x)) for x in leaves))
-        if key not in self.programs:
-            lowered = fn.lower(*args)
-            with self.holding("compile.lock"):
-                self.programs[key] = lowered.compile(compiler_options=self.options(batch))
+        if key in self.programs:
+            self.last_compile = {"seconds": 0.0, "source": "memory"}
+            return self.programs[key]
+        t0, since = time.perf_counter(), time.time()
+        folder = configure_persistent_cache()
+        hits = _events["hits"]
+        lowered = fn.lower(*args)
+        with (self.holding("compile.lock"), warnings.catch_warnings(record=True) as caught,
+              _keep_every_program()):
+            warnings.simplefilter("always")
+            self.programs[key] = lowered.compile(compiler_options=self.options(batch))
+        unreadable = [w for w in caught if "persistent compilation cache" in str(w.message)]
+        for w in caught:
+            if w not in unreadable:
+                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+        if unreadable:
+            removed = folder is not None and _forget_unreadable(folder, since)
+            warnings.warn(f"an unreadable entry of the compilation cache {folder} was ignored"
+                          f"{' and removed' if removed else ''}; the program was compiled anew",
+                          stacklevel=2)
+        source = "off" if folder is None else "hit" if _events["hits"] > hits else "miss"
+        self.last_compile = {"seconds": time.perf_counter() - t0, "source": source}
         return self.programs[key]
 
     def padded(self, items: list) -> list:
