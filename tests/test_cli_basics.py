@@ -28,3 +28,27 @@ def test_campaign_help_says_how_the_workers_are_capped():
     proc = _run("adcskit", "campaign", "--help")
     assert proc.returncode == 0
     assert "at most one a chunk and one a core" in " ".join(proc.stdout.split())
+
+
+def test_run_profile_breaks_the_wall_time_down_and_writes_only_what_was_asked(tmp_path):
+    import json
+
+    scenario = tmp_path / "short.toml"
+    scenario.write_text('base = "compass1-detumble-ideal"\n[simulation]\nduration_s = 20.0\n')
+    out = tmp_path / "out"
+    proc = _run("adcskit", "run", str(scenario), "--out", str(out), "-q", "--profile",
+                "--no-plots", "--no-report")
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["results.nc", "summary.json"]
+    timing = json.loads((out / "summary.json").read_text())["timing"]
+    parts = {k: v for k, v in timing.items() if k.endswith("_s") and k != "wall_s"}
+    assert set(parts) == {f"{k}_s" for k in ("import", "scenario", "ephemeris", "compile",
+                                             "loop", "results", "metrics", "writing", "plots",
+                                             "report")}
+    assert all(v >= 0 for v in parts.values()) and timing["plots_s"] < 0.05
+    assert 0 < sum(parts.values()) <= timing["wall_s"]
+    assert timing["compile_s"] > 0 and timing["loop_s"] > 0
+    assert timing["compile_cache"] == "off"  # the suite runs without the persistent cache
+    table = dict(line.split() for line in proc.stderr.splitlines())
+    assert set(table) == set(timing) and table["compile_cache"] == "off"
+    assert float(table["wall_s"]) == round(timing["wall_s"], 3)

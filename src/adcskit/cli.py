@@ -100,6 +100,12 @@ def run(
     seed: int = typer.Option(None, "--seed", help="the run's seed (default: simulation.seed)"),
     controller: str = typer.Option(
         None, "--controller", help=CONTROLLER_HELP),
+    no_plots: bool = typer.Option(False, "--no-plots",
+                                  help="no PNG plots (report.html then has no figures)"),
+    no_report: bool = typer.Option(False, "--no-report", help="no report.html"),
+    profile: bool = typer.Option(False, "--profile",
+                                 help="print where the process's wall time went (stderr); "
+                                 "summary.json has it in any case (timing)"),
 ):
     """Run a scenario: writes results.nc (NetCDF), summary.json (metrics), PNG plots and a
     self-contained report.html into OUT. Dispersions, if any, are drawn from --seed. An
@@ -113,34 +119,47 @@ def run(
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
     from adcskit.controller import load_controller
-    from adcskit.report.run_report import write_run
+    from adcskit.report.run_report import Stopwatch, write_run
     from adcskit.results.dataset import OutputError, finite_json
     from adcskit.results.metrics import summary
     from adcskit.scenario import realise
+    from adcskit.simulate import PROGRAMS
     from adcskit.simulate import run as simulate
 
+    watch = Stopwatch()
+    watch.lap("import")
     try:
         sc = realise(_load(scenario), seed)
         user_controller = None if controller is None else load_controller(controller)
     except ValueError as exc:  # an impossible dispersion, a seed outside the keys, a controller
         _fail(str(exc))
     _run_dir(out)
+    watch.lap("scenario")
     t0 = time.perf_counter()
+    inside: dict = {}
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
                   TextColumn("{task.completed}/{task.total} segments"), TimeRemainingColumn(),
                   disable=quiet, transient=True) as bar:
         task = bar.add_task(sc.name, total=None)
         try:
-            ds = simulate(sc, controller=user_controller,
+            ds = simulate(sc, controller=user_controller, timing=inside,
                           progress=lambda k, n: bar.update(task, completed=k, total=n))
         except ValueError as exc:  # dates outside the IERS or IGRF tables, TLE decay
             _fail(str(exc))
+    watch.split("results", inside)  # the rest: the initial state, the dataset
+    watch.notes["compile_cache"] = PROGRAMS.last_compile["source"]
     summ = summary(ds, sc)
     summ["total_time_s"] = time.perf_counter() - t0
+    summ["timing"] = {}
+    watch.lap("metrics")
     try:
-        written = write_run(ds, sc, summ, out)
+        written = write_run(ds, sc, summ, out, plots=not no_plots, report=not no_report,
+                            watch=watch)
     except OutputError as exc:
         _fail(str(exc))
+    if profile:
+        typer.echo("\n".join(f"{k:>16s} {v:8.3f}" if isinstance(v, float) else f"{k:>16s} {v}"
+                             for k, v in summ["timing"].items()), err=True)
     if not quiet:
         typer.echo(json.dumps(finite_json(summ), indent=2))
         typer.echo("wrote " + ", ".join(f"{out}/{name}" for name in written))

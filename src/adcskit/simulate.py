@@ -160,12 +160,18 @@ def advance(prep: Prepared, state: LoopState, steps: int) -> LoopState:
         0, steps, lambda _, s: model.propagate(model.before_step(s, prep.eph), prep.eph), state)
 
 
-def run(scenario, seed: int | None = None, controller=None, progress=None):
+def run(scenario, seed: int | None = None, controller=None, progress=None,
+        timing: dict | None = None):
     """Simulate one scenario (its dispersions drawn from ``seed``, default
     ``simulation.seed``), with its ``[fsw]`` or ``controller`` (an ``adcskit.Controller``);
-    returns an ``xarray.Dataset`` (see ``adcskit.results``)."""
+    returns an ``xarray.Dataset`` (see ``adcskit.results``). ``timing``, if given, receives
+    the seconds of ``ephemeris`` (the model and its ephemeris), ``compile`` and ``loop``."""
+    t0 = time.perf_counter()
     prep = prepare(realise(load_scenario(scenario), seed), controller)
+    ephemeris_s = time.perf_counter() - t0
     _, logs, compile_s, wall_s = execute(prep, prep.initial_state(), progress=progress)
+    if timing is not None:
+        timing.update(ephemeris=ephemeris_s, compile=compile_s, loop=wall_s)
     return make_dataset(prep, logs, compile_s=compile_s, wall_s=wall_s, seeds=None)
 
 

@@ -192,3 +192,18 @@ def test_a_write_that_fails_inside_the_file_is_one_line_not_a_crash(tmp_path):
     assert proc.returncode == 0, (proc.returncode, proc.stderr[-2000:])
     assert proc.stdout == f"{target}: file too large\n"
     assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("plots, report", [(True, True), (False, True), (True, False),
+                                           (False, False)])
+def test_plots_and_report_are_written_as_asked(free_runs, tmp_path, plots, report):
+    ds, sc = free_runs[0.1]
+    written = write_run(ds, sc, summary(ds, sc), tmp_path, plots=plots, report=report)
+    pngs = sorted(p.name for p in tmp_path.glob("*.png"))
+    assert sorted(written) == sorted(["results.nc", "summary.json", *pngs]
+                                     + (["report.html"] if report else []))
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(written)
+    assert ("rates.png" in pngs) if plots else pngs == []
+    if report:  # without plots, a report without figures
+        page = (tmp_path / "report.html").read_text()
+        assert page.count("<img") == (len(pngs) if plots else 0) and "Scenario" in page

@@ -1,5 +1,7 @@
-"""Everything ``adcskit run`` writes into its output folder."""
+"""Everything ``adcskit run`` writes into its output folder, and where its time went."""
 
+import os
+import time
 from pathlib import Path
 
 import matplotlib
@@ -51,14 +53,79 @@ def clear_previous_run(out: Path) -> None:
     remove_temporaries(out, RUN_FILES)
 
 
-def write_run(ds, scenario, summary: dict, out: Path) -> list[str]:
-    """results.nc, summary.json, the PNG plots and report.html; returns the file names.
-    The plots of a diverged run show it up to its last finite sample."""
+class Stopwatch:
+    """The parts of a process's wall time: ``lap(name)`` adds the seconds since the last lap
+    (or the start) to ``parts[name]``; ``split(name, parts)`` gives the last stretch to the
+    named ``parts`` (seconds measured inside it) and its remainder to ``name``; ``timing()``
+    is the table (``<part>_s`` and ``wall_s``, the seconds since ``start``)."""
+
+    def __init__(self, start: float | None = None):
+        self.start = process_start() if start is None else start
+        self.last = self.start
+        self.parts: dict = {}
+        self.notes: dict = {}
+
+    def lap(self, name: str) -> None:
+        now = time.perf_counter()
+        self.parts[name] = self.parts.get(name, 0.0) + max(0.0, now - self.last)
+        self.last = now
+
+    def split(self, name: str, parts: dict) -> None:
+        now = time.perf_counter()
+        inside = sum(parts.values())
+        for k, v in parts.items():
+            self.parts[k] = self.parts.get(k, 0.0) + max(0.0, v)
+        self.parts[name] = self.parts.get(name, 0.0) + max(0.0, now - self.last - inside)
+        self.last = now
+
+    def timing(self) -> dict:
+        return {**{f"{k}_s": v for k, v in self.parts.items()}, **self.notes,
+                "wall_s": time.perf_counter() - self.start}
+
+
+def process_start() -> float:
+    """When this process started, on the ``time.perf_counter`` clock (Linux's /proc; elsewhere
+    now)."""
+    try:
+        with open("/proc/self/stat") as f:
+            ticks = int(f.read().rsplit(")", 1)[1].split()[19])
+        with open("/proc/uptime") as f:
+            uptime = float(f.read().split()[0])
+        age = uptime - ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        age = 0.0
+    return time.perf_counter() - max(0.0, age)
+
+
+def write_run(ds, scenario, summary: dict, out: Path, plots: bool = True, report: bool = True,
+              watch: Stopwatch | None = None) -> list[str]:
+    """results.nc, the PNG plots (not with ``plots=False``), report.html (not with
+    ``report=False``; without figures with ``plots=False``) and summary.json, last, with
+    ``watch``'s timing (``summary["timing"]``) if given; returns the file names. The plots
+    of a diverged run show it up to its last finite sample."""
+    watch = watch or Stopwatch(time.perf_counter())
     out.mkdir(parents=True, exist_ok=True)
     check_run_folder(out)  # again: a campaign may have begun there during the run
     clear_previous_run(out)
     write_netcdf(ds, out / "results.nc")
+    watch.lap("writing")
+    figures = _figures(ds, scenario, summary, out) if plots else []
+    watch.lap("plots")
+    if report:
+        table = {k if unit_from_name(k) == "1" else label_from_name(k): v
+                 for k, v in summary.items() if k != "timing"}
+        write_report(out / "report.html", ds.attrs["scenario_toml"], table,
+                     [out / p for p in figures], title=f"adcskit run: {scenario.name}",
+                     description=scenario.description)
+    watch.lap("report")
+    if "timing" in summary:
+        summary["timing"] = watch.timing()
     write_json(summary, out / "summary.json")
+    return ["results.nc", *figures, *(["report.html"] if report else []), "summary.json"]
+
+
+def _figures(ds, scenario, summary: dict, out: Path) -> list[str]:
+    """The run's PNG plots written into ``out``; their names."""
     if summary["diverged"]:
         ds = ds.isel(time=slice(0, max(1, finite_samples(ds))))
     detumbles = controller_rules(scenario).detumbles(scenario)
@@ -85,8 +152,4 @@ def write_run(ds, scenario, summary: dict, out: Path) -> list[str]:
     for name, plot in plots.items():
         with atomic_path(out / name) as tmp:
             plot(tmp)
-    table = {k if unit_from_name(k) == "1" else label_from_name(k): v for k, v in summary.items()}
-    write_report(out / "report.html", ds.attrs["scenario_toml"], table,
-                 [out / p for p in plots], title=f"adcskit run: {scenario.name}",
-                 description=scenario.description)
-    return ["results.nc", "summary.json", *plots, "report.html"]
+    return list(plots)
