@@ -1,10 +1,11 @@
-# adcskit: `make demo` runs the built-in default scenario, `make test` runs the test suite.
+# adcskit: `make demo` runs the built-in default scenario, `make test` runs the test suite,
+# `make test-fast` the tests without the slow ones (validation, campaigns).
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test test-fast lint bench clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -25,6 +26,11 @@ test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/mypy $(MYPY_FILES)
 	$(BIN)/python -m pytest -q
+
+# the edit-test loop: the unit tests, without the long validation and campaigns (marked slow)
+test-fast: $(STAMP)
+	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/python -m pytest -q -m "not slow"
 
 BSK := benchmarks/.bsk-venv
 

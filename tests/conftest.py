@@ -12,6 +12,18 @@ import adcskit  # noqa: F401  (enables float64 in JAX)
 # (tests/test_compile_cache.py turns it on in folders of its own)
 os.environ["ADCSKIT_CACHE_DIR"] = "off"
 
+#: the long tests (``slow``, left out by ``make test-fast``): the validation against the
+#: documents and the campaigns, whole folders of them
+SLOW_FOLDERS = ("validation", "campaign")
+
+
+def pytest_collection_modifyitems(config, items):
+    tests = os.path.dirname(__file__)
+    for item in items:
+        parts = os.path.relpath(str(item.path), tests).split(os.sep)
+        if parts[0] in SLOW_FOLDERS:
+            item.add_marker(pytest.mark.slow)
+
 
 @pytest.fixture
 def chromium_dom():
