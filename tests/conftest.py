@@ -1,6 +1,8 @@
+import gc
 import os
 import shutil
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -23,6 +25,20 @@ def pytest_collection_modifyitems(config, items):
         parts = os.path.relpath(str(item.path), tests).split(os.sep)
         if parts[0] in SLOW_FOLDERS:
             item.add_marker(pytest.mark.slow)
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _programs_of_one_module():
+    """Each test module keeps the compiled programs of its own tests only: after it, adcskit's
+    and JAX's in-memory caches are dropped, so that the suite's memory does not grow with the
+    hundreds of scenarios it compiles (5.1 GB resident at the end without this)."""
+    yield
+    if "adcskit.simulate" in sys.modules:
+        import jax
+
+        sys.modules["adcskit.simulate"].PROGRAMS.forget()
+        jax.clear_caches()
+    gc.collect()
 
 
 @pytest.fixture

@@ -169,6 +169,14 @@ class ProgramCache:
         #: kept in the persistent cache) or "off" (compiled; no persistent cache)
         self.last_compile: dict = {"seconds": 0.0, "source": "memory"}
 
+    def forget(self) -> None:
+        """Drop every program, function and array kept in this process (their memory comes
+        back; the persistent cache on disk stays): for a long process that runs many unrelated
+        scenarios, such as the test suite."""
+        self.programs.clear()
+        self._functions.clear()
+        self._arrays.clear()
+
     def share(self, folder) -> None:
         """Let the processes that call this with the same ``folder`` (the workers of one
         campaign) compile each loop program once: XLA's persistent cache in ``folder``, and one
