@@ -22,6 +22,7 @@ import numpy as np
 
 from adcskit.constants import R_EARTH_IGRF
 from adcskit.ephemeris.time import mjd_to_utc_text
+from adcskit.field_models import IGRF10_YEARS, igrf14_rows, model_years
 
 MAX_DEGREE = 13
 
@@ -43,12 +44,10 @@ def coefficients(model: str = "IGRF-14"):
     (the model's validity, eq. 3.12)."""
     if model == "IGRF-10":
         return _igrf10()
-    text = resources.files("adcskit.ephemeris").joinpath("data/IGRF14.shc").read_text()
-    rows = [ln.split() for ln in text.splitlines() if ln.strip() and not ln.startswith("#")]
-    years = np.array([float(y) for y in rows[1]])
+    years = np.array(model_years(model))
     g = np.zeros((len(years), MAX_DEGREE + 1, MAX_DEGREE + 1))
     h = np.zeros_like(g)
-    for row in rows[2:]:
+    for row in igrf14_rows()[2:]:
         n, m = int(row[0]), int(row[1])
         vals = np.array([float(v) for v in row[2:]])
         if m >= 0:
@@ -72,7 +71,7 @@ def _igrf10():
             n, m = int(n), int(m)
             g[:, n, m] = float(g0), float(g0) + 5 * float(g_dot)
             h[:, n, m] = float(h0), float(h0) + 5 * float(h_dot)
-    return _epochs_jd([2005, 2010]), g, h
+    return _epochs_jd(IGRF10_YEARS), g, h
 
 
 def coefficients_at(jd, model: str = "IGRF-14"):

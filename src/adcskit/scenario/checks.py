@@ -7,11 +7,10 @@ then the run budget (``adcskit.scenario.budget``) bounds the run's length, and t
 model's dates come last.
 """
 
-import functools
 import math
 from datetime import UTC, datetime
-from importlib import resources
 
+from adcskit.field_models import IGRF10_YEARS, model_years
 from adcskit.scenario.budget import SEGMENT_S, check_budget
 from adcskit.scenario.common import is_multiple, parse_epoch
 from adcskit.scenario.dispersions import check_paths
@@ -52,23 +51,18 @@ def coil_measurement_window(sc) -> None:
 
 
 def field_model_epoch(sc) -> None:
-    """IGRF-10 covers 2005.0-2010.0."""
-    if sc.environment.igrf_model == "IGRF-10" and not "2005" <= sc.epoch_utc[:4] < "2010":
+    """IGRF-10 covers 2005.0-2010.0 (``adcskit.field_models``)."""
+    first, last = IGRF10_YEARS
+    if sc.environment.igrf_model == "IGRF-10" and not first <= int(sc.epoch_utc[:4]) < last:
         raise ValueError(
-            f"environment.igrf_model = \"IGRF-10\" covers 2005.0-2010.0, epoch_utc = "
-            f"{sc.epoch_utc}; expected an epoch in 2005-2009 or igrf_model = \"IGRF-14\"")
+            f"environment.igrf_model = \"IGRF-10\" covers {first:.1f}-{last:.1f}, epoch_utc = "
+            f"{sc.epoch_utc}; expected an epoch in {first:.0f}-{last - 1:.0f} or igrf_model = "
+            "\"IGRF-14\"")
 
 
-@functools.cache
 def field_model_end(model: str) -> datetime:
-    """The last epoch of a field model's coefficients: the last year in the header of
-    IGRF-14's IAGA file (the one the ephemeris reads), and 2010.0 for IGRF-10 (its 2005.0 field
-    and five years of secular variation, Gießelmann eq. 3.12)."""
-    if model == "IGRF-10":
-        return datetime(2010, 1, 1, tzinfo=UTC)
-    text = resources.files("adcskit.ephemeris").joinpath("data/IGRF14.shc").read_text()
-    header = next(ln for ln in text.splitlines() if ln.strip() and not ln.startswith("#"))
-    return datetime(int(float(header.split()[-1])), 1, 1, tzinfo=UTC)
+    """The last epoch of a field model's coefficients (``adcskit.field_models``)."""
+    return datetime(int(model_years(model)[-1]), 1, 1, tzinfo=UTC)
 
 
 def field_model_dates(sc) -> None:
