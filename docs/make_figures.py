@@ -83,8 +83,8 @@ def main():
 
 def design_tool_figures():
     """The design tools' plots (Gießelmann Figs. 3.4-3.7 and 4.9)."""
-    from adcskit.design.coil_driver import plot_step_responses
-    from adcskit.design.field_maps import field_maps, plot_field_maps
+    from adcskit.calculators.coil_driver import plot_step_responses
+    from adcskit.calculators.field_maps import field_maps, plot_field_maps
 
     plot_field_maps(field_maps(), OUT)
     plot_step_responses(OUT / "coil-driver-step.png")

@@ -1,7 +1,7 @@
 """The package's imports point one way: scenario -> ephemeris -> components -> gain synthesis
 -> offline design calculators -> loop -> results -> simulate -> tools (analysis, campaigns,
-reports, validation) -> tuning -> cli, with the neutral modules below them all; no two
-packages import each other.
+reports, validation) -> tuning -> the design tools' Python face and the cli, with the neutral
+modules below them all; no two packages import each other.
 
 Every import counts, at module level or inside a function (an import deferred to dodge a circle
 is still a circle), and importing a submodule counts as importing its package's __init__."""
@@ -21,7 +21,7 @@ LAYERS = [
     {"adcskit.scenario"},
     {"adcskit.ephemeris"},
     {"adcskit.synthesis"},  # gain synthesis, LQR, Floquet: the laws compute default gains
-    {"adcskit.design"},  # the thesis's offline calculators (sizing, coils, ...): no simulation
+    {"adcskit.calculators"},  # the thesis's offline calculators (sizing, coils, ...): no loop
     {"adcskit.component", "adcskit.controller", "adcskit.dynamics", "adcskit.sensors",
      "adcskit.actuators", "adcskit.disturbances", "adcskit.fsw"},
     {"adcskit.components", "adcskit.loop", "adcskit.build"},
@@ -30,6 +30,7 @@ LAYERS = [
     {"adcskit.analysis", "adcskit.campaign", "adcskit.report", "adcskit.validation",
      "adcskit.verify"},
     {"adcskit.tuning"},  # runs batches, verifies and reports: above the other tools
+    {"adcskit.design"},  # `adcskit design`'s functions from Python: the layers below, by name
     {"adcskit._cli", "adcskit.cli", "adcskit.design_cli", "adcskit.__main__"},
 ]
 

@@ -11,7 +11,9 @@ from adcskit._cli import fail as _fail
 
 design_app = typer.Typer(help="Design and analysis tools (stability, LQR + Floquet, gains, "
                          "sizing, budgets, field maps, coil driver, magnetometer, "
-                         "torsion pendulum).", no_args_is_help=True)
+                         "torsion pendulum, attitude knowledge) and gains tuned through the "
+                         "closed loop (tune). From Python: adcskit.design.",
+                         no_args_is_help=True)
 
 PresetOpt = typer.Option(None, "--preset", help="compass1, microsat, microsat-stowed or a "
                          "scenario preset")
@@ -54,7 +56,7 @@ def _plot_path(plot: Path | None) -> Path | None:
 
 
 def _case(preset, file):
-    from adcskit.design.presets import design_case
+    from adcskit.calculators.presets import design_case
     from adcskit.scenario import ScenarioError
 
     if preset is not None and file is not None:
@@ -134,7 +136,7 @@ def _check_inertia(I):
 def gg_stability_cmd(preset: str = PresetOpt, file: Path = FileOpt, json_: bool = JsonOpt,
                      plot: Path = PlotOpt):
     """Gravity-gradient stability: sigma_1..3, Beletsky conditions, region, libration."""
-    from adcskit.design.stability import gg_stability, plot_sigma_plane
+    from adcskit.calculators.stability import gg_stability, plot_sigma_plane
 
     plot = _plot_path(plot)
     c = _case(preset, file)
@@ -323,7 +325,7 @@ def pd_gains_cmd(preset: str = PresetOpt, file: Path = FileOpt,
 def magnetorquer_cmd(preset: str = PresetOpt, file: Path = FileOpt, json_: bool = JsonOpt):
     """Air-coil figures per temperature (Table 4.3), time constants (4.5), resolution (4.6);
     with --preset/--file also the coil current that spacecraft's m_max needs (I = m / NA)."""
-    from adcskit.design.magnetorquer import coil_design, magnetorquer_table
+    from adcskit.calculators.magnetorquer import coil_design, magnetorquer_table
 
     out = {**magnetorquer_table(), "design_equations": coil_design()}
     c = _optional_case(preset, file)
@@ -351,7 +353,7 @@ def disturbance_budget_cmd(preset: str = PresetOpt, file: Path = FileOpt,
     --preset/--file (its altitude, box or cube, CG offset and residual dipole where given),
     otherwise Gießelmann's 10 cm cube at 600 km; the density the runs' at that altitude unless
     --density-kg-m3 is given (Table 3.5: --density-kg-m3 6.2e-12)."""
-    from adcskit.design.sizing import box_max_projected_area_m2, disturbance_budget
+    from adcskit.calculators.sizing import box_max_projected_area_m2, disturbance_budget
 
     _finite(altitude_km=altitude_km or 1.0, side_m=side_m or 1.0, density_kg_m3=density or 1.0)
     _at_most(altitude_km=(altitude_km, MAX_ALTITUDE_KM), side_m=(side_m, MAX_SIDE_M))
@@ -386,7 +388,7 @@ def sun_coverage_cmd(preset: str = PresetOpt, file: Path = FileOpt,
                          None, "--altitude-km", help="default: the orbit's, else 800"),
                      json_: bool = JsonOpt):
     """FOV for gapless coverage (4.52), uncovered fraction (4.53-4.60), Earth radius (4.62)."""
-    from adcskit.design.sizing import sun_coverage
+    from adcskit.calculators.sizing import sun_coverage
 
     _finite(fov_half_deg=fov_deg or 1.0, altitude_km=altitude_km or 1.0)
     _at_most(altitude_km=(altitude_km, MAX_ALTITUDE_KM))
@@ -409,7 +411,7 @@ def dipole_field_cmd(preset: str = PresetOpt, file: Path = FileOpt,
     """B0, dipole co-elevation and longitude, magnetic-equator inclination (eq. 3.16-3.18)."""
     import erfa
 
-    from adcskit.design.sizing import dipole_field
+    from adcskit.calculators.sizing import dipole_field
 
     c = _optional_case(preset, file)
     date = date or (c.epoch_utc[:10] if c is not None else "2005-01-01")
@@ -431,7 +433,7 @@ def sensor_accuracy_cmd(preset: str = typer.Option("microsat-sensor-accuracy", "
                         file: Path = FileOpt, json_: bool = JsonOpt):
     """E[phi] and sigma_phi of each sensor's angular error (Pareschi §8, Table 6)."""
     from adcskit import run
-    from adcskit.design.sensor_accuracy import sensor_accuracy
+    from adcskit.calculators.sensor_accuracy import sensor_accuracy
     from adcskit.scenario import ScenarioError, load_scenario
 
     try:
@@ -456,7 +458,7 @@ def field_maps_cmd(altitude_km: float = typer.Option(700.0, "--altitude-km"),
                                                  help="write the four contour plots (PNG)"),
                    json_: bool = JsonOpt):
     """IGRF world maps of F, Z (down), Y (east), X (north) in Gauss (Figs. 3.4-3.7)."""
-    from adcskit.design.field_maps import field_maps, julian_date, plot_field_maps
+    from adcskit.calculators.field_maps import field_maps, julian_date, plot_field_maps
     from adcskit.ephemeris.igrf import MAX_DEGREE, FieldModelError
 
     _positive(altitude_km=altitude_km, step_deg=step_deg)
@@ -494,7 +496,7 @@ def torsion_pendulum_cmd(
         rel_period: float = typer.Option(0.001, "--rel-period"),
         json_: bool = JsonOpt):
     """Torsion-pendulum test: periods (eq. 4.28-4.29), m back (4.30), budget of J, T, B."""
-    from adcskit.design.torsion_pendulum import (
+    from adcskit.calculators.torsion_pendulum import (
         accuracy_budget,
         dipole_from_period,
         loop_inertia_kg_m2,
@@ -526,14 +528,14 @@ def coil_driver_cmd(gbw_hz: float = typer.Option(1e6, "--gbw-hz",
                     f_pwm_hz: float = typer.Option(80e3, "--f-pwm-hz"),
                     json_: bool = JsonOpt, plot: Path = PlotOpt):
     """Current source (eq. 4.33) against PWM bridge, R_c 90-160 Ohm (Fig. 4.9), Table 4.6."""
-    from adcskit.design.coil_driver import driver_comparison
+    from adcskit.calculators.coil_driver import driver_comparison
 
     _positive(gbw_hz=gbw_hz, u_max_v=u_max_v, u_in_v=u_in_v, f_pwm_hz=f_pwm_hz)
     if u_in_v > 2.5:
         _fail(f"--u-in-v {u_in_v}: expected at most the DAC's 2.5 V")
     r = driver_comparison(u_in_v=u_in_v, gbw_hz=gbw_hz, u_max_v=u_max_v, f_pwm_hz=f_pwm_hz)
     if plot:
-        from adcskit.design.coil_driver import plot_step_responses
+        from adcskit.calculators.coil_driver import plot_step_responses
 
         plot_step_responses(plot, u_in_v=u_in_v, gbw_hz=gbw_hz, u_max_v=u_max_v)
     _emit(r, json_)
@@ -542,7 +544,7 @@ def coil_driver_cmd(gbw_hz: float = typer.Option(1e6, "--gbw-hz",
 @design_app.command("magnetometer")
 def magnetometer_cmd(json_: bool = JsonOpt):
     """Bridge, amplifiers and ADC (eq. 4.36-4.49): the figures of Tables 4.7-4.9."""
-    from adcskit.design.magnetometer import magnetometer_performance
+    from adcskit.calculators.magnetometer import magnetometer_performance
 
     _emit(magnetometer_performance(), json_)
 

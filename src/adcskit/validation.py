@@ -112,7 +112,7 @@ def _microsat(preset: str = "microsat-mission") -> dict:
     """The measurable statements of Pareschi §11 (Figs. 10, 15-17) and Table 6, from the one
     run of ``preset``: its second orbit is the settled tracking (Table 6's three tracking
     orbits are replaced by it: the statistics of eq. 28 are per sample)."""
-    from adcskit.design.sensor_accuracy import sensor_accuracy
+    from adcskit.calculators.sensor_accuracy import sensor_accuracy
     from adcskit.results.metrics import attitude_error
     from adcskit.scenario import load_scenario
 
@@ -143,9 +143,9 @@ def _mode_switch_s(name: str) -> float:
 def _sizing(key: str) -> float:
     import math
 
-    from adcskit.design import sizing
-    from adcskit.design.magnetorquer import magnetorquer_table
-    from adcskit.design.presets import PRESETS
+    from adcskit.calculators import sizing
+    from adcskit.calculators.magnetorquer import magnetorquer_table
+    from adcskit.calculators.presets import PRESETS
     from adcskit.synthesis.default_gains import bdot_bound, normalised_bdot_gain
 
     if key == "c-bound":
@@ -162,7 +162,7 @@ def _sizing(key: str) -> float:
 @cache
 def _lqr(gains: str) -> dict:
     """compass1_lqr of the Compass-1 preset: the ARE gain, or the multipliers of ``gains``."""
-    from adcskit.design.presets import PRESETS
+    from adcskit.calculators.presets import PRESETS
     from adcskit.fsw.control import K_LQR_REDUCED_YAW
     from adcskit.synthesis.lqr import compass1_lqr
 
@@ -495,17 +495,17 @@ for sensor, label, published, expected in TABLE_6:
 
 def _design_tool(key: str) -> float:
     if key == "field-max":
-        from adcskit.design.field_maps import field_maps
+        from adcskit.calculators.field_maps import field_maps
 
         return field_maps(700.0, "2006-04-01", 13, 1.0)["extremes"]["total"]["max_g"]
     if key.startswith("coil-"):
-        from adcskit.design.coil_driver import driver_comparison, driver_table
+        from adcskit.calculators.coil_driver import driver_comparison, driver_table
 
         if key == "coil-settling":
             return driver_comparison()["max_source_settling_ms"]
         return driver_table()[{"coil-m-max": "max_dipole_mam2",
                                "coil-m-res": "dipole_resolution_uam2"}[key]]
-    from adcskit.design.magnetometer import magnetometer_performance
+    from adcskit.calculators.magnetometer import magnetometer_performance
 
     return magnetometer_performance()[key]
 

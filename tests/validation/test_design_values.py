@@ -22,10 +22,10 @@ import erfa
 import numpy as np
 import pytest
 
-from adcskit.design import sizing
-from adcskit.design.magnetorquer import magnetorquer_table
-from adcskit.design.presets import PRESETS
-from adcskit.design.stability import gg_stability
+from adcskit.calculators import sizing
+from adcskit.calculators.magnetorquer import magnetorquer_table
+from adcskit.calculators.presets import PRESETS
+from adcskit.calculators.stability import gg_stability
 from adcskit.fsw.control import K_LQR_COMPASS1, K_LQR_REDUCED_YAW
 from adcskit.synthesis.default_gains import bdot_bound, normalised_bdot_gain
 from adcskit.synthesis.linear import open_loop_poles, pole_placement, small_angle_model
@@ -112,7 +112,7 @@ def test_magnetorquer_tables_4_3_4_5_4_6():
     assert t["time_constant_us"]["min"] == pytest.approx(160.71, rel=0.02)
     assert t["time_constant_us"]["mean"] == pytest.approx(240.54, rel=0.02)
     assert t["driver_resolution_am2"] == pytest.approx(7.943e-7, rel=1e-3)
-    from adcskit.design.magnetorquer import coil_design
+    from adcskit.calculators.magnetorquer import coil_design
 
     d = coil_design()  # eq. 4.15-4.24 with Table 4.2 copper and the Table 4.3 coil
     assert d["mass_g"] == pytest.approx(18.56, rel=0.04)  # 17.9 g: bare wire of d = 0.15 mm

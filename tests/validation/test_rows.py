@@ -92,7 +92,7 @@ def test_the_realistic_detumble_faster_than_the_ideal_is_a_differing_row():
 def test_no_row_passes_by_construction_of_the_coil_driver():
     """The integrating amplifier holds U_in / R in any coil it can drive, so Fig. 4.9's 10 mA
     is no check of the model: no row counts it."""
-    from adcskit.design.coil_driver import current_source_response
+    from adcskit.calculators.coil_driver import current_source_response
 
     _, i = current_source_response(300.0, 5e-3, gbw_hz=2e4, duration_s=0.02)
     assert i[-1, 0] == pytest.approx(0.01, rel=1e-6)

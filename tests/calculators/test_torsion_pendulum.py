@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.special import ellipk
 
-from adcskit.design.torsion_pendulum import (
+from adcskit.calculators.torsion_pendulum import (
     accuracy_budget,
     dipole_from_period,
     loop_inertia_kg_m2,
@@ -60,7 +60,7 @@ def test_square_loop_inertia_is_m_a2_over_6():
 def test_wire_stiffness_is_the_shaft_torsion_formula():
     """k = G I_p / l with the polar moment I_p = pi d^4 / 32: doubling the length halves it,
     doubling the diameter multiplies it by 16."""
-    from adcskit.design.torsion_pendulum import wire_stiffness_nm_per_rad
+    from adcskit.calculators.torsion_pendulum import wire_stiffness_nm_per_rad
 
     k = wire_stiffness_nm_per_rad(0.3, 0.15e-3, 46e9)
     assert k == pytest.approx(46e9 * math.pi * (0.15e-3) ** 4 / 32 / 0.3, rel=1e-12)

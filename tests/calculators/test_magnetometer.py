@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from adcskit.design.magnetometer import (
+from adcskit.calculators.magnetometer import (
     GAUSS,
     MagnetometerChain,
     adc_code,

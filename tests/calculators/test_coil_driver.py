@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from adcskit.design.coil_driver import (
+from adcskit.calculators.coil_driver import (
     current_source_response,
     driver_comparison,
     driver_table,

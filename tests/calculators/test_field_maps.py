@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from adcskit.design.field_maps import field_maps
+from adcskit.calculators.field_maps import field_maps
 from adcskit.ephemeris.igrf import dipole_field_strength, dipole_parameters
 
 

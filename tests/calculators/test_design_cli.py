@@ -202,8 +202,8 @@ def test_every_design_tool_takes_file_and_preset(tool, cube3u):
 
 
 def test_design_tools_use_the_team_spacecraft(cube3u):
+    from adcskit.calculators.sizing import dipole_field
     from adcskit.components import computed_gains
-    from adcskit.design.sizing import dipole_field
     from adcskit.scenario import load_scenario
 
     sc = load_scenario(cube3u)
