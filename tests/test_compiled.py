@@ -1,8 +1,12 @@
 """adcskit.compiled: what the runs of one process reuse (functions, programs, arrays)."""
 
+import os
+import pathlib
+
 import jax
 import jax.numpy as jnp
 import numpy as np
+import pytest
 
 from adcskit.compiled import BATCH_MULTIPLE, CPU_BATCH_OPTIONS, CPU_LOOP_OPTIONS, ProgramCache
 
@@ -106,3 +110,55 @@ def test_a_lowering_is_kept_under_its_structure_types_and_code_but_not_a_users()
         kind: str = static("p")
 
     assert key((Theirs(1.0), 1.0)) is None
+
+
+#: the files that stored_arrays and stored_lowering keep, each with a write of its kind
+KINDS = [("ephemeris/a.npz", lambda tmp: np.savez(tmp, x=np.arange(3.0))),
+         ("lowered/b.pickle", lambda tmp: pathlib.Path(tmp).write_bytes(b"x" * 100))]
+
+
+@pytest.mark.parametrize(("name", "write"), KINDS)
+def test_a_file_being_written_survives_an_eviction_over_the_bound(tmp_path, name, write):
+    from adcskit.compiled import _evict, _keep
+
+    path = tmp_path / name
+    old = path.with_name("old" + path.suffix)
+    old.parent.mkdir()
+    old.write_bytes(b"y" * 100)
+    seen = []
+
+    def writing(tmp):
+        write(tmp)
+        _evict(str(path.parent), 0)  # another process's eviction, while this one writes
+        seen.append(sorted(p.name for p in path.parent.iterdir()))
+
+    _keep(str(path), writing)
+    tmp = f"{path.name}.{os.getpid()}.tmp{path.suffix}"
+    assert seen == [[tmp]]  # the old entry removed, the one being written kept
+    assert sorted(p.name for p in path.parent.iterdir()) == [path.name]
+    _keep(str(path), write, 0)  # its own eviction, past the bound: the entry goes too
+    assert list(path.parent.iterdir()) == []
+
+
+def half_then_full_disk(tmp, *_, **__):
+    with open(tmp, "wb") as f:
+        f.write(b"half")
+    raise OSError(28, "No space left on device")
+
+
+def test_a_failed_write_leaves_no_temporary_file_and_no_entry(tmp_path, monkeypatch):
+    from adcskit import compiled
+
+    monkeypatch.setitem(compiled._persistent, "folder", str(tmp_path))  # the cache on, here
+    monkeypatch.setattr(np, "savez", half_then_full_disk)
+    built = compiled.stored_arrays("k", lambda: {"x": np.arange(3.0)})
+    np.testing.assert_array_equal(built["x"], np.arange(3.0))  # built, not kept
+    monkeypatch.setattr(pathlib.Path, "write_bytes", half_then_full_disk)
+    kept = compiled.stored_lowering(lambda a: {"y": 2.0 * a}, "double", (jnp.ones(3),))
+    assert kept is not None and kept[2] is False  # traced, not kept
+    np.testing.assert_array_equal(kept[0](jnp.ones(3))[0], 2.0 * np.ones(3))
+    assert {p.name: list(p.iterdir()) for p in tmp_path.iterdir()} == {"ephemeris": [],
+                                                                       "lowered": []}
+    with pytest.raises(OSError, match="No space"):  # a shared folder's: the error stands
+        compiled._keep(str(tmp_path / "arrays-k.npz"), half_then_full_disk)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ephemeris", "lowered"]

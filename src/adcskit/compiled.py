@@ -33,6 +33,7 @@ once between them. XLA's persistent compilation cache is configured here and now
 import contextlib
 import hashlib
 import os
+import pathlib
 import pickle
 import time
 import warnings
@@ -207,23 +208,38 @@ def stored_arrays(key: str, build) -> dict:
         return arrays
     arrays = build()
     with contextlib.suppress(OSError):  # a full disk or a read-only folder: not kept
-        os.makedirs(folder, exist_ok=True)
-        tmp = f"{path}.{os.getpid()}.tmp.npz"
-        try:
-            np.savez(tmp, **arrays)
-            os.replace(tmp, path)
-        finally:
-            with contextlib.suppress(OSError):
-                os.remove(tmp)
-        _evict(folder, ARRAYS_MAX_BYTES)
+        _keep(path, lambda tmp: np.savez(tmp, **arrays), ARRAYS_MAX_BYTES)
     return arrays
 
 
+#: what the name of a file being written holds (``_keep``), which ``_evict`` passes over
+_WRITING = ".tmp."
+
+
+def _keep(path: str, write, max_bytes: int | None = None) -> None:
+    """Write ``path`` atomically: ``write(tmp)`` writes the file ``tmp`` beside it (its folder
+    made if need be), named ``<path>.<pid>.tmp.<path's extension>`` (``np.savez`` keeps a name
+    ending ``.npz``), which then replaces ``path``; a failed write raises, removes ``tmp`` and
+    leaves ``path`` as it was. Then, with ``max_bytes``, ``_evict`` bounds the folder."""
+    folder = os.path.dirname(path)
+    os.makedirs(folder, exist_ok=True)
+    tmp = f"{path}.{os.getpid()}{_WRITING}{os.path.splitext(path)[1].lstrip('.')}"
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        with contextlib.suppress(OSError):
+            os.remove(tmp)
+    if max_bytes is not None:
+        _evict(folder, max_bytes)
+
+
 def _evict(folder: str, max_bytes: int) -> None:
-    """Remove the least recently used entries of ``folder`` until it holds ``max_bytes``."""
+    """Remove the least recently used entries of ``folder`` until it holds ``max_bytes``; the
+    files being written (``_keep``'s, of any process) are neither counted nor removed."""
     entries = []
     for entry in os.scandir(folder):
-        if ".tmp." in entry.name:  # another process's, being written
+        if _WRITING in entry.name:
             continue
         with contextlib.suppress(OSError):
             st = entry.stat()
@@ -306,16 +322,7 @@ def stored_lowering(fn, name: str, args: tuple):
     except Exception:  # noqa: BLE001  not exportable (host callbacks; no flatbuffers): traced
         return None
     with contextlib.suppress(OSError):  # a full disk or a read-only folder: not kept
-        os.makedirs(os.path.dirname(path), exist_ok=True)
-        tmp = f"{path}.{os.getpid()}.tmp"
-        try:
-            with open(tmp, "wb") as f:
-                f.write(blob)
-            os.replace(tmp, path)
-        finally:
-            with contextlib.suppress(OSError):
-                os.remove(tmp)
-        _evict(os.path.dirname(path), LOWERED_MAX_BYTES)
+        _keep(path, lambda tmp: pathlib.Path(tmp).write_bytes(blob), LOWERED_MAX_BYTES)
     return jax.jit(exported.call), out_trees[0], False
 
 
@@ -463,8 +470,7 @@ class ProgramCache:
                 with np.load(path) as saved:
                     return {k: saved[k] for k in saved.files}
             arrays = build()
-            np.savez(path + ".tmp.npz", **arrays)
-            os.replace(path + ".tmp.npz", path)
+            _keep(path, lambda tmp: np.savez(tmp, **arrays))
             return arrays
 
     @contextlib.contextmanager
