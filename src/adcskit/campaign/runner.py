@@ -102,6 +102,7 @@ def drawn_parameters(base, drawn: list) -> dict:
     ``realise`` made them): ``drawn_<path>`` (run[, component]) with the field path and its
     unit; ``epoch_offset_s`` as seconds from the base epoch."""
     from adcskit.ephemeris.time import parse_epoch
+    from adcskit.scenario import get_key
 
     runs = [sc.model_dump(mode="json") for sc in drawn]
     n_runs = len(runs)
@@ -113,7 +114,7 @@ def drawn_parameters(base, drawn: list) -> dict:
         elif path == "orbit.raan_deg" and base.orbit.model == "sgp4":
             values = [float(r["orbit"]["tle_line2"][17:25]) for r in runs]
         else:
-            values = [_get_path(r, path) for r in runs]
+            values = [get_key(r, path) for r in runs]
         array = np.asarray(values, float).reshape(n_runs, -1)
         name = "drawn_" + path.replace(".", "_")
         attrs = {"field": path, "units": unit_from_name(path.rsplit(".", 1)[-1]),
@@ -123,12 +124,6 @@ def drawn_parameters(base, drawn: list) -> dict:
         else:
             out[name] = (("run", f"{name}_component"), array, attrs)
     return out
-
-
-def _get_path(table: dict, path: str):
-    for key in path.split("."):
-        table = table[key]
-    return table
 
 
 def simulate_chunk(scenario_toml: str, seeds: list[int], controller: str | None = None

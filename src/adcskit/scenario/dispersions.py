@@ -36,6 +36,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from adcskit.scenario.common import Strict, echo, one_line
+from adcskit.scenario.keys import get_key, set_key
 from adcskit.scenario.tle import tle_checksum
 
 Values = float | list[float]
@@ -100,7 +101,7 @@ def check_paths(dispersions: dict[str, Distribution], data: dict) -> None:
             continue
         value = _get(data, path)
         if value is None and path != "orbit.raan_deg":
-            node = _node(data, path)
+            node = get_key(data, path, _ABSENT)
             if node is None or node == []:  # a draw of it would never reach the run
                 raise ValueError(f"dispersions.{path}: "
                                  + ("left out of the scenario" if node is None else
@@ -133,33 +134,16 @@ def _broadcasts(param, shape: tuple) -> bool:
     return True
 
 
+#: what ``get_key`` gives for a path that names nothing (None: a value left out)
 _ABSENT = object()
-
-
-def _node(data: dict, path: str):
-    """The value at ``path`` in ``data``, or ``_ABSENT``."""
-    node = data
-    for key in path.split("."):
-        if not isinstance(node, dict) or key not in node:
-            return _ABSENT
-        node = node[key]
-    return node
 
 
 def _get(data: dict, path: str):
     """The number or non-empty list of numbers at ``path``, or None."""
-    node = _node(data, path)
+    node = get_key(data, path, None)
     numeric = isinstance(node, int | float) and not isinstance(node, bool)
     return node if numeric or (isinstance(node, list) and node and
                                np.asarray(node).dtype.kind in "if") else None
-
-
-def _set(data: dict, path: str, value) -> None:
-    *parents, last = path.split(".")
-    node = data
-    for key in parents:
-        node = node[key]
-    node[last] = value
 
 
 def draw_scenario(data: dict, dispersions: dict[str, Distribution], seed: int, validate):
@@ -198,7 +182,7 @@ def _draw_once(data: dict, dispersions: dict[str, Distribution], rng) -> dict:
         value = _get(drawn, path)
         out = dist.draw(rng, ()) if dist.distribution == "uniform-attitude" else \
             _combine(value, dist, rng)
-        _set(drawn, path, np.asarray(out).tolist())
+        set_key(drawn, path, np.asarray(out).tolist())
     return drawn
 
 

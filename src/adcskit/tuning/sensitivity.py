@@ -29,7 +29,7 @@ import functools
 import jax
 import numpy as np
 
-from adcskit.scenario import Scenario, ScenarioError, realise
+from adcskit.scenario import Scenario, ScenarioError, get_key, realise, set_key
 from adcskit.scenario.loading import scenario_from_dict
 from adcskit.simulate import execute, prepare_drawn, segment_program
 
@@ -42,12 +42,11 @@ class TuneError(ValueError):
 
 def scenario_value(scenario: Scenario, key: str) -> float:
     """The number at the dotted ``key`` of ``scenario``."""
-    node = scenario.model_dump(mode="json")
-    for part in key.split("."):
-        if not isinstance(node, dict) or part not in node:
-            raise TuneError(f"--param {key}: no such scenario key; expected a dotted key such "
-                            "as fsw.pointing.natural_frequency_rad_s")
-        node = node[part]
+    try:
+        node = get_key(scenario.model_dump(mode="json"), key)
+    except KeyError:
+        raise TuneError(f"--param {key}: no such scenario key; expected a dotted key such "
+                        "as fsw.pointing.natural_frequency_rad_s") from None
     if node is None:
         raise TuneError(f"--param {key}: not set in this scenario; expected a key the "
                         "scenario gives a number")
@@ -65,11 +64,7 @@ def with_values(scenario: Scenario, values: dict) -> Scenario:
     """``scenario`` with the numbers ``values`` (dotted key -> value) set, validated."""
     data = scenario.model_dump(mode="json", exclude_none=True)
     for key, value in values.items():
-        *parents, last = key.split(".")
-        node = data
-        for part in parents:
-            node = node[part]
-        node[last] = float(value)
+        set_key(data, key, float(value))
     try:
         return scenario_from_dict(data)
     except ScenarioError as exc:
