@@ -135,7 +135,9 @@ def plot_history(result, path: Path) -> None:
     axes[1].set_ylabel("constraint (worst run)")
     g = [r["gradient_norm"] for r in h]
     if np.all(np.isfinite(g)) and np.all(np.asarray(g) > 0):
-        axes[2].semilogy(ev, g, "o-")
+        axes[2].plot(ev, g, "o-")
+        if max(g) > 10 * min(g):  # a log axis labels less than a decade with stray ticks
+            axes[2].set_yscale("log")
     axes[2].set_ylabel("|dM/du|")
     axes[2].set_xlabel("loop evaluations of the batch")
     axes[0].set_title(f"{result.problem.base.name}: {result.method}, "
