@@ -66,3 +66,59 @@ def test_a_scenario_without_bdot_gain_gets_the_bound():
     expected = -0.052 / (np.linalg.norm(sc.initial.w_bn_body_rad_s) * b_max)
     gain = build_law("controller", sc, LoopClock.of(sc)).gain
     assert float(gain) == pytest.approx(expected, rel=1e-3)
+
+
+def _lqr_weighted(**weights):
+    return scenario_from_dict({"base": "compass1-lqr-ideal", "fsw": {"lqr": weights}})
+
+
+def test_lqr_weights_set_the_synthesised_gain_and_replace_the_named_one():
+    """[fsw.lqr] weight_q, weight_k1, weight_k2 (Q of eq. 5.44): a file giving them over a base
+    that names its gains drops those gains; the thesis's weights give the synthesised default
+    bit for bit, another q the synthesis with that q; gains and a weight in one table are
+    refused in one line."""
+    from adcskit.component import LoopClock
+    from adcskit.components import build_law
+    from adcskit.ephemeris.epoch import (
+        dipole_b0_t,
+        magnetic_equator_inclination,
+        semi_major_axis_m,
+    )
+    from adcskit.scenario import ScenarioError
+
+    def gain(sc):
+        return np.asarray(build_law("controller", sc, LoopClock.of(sc)).K)
+
+    thesis = _lqr_weighted(weight_q=20000.0, weight_k1=0.001, weight_k2=1e-5)
+    assert thesis.fsw.lqr.gains is None
+    default = _without("compass1-lqr-ideal", "lqr", "gains")
+    assert np.array_equal(gain(thesis), gain(default))
+    sc = _lqr_weighted(weight_q=5000.0)
+    inertia = np.diag(np.asarray(sc.spacecraft.inertia_kg_m2, float))
+    expected = default_gains.lqr_gain_for(inertia, semi_major_axis_m(sc),
+                                          magnetic_equator_inclination(sc), dipole_b0_t(sc),
+                                          q=5000.0)
+    assert np.array_equal(gain(sc), expected)
+    assert not np.allclose(expected, gain(default), rtol=1e-3)
+    data = load_scenario("compass1-lqr-ideal").model_dump(mode="json", exclude_none=True)
+    data["fsw"]["lqr"]["weight_q"] = 5000.0
+    with pytest.raises(ScenarioError, match=r"weight_q = 5000.0 with gains = 'compass1'.*"
+                       "expected one of gains and the weights"):
+        scenario_from_dict(data)
+
+
+def test_lqr_logs_its_attitude_error_as_the_metrics_compute_it():
+    """The law's logged attitude_error_deg (its true attitude against the orbit frame, in the
+    loop) against the angle of results.metrics' rotation vector of A_BT (scipy, after the
+    run) on the same samples."""
+    from adcskit.results.metrics import attitude_error, target_frame
+    from adcskit.simulate import run
+
+    data = load_scenario("compass1-lqr-ideal").model_dump(mode="json", exclude_none=True)
+    data["simulation"].update(duration_s=600.0)
+    data["simulation"].pop("duration_orbits", None)
+    sc = scenario_from_dict(data)
+    ds = run(sc)
+    after = np.degrees(np.linalg.norm(attitude_error(ds, target_frame(sc)), axis=1))
+    assert after.min() > 1.0  # away from the identity, where the angle's derivative is lost
+    np.testing.assert_allclose(ds["attitude_error_deg"].values, after, rtol=1e-12)

@@ -448,3 +448,45 @@ def test_a_gain_synthesised_offline_is_differentiated_through_the_build():
     dm, _ = _tangents(sc, [0], ["actuators.magnetorquer.max_dipole_am2"], prep, state)
     assert float(dm.controller.gain[0]) == pytest.approx(gain / m_max, rel=1e-8)
     np.testing.assert_allclose(np.asarray(dm.actuators[0].max_dipole_am2[0]), 1.0, rtol=1e-8)
+
+
+def test_an_lqr_weight_is_differentiated_through_the_riccati_equation():
+    """fsw.lqr.weight_q: the build's central difference of the synthesised K against the
+    derivative of the algebraic Riccati equation F'P + PF - PGG'P + Q = 0 (R = I, K = G'P):
+    (F - GK)' dP + dP (F - GK) + dQ/dq = 0 with dQ/dq = 2 Q / q, dK = G' dP (a Lyapunov
+    equation, scipy). The central difference's step h = 1e-6 q divides the Riccati solver's
+    relative error (~1e-10) by 1e-6: 1e-4 of dK, allowed 1e-3."""
+    from scipy.linalg import solve_continuous_lyapunov
+
+    from adcskit.constants import MU_EARTH
+    from adcskit.ephemeris.epoch import (
+        dipole_b0_t,
+        magnetic_equator_inclination,
+        semi_major_axis_m,
+    )
+    from adcskit.simulate import prepare_drawn
+    from adcskit.synthesis.lqr import (
+        averaged_control_input_analytic,
+        lqr_gain,
+        plant_matrix,
+        weighting_matrix,
+    )
+    from adcskit.tuning.sensitivity import _tangents, drawn
+
+    q = 20000.0
+    sc = scenario_from_dict({"base": "compass1-lqr-ideal", "simulation": {"duration_s": 60.0},
+                             "fsw": {"lqr": {"weight_q": q}}})
+    prep, state, _ = prepare_drawn(sc, drawn(sc, [0]))
+    dm, _ = _tangents(sc, [0], ["fsw.lqr.weight_q"], prep, state)
+    dK = np.asarray(dm.controller.K).reshape(-1, 3, 6)[0]
+    inertia = np.diag(np.asarray(sc.spacecraft.inertia_kg_m2, float))
+    a = semi_major_axis_m(sc)
+    F = plant_matrix(inertia, math.sqrt(MU_EARTH / a**3))
+    G = averaged_control_input_analytic(inertia, a, magnetic_equator_inclination(sc),
+                                        dipole_b0_t(sc))
+    Q = weighting_matrix(q)
+    K, _ = lqr_gain(F, G, Q)
+    np.testing.assert_allclose(K, np.asarray(prep.model.controller.K).reshape(-1, 3, 6)[0],
+                               rtol=1e-12)
+    dP = solve_continuous_lyapunov((F - G @ K).T, -2 * Q / q)
+    np.testing.assert_allclose(dK, G.T @ dP, rtol=1e-3, atol=1e-3 * np.abs(G.T @ dP).max())

@@ -5,15 +5,18 @@ knowledge), q_bo' by differentiation (§6.4), m = u x B - m_p with u = -K x (eq.
 u x B/|B|; see ``adcskit.fsw.control.lqr_dipole``); outage (eclipse, or the Sun not seen or
 seen inside the cone of half-angle beta about the payload boresight +b3, the coverage gap of
 the five sun heads) gives zero command (§7.3.10). ``mode``: 1 controlling, 2 outage.
+``attitude_error_deg``: the true attitude's error angle against the orbit frame it holds,
+2 atan2(|q_e,1:3|, |q_e,4|) of A_BO = A_BN A_ON^T, as the pointing law logs its own.
 """
 
 import math
+from typing import ClassVar
 
 import jax.numpy as jnp
 import numpy as np
 
 from adcskit._pytree import pytree_dataclass, static
-from adcskit.component import LoopClock
+from adcskit.component import LoopClock, Signal
 from adcskit.controller import Law
 from adcskit.dynamics.quaternion import (
     attitude_matrix,
@@ -33,11 +36,16 @@ from adcskit.synthesis.default_gains import lqr_gain_for
 
 
 def default_gain(sc) -> np.ndarray:
-    """fsw.lqr.gains not given: the LQR synthesised for this inertia and orbit
-    (``adcskit.synthesis.default_gains.lqr_gain_for``, eq. 5.31-5.44)."""
+    """fsw.lqr.gains not given: the LQR synthesised for this inertia and orbit with the
+    table's weights q, k1, k2 where given (``adcskit.synthesis.default_gains.lqr_gain_for``,
+    eq. 5.31-5.44)."""
     inertia = sc.spacecraft.inertia_deployed_kg_m2 or sc.spacecraft.inertia_kg_m2
+    table = sc.fsw.lqr
+    weights = {name: value for name, value in (
+        ("q", table.weight_q), ("k1", table.weight_k1), ("k2", table.weight_k2))
+        if value is not None}
     return lqr_gain_for(np.diag(np.asarray(inertia, float)), semi_major_axis_m(sc),
-                        magnetic_equator_inclination(sc), dipole_b0_t(sc))
+                        magnetic_equator_inclination(sc), dipole_b0_t(sc), **weights)
 
 
 @pytree_dataclass
@@ -52,6 +60,9 @@ class MagneticLQR(Law):
     rules = MAGNETIC_LQR
     ephemeris_needs = ("onboard_r_eci", "onboard_v_eci", "onboard_sun_eci", "onboard_b_eci",
                        "onboard_eclipse")
+    signals: ClassVar = (
+        Signal("attitude_error_deg", "deg", "three-axis error angle of the true attitude "
+               "against the orbit frame, 2 atan2(|q_e,1:3|, |q_e,4|)"),)
 
     @classmethod
     def from_config(cls, table, clock, scenario):
@@ -80,7 +91,8 @@ class MagneticLQR(Law):
 
     def init(self):
         return {"mode": jnp.ones((), jnp.int64), "q_prev": jnp.array([0.0, 0, 0, 1]),
-                "samples": jnp.zeros((), jnp.int64), "q_est": jnp.array([0.0, 0, 0, 1])}
+                "samples": jnp.zeros((), jnp.int64), "q_est": jnp.array([0.0, 0, 0, 1]),
+                "attitude_error_deg": jnp.zeros(())}
 
     def step(self, s, readings, refs):
         A_on = orbit_frame(refs["r_eci"], refs["v_eci"])
@@ -110,9 +122,13 @@ class MagneticLQR(Law):
             available = ok & (refs["eclipse"] < 0.5) & sun_seen
         mode = jnp.where(available, 1, 2)
         # after an outage the derivative restarts from the next valid estimate
+        q_e = quaternion_from_matrix(attitude_matrix(readings["q_true"]) @ A_on.T)
         s_new = {"mode": mode, "q_prev": jnp.where(available, q_bo, s["q_prev"]),
-                 "samples": jnp.where(available, s["samples"] + 1, 0), "q_est": q_bo}
+                 "samples": jnp.where(available, s["samples"] + 1, 0), "q_est": q_bo,
+                 "attitude_error_deg": jnp.degrees(2 * jnp.arctan2(jnp.linalg.norm(q_e[:3]),
+                                                                   jnp.abs(q_e[3])))}
         return s_new, {"m_req": jnp.where(available, m, 0.0)}
 
     def estimates(self, s):
-        return {"q_est": s["q_est"], "mode": s["mode"]}
+        return {"q_est": s["q_est"], "mode": s["mode"],
+                "attitude_error_deg": s["attitude_error_deg"]}

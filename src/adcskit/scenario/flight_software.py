@@ -38,6 +38,8 @@ Cutoff = within(MIN_FREQUENCY_RAD_S, MAX_FREQUENCY_RAD_S)  # a filter's cutoff [
 Duration = within(0.0, MAX_TIME_S)
 MAX_BDOT_GAIN = 1e12  # |C| [A m^2 s/T]: Compass-1's bound is 3.4e3
 MAX_RESET_SAMPLES = 10**6
+MAX_LQR_WEIGHT = 1e12  # q, k1, k2 of eq. 5.44: Compass-1's are 2e4, 1e-3, 1e-5
+LQR_WEIGHTS = ("weight_q", "weight_k1", "weight_k2")
 
 
 class BDot(Strict):
@@ -169,7 +171,16 @@ class LQR(Strict):
     gains: Literal["compass1", "reduced-yaw"] | list[list[float]] | None = Field(
         None, description="compass1 (eq. 7.8), reduced-yaw (eq. 7.9), a 3x6 matrix, or none: "
         "synthesised for this inertia and orbit as in eq. 5.31-5.44 "
-        "(adcskit.synthesis.default_gains)")
+        "(adcskit.synthesis.default_gains) with the weights below")
+    weight_q: Annotated[float, Field(gt=0, le=MAX_LQR_WEIGHT)] | None = Field(
+        None, description="q of the synthesised gain's state weight, Q = q^2/2 [k1^2 I, "
+        "k1 k2 I; k1 k2 I, k2^2 I] (eq. 5.44); default 20000 (Gießelmann §5.2.6); not with "
+        "gains")
+    weight_k1: Annotated[float, Field(gt=0, le=MAX_LQR_WEIGHT)] | None = Field(
+        None, description="k1 of eq. 5.44, on the attitude error (the error quaternion's "
+        "vector part); default 0.001")
+    weight_k2: Annotated[float, Field(gt=0, le=MAX_LQR_WEIGHT)] | None = Field(
+        None, description="k2 of eq. 5.44, on its rate [s]; default 1e-5")
     parasitic_dipole_am2: vector3(MAX_DIPOLE_AM2) = [0.0, 0.0, 0.0]
     """known parasitic dipole m_p subtracted from the command, body axes [A m^2] (§7.3.7)"""
     attitude: Literal["determined", "ideal"] = "determined"
@@ -186,6 +197,15 @@ class LQR(Strict):
         if isinstance(v, list) and np.shape(v) != (3, 6):
             raise ValueError(f"shape {np.shape(v)}: expected a 3x6 gain matrix")
         return v
+
+    @model_validator(mode="after")
+    def _gains_or_weights(self):
+        given = [k for k in LQR_WEIGHTS if getattr(self, k) is not None]
+        if self.gains is not None and given:
+            raise ValueError(f"{given[0]} = {getattr(self, given[0])!r} with gains = "
+                             f"{self.gains!r}: the weights set the synthesised gain; expected "
+                             "one of gains and the weights")
+        return self
 
 
 class MEKFTable(Strict):

@@ -218,6 +218,7 @@ ALTERNATIVES = {
     "simulation": ({"duration_s", "duration_orbits"},),
     "initial": ({"q_bn", "euler_312_deg"},),
     "sensors.magnetometer": ({"noise_density_nt_per_sqrt_hz", "noise_sigma_nt", "noise_peak_nt"},),
+    "fsw.lqr": ({"gains", "weight_q"}, {"gains", "weight_k1"}, {"gains", "weight_k2"}),
 }
 
 

@@ -56,12 +56,13 @@ def normalised_bdot_gain(mean_motion_rad_s: float, xi_rad: float,
 
 
 def lqr_gain_for(inertia_diagonal_kg_m2, semi_major_axis_m: float,
-                 magnetic_inclination_rad: float, b0_t: float) -> np.ndarray:
+                 magnetic_inclination_rad: float, b0_t: float, q: float = LQR_Q,
+                 k1: float = LQR_K1, k2: float = LQR_K2) -> np.ndarray:
     """K (3, 6) of u = -K x for the principal inertia (roll, pitch, yaw = body 1, 2, 3 on the
-    Compass-1 orbit frame), eq. 5.31-5.44."""
+    Compass-1 orbit frame), eq. 5.31-5.44, with the state weight Q(q, k1, k2) of eq. 5.44."""
     w0 = math.sqrt(MU_EARTH / semi_major_axis_m**3)
     F = plant_matrix(inertia_diagonal_kg_m2, w0)
     G_avg = averaged_control_input_analytic(inertia_diagonal_kg_m2, semi_major_axis_m,
                                             magnetic_inclination_rad, b0_t)
-    K, _ = lqr_gain(F, G_avg, weighting_matrix(LQR_Q, LQR_K1, LQR_K2))
+    K, _ = lqr_gain(F, G_avg, weighting_matrix(q, k1, k2))
     return K

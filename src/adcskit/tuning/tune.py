@@ -180,7 +180,7 @@ class Tuner:
         if missing:
             raise TuneError(f"--objective/--constraint: {pr.base.name} logs no {missing[0]}; "
                             "expected metrics of what the scenario logs (settling-time and "
-                            "ise need a pointing controller, peak-wheel-speed wheels)")
+                            "ise need a pointing or LQR controller, peak-wheel-speed wheels)")
         sel = {k: jnp.asarray(logs[k], float) for k in pr.signals()}
         f, f_runs, g_runs = pr.terms(sel, tau)
         g = pr.merged([float(x) for x in g_runs], pr.design_values(values))
