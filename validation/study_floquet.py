@@ -33,7 +33,7 @@ PUBLISHED = {"7.8": 0.0549 + 0.0407j, "7.9": -0.2552 + 0.136j}
 
 
 def case(**kw) -> dict:
-    from adcskit.design.presets import PRESETS
+    from adcskit.calculators.presets import PRESETS
 
     c = PRESETS["compass1"]
     base = {"I": c.orbit_inertia, "radius_m": c.semi_major_axis_m,

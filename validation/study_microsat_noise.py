@@ -108,7 +108,7 @@ LOOP_VARIANTS = [
 
 
 def alpha_measure(ds, sc) -> dict:
-    from adcskit.design.sensor_accuracy import sensor_accuracy
+    from adcskit.calculators.sensor_accuracy import sensor_accuracy
     from adcskit.results.metrics import attitude_error
 
     tracking = ds["time"].values >= ds["time"].values[-1] / 2
