@@ -94,3 +94,67 @@ def test_onboard_arrays_along_the_onboard_orbit():
     # at entry and exit (1 s grid)
     assert np.count_nonzero(eph.onboard_eclipse != (eph.illumination == 0)) <= 10
     assert eph.onboard_eclipse.mean() > 0.1
+
+
+@pytest.fixture(scope="module")
+def coarse_map():
+    """A 10 deg map and its cells' error covariance (IGRF-14, 2025, 520 km)."""
+    jd, radius = sum(erfa.cal2jd(2025, 3, 21)), 6378.137e3 + 520e3
+    m = onboard.build_field_map(radius, jd, 97.45, 10.0, cell_error=True)
+    return jd, radius, m
+
+
+def _cell_mean_brute_force(m, radius, jd, i, j, n=40):
+    """Second implementation: the mean of e e^T over an n x n midpoint grid of cell (i, j)."""
+    f = (np.arange(n) + 0.5) / n
+    lat = np.radians(m.lat0_deg + (i + f) * m.step_deg)[:, None]
+    lon = np.radians((j + f) * m.step_deg)[None, :]
+    lat, lon = np.broadcast_arrays(lat, lon)
+    r = radius * np.stack([np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon), np.sin(lat)],
+                          -1).reshape(-1, 3)
+    b = igrf_ecef(r, np.full(len(r), jd))
+    e = np.asarray(m.lookup(jnp.asarray(r))) - b / np.linalg.norm(b, axis=-1, keepdims=True)
+    return e.T @ e / len(e)
+
+
+def test_cell_error_covariance_is_the_cells_mean_of_e_e_transpose(coarse_map):
+    """Gauss-Legendre (4 x 4 points) against a 40 x 40 midpoint mean of the lookup's error in
+    three cells (equator, mid-latitude, the last row): the midpoint rule's own error is
+    O(1 / n^2) of the integrand's curvature, about 1e-3 relative at n = 40."""
+    jd, radius, m = coarse_map
+    C = np.asarray(m.error_covariance)
+    n_lat = m.data.shape[0] - 1
+    assert C.shape == (n_lat, m.data.shape[1] - 1, 3, 3)
+    for i, j in ((n_lat // 2, 3), (n_lat // 2 + 4, 20), (n_lat - 1, 31)):
+        ref = _cell_mean_brute_force(m, radius, jd, i, j)
+        np.testing.assert_allclose(C[i, j], ref, atol=5e-3 * np.abs(ref).max())
+
+
+def test_cell_error_covariance_is_symmetric_and_the_lookup_finds_its_cell(coarse_map):
+    """Each cell's covariance is symmetric and positive semidefinite;
+    ``lookup_error_covariance`` returns the stored one of the cell a position lies in."""
+    _, radius, m = coarse_map
+    C = np.asarray(m.error_covariance)
+    np.testing.assert_allclose(C, np.swapaxes(C, -1, -2), atol=0)
+    assert np.linalg.eigvalsh(C).min() > -1e-18
+    i, j = 5, 7
+    lat, lon = np.radians(m.lat0_deg + (i + 0.3) * m.step_deg), np.radians((j + 0.6) * m.step_deg)
+    r = radius * np.array([np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon), np.sin(lat)])
+    np.testing.assert_array_equal(np.asarray(m.lookup_error_covariance(jnp.asarray(r))), C[i, j])
+
+
+def test_cell_error_falls_as_the_fourth_power_of_the_grid_step():
+    """Bilinear interpolation's error is O(h^2) (its leading term -(h^2 / 2) (fx (1 - fx)
+    u_xx + fy (1 - fy) u_yy)), so its covariance is O(h^4): halving the step of an unquantised
+    map of the tilted dipole (IGRF degree 1) divides the mean trace of the cells within 60 deg
+    of the equator by 16. The ratio's tolerance, 10 %, is the next term's share at h = 10 deg,
+    O(h^2) relative."""
+    jd, radius = sum(erfa.cal2jd(2025, 3, 21)), 6378.137e3 + 520e3
+    traces = []
+    for h in (10.0, 5.0):
+        m = onboard.build_field_map(radius, jd, 97.45, h, max_degree=1, quantise=False,
+                                    cell_error=True)
+        south = m.lat0_deg + np.arange(m.data.shape[0] - 1) * h
+        band = (south >= -60.0) & (south + h <= 60.0)
+        traces.append(np.trace(np.asarray(m.error_covariance)[band], axis1=-2, axis2=-1).mean())
+    assert traces[0] / traces[1] == pytest.approx(16.0, rel=0.10)

@@ -115,6 +115,10 @@ CASES = {
     "field map without its step": (
         {**MINIMAL, "fsw": {"controller": "none", "onboard": {"field": "map"}}},
         "fsw.onboard.map_step_deg", "missing; fsw.onboard.field = \"map\""),
+    "a map's cell error without a map": (
+        {**MINIMAL, "fsw": {"controller": "none", "onboard": {"map_cell_error": True}}},
+        "fsw.onboard", "map_cell_error = true: the error of an on-board map; expected "
+        "field = \"map\", got \"truth\""),
     # issue 33: refused at load, not 30 s into the run
     "epoch past the field model": ({**MINIMAL, "epoch_utc": "2031-01-01T00:00:00Z",
                                     "fsw": {"controller": "none"}}, "epoch_utc",

@@ -28,10 +28,9 @@ def study(name):
 #: (preset, mode) cells measured short of the criteria (docs/validation.md says why): strict,
 #: so that the day one passes the marker has to go
 SHORT: dict = {
-    ("cubesat-3u-no-tracker", "sun-safe"): "z within 3 sigma 97.9 %: the map's error (0.022 deg "
-    "RMS, 0.079 deg at worst) is not Gaussian; with the true field on board 99.6 %",
-    ("cubesat-3u-no-tracker", "nadir"): "78 % in band (mean NEES 6.5, above the band in the "
-    "eclipses): the map's error is not Gauss-Markov; with the true field on board 97.5 %",
+    ("cubesat-3u-no-tracker", "sun-safe"): "z within 3 sigma 98.7 % (17 of 1318 samples, 11 "
+    "in one run's excursion): the map's error repeats at each longitude cell (~200 s), which a "
+    "first-order Gauss-Markov state does not hold; with the true field on board 99.6 %",
 }
 
 

@@ -22,12 +22,13 @@ filter's sigma follows the geometry of the field and the Sun along the orbit, th
 on-board field's correlated error, none of which a per-axis steady state holds: it cannot
 predict that sigma. ``covariance_along_nadir`` does: a linear covariance analysis that runs
 the MEKF's own covariance recursion (``MEKF.step``, its propagation and Joseph updates, the
-augmented field-error states included) along the nominal nadir attitude (boresight +z_b on
-nadir, +x_b along the velocity) and the orbit's own field, Sun and shadow, the measurements
-noise-free. With the estimate on the nominal attitude it is the filter's covariance; in flight
-it differs only by the pointing and estimation errors (which move H = [(A r) x] by their
-angles) and by the measured |B| (noise / |B| of the magnetometer). It covers the nadir mode,
-not detumble or sun-safe, whose attitudes are not known before the run.
+augmented field-error states included, with the covariance of the map cell the spacecraft is
+in where the map stores it) along the nominal nadir attitude (boresight +z_b on nadir, +x_b
+along the velocity) and the orbit's own field, Sun, shadow and on-board references, the
+measurements noise-free. With the estimate on the nominal attitude it is the filter's
+covariance; in flight it differs only by the pointing and estimation errors (which move
+H = [(A r) x] by their angles) and by the measured |B| (noise / |B| of the magnetometer). It
+covers the nadir mode, not detumble or sun-safe, whose attitudes are not known before the run.
 """
 
 import math
@@ -77,8 +78,8 @@ def covariance_along_nadir(sc, duration_s: float | None = None, P0=None) -> dict
     duration = sc.duration_s if duration_s is None else duration_s
     eph = build_ephemeris(sc, duration)
     t = np.arange(int(duration / dt) + 1) * dt
-    col = {k: np.stack([np.interp(t, eph.t_s, v[:, i]) for i in range(v.shape[1])], -1)
-           if v.ndim == 2 else np.interp(t, eph.t_s, v) for k, v in eph.loop_arrays().items()}
+    col = {k: np.stack([np.interp(t, eph.t_s, c) for c in v.reshape(len(v), -1).T], -1)
+           .reshape((len(t),) + v.shape[1:]) for k, v in eph.loop_arrays().items()}
     # nadir-x-velocity: z_b = -r, y_b = -(r x v), x_b = y_b x z_b (rows of A_BN)
     z = -col["r_eci"] / np.linalg.norm(col["r_eci"], axis=-1, keepdims=True)
     h = np.cross(col["r_eci"], col["v_eci"])
@@ -87,7 +88,10 @@ def covariance_along_nadir(sc, duration_s: float | None = None, P0=None) -> dict
     heads = (SunSensorHeads.from_config(sc.sensors.sun, clock, sc) if "sun" in f.measurements
              else None)
     key = jax.random.PRNGKey(0)
-    P_start = f.initial_covariance() if P0 is None else jnp.asarray(P0)
+    onboard = {k.removeprefix("onboard_"): jnp.asarray(v) for k, v in col.items()
+               if k.startswith("onboard_")}  # the references, as the loop hands them over
+    P_start = (f.initial_covariance(f.field_covariance({k: v[0] for k, v in onboard.items()}))
+               if P0 is None else jnp.asarray(P0))
 
     def step(P, k):
         A_k = jnp.asarray(A)[k]
@@ -99,9 +103,7 @@ def covariance_along_nadir(sc, duration_s: float | None = None, P0=None) -> dict
             s_meas, sunlit, _, cov = heads.reading(
                 key, A_k @ jnp.asarray(col["sun_eci"])[k], jnp.asarray(col["illumination"])[k])
             readings.update({"sun_meas": s_meas, "sun_valid": sunlit, "sun_cov": cov})
-        refs = {"b_eci": jnp.asarray(col["onboard_b_eci"])[k],
-                "sun_eci": jnp.asarray(col["onboard_sun_eci"])[k],
-                "r_eci": jnp.asarray(col["onboard_r_eci"])[k]}
+        refs = {name: v[k] for name, v in onboard.items()}
         s = {**f.init(), "q": q, "P": P, "ready": jnp.array(True), "w_gyro": w}
         new, _ = f.step(s, readings, refs)
         return new["P"], (jnp.sqrt(jnp.diagonal(new["P"])[:6]), sunlit)

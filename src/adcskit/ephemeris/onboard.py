@@ -11,8 +11,12 @@ are in ``adcskit.geometry``.
 - ``ecef_from_eci(gmst)``: eq. 6.43, a rotation about z.
 - ``FieldMap``: IGRF unit vectors in ECEF on a latitude/longitude grid at one radius and date,
   stored as int16 (unit vector * 10^4, error <= 5e-5 per component: about 0.005 deg, eq.
-  6.36-6.38), latitudes limited to +-(90 - |90 - i|) deg (eq. 6.35), bilinear interpolation.
+  6.36-6.38), latitudes limited to +-(90 - |90 - i|) deg (eq. 6.35), bilinear interpolation;
+  optionally with its own error per cell (``cell_error_covariance``), computed on the ground
+  with the map and stored beside it.
 """
+
+import dataclasses
 
 import jax.numpy as jnp
 import numpy as np
@@ -85,9 +89,12 @@ class FieldMap:
     lat0_deg: float
     step_deg: float = static(0.5)
     scale: float = static(10_000.0)
+    #: (n_lat - 1, n_lon, 3, 3) ECEF [rad^2]: each cell's mean(e e^T) of the lookup's error
+    #: against the full model (``cell_error_covariance``), or None
+    error_covariance: jnp.ndarray | None = None
 
-    def lookup(self, r_ecef):
-        """Bilinear interpolation of the stored unit vectors, renormalised."""
+    def _cell(self, r_ecef):
+        """(i, j, fx, fy): the cell of each position and where in it (fractions 0..1)."""
         r = jnp.asarray(r_ecef)
         lat = jnp.degrees(jnp.arcsin(r[..., 2] / jnp.linalg.norm(r, axis=-1)))
         lon = jnp.mod(jnp.degrees(jnp.arctan2(r[..., 1], r[..., 0])), 360.0)
@@ -95,7 +102,16 @@ class FieldMap:
         x = jnp.clip((lat - self.lat0_deg) / self.step_deg, 0, n_lat - 1 - 1e-9)
         y = jnp.clip(lon / self.step_deg, 0, n_lon1 - 1 - 1e-9)
         i, j = jnp.floor(x).astype(int), jnp.floor(y).astype(int)
-        fx, fy = (x - i)[..., None], (y - j)[..., None]
+        return i, j, (x - i)[..., None], (y - j)[..., None]
+
+    def lookup_error_covariance(self, r_ecef):
+        """The stored error covariance of the cell each ECEF position lies in, (..., 3, 3)."""
+        i, j, _, _ = self._cell(r_ecef)
+        return self.error_covariance[i, j]
+
+    def lookup(self, r_ecef):
+        """Bilinear interpolation of the stored unit vectors, renormalised."""
+        i, j, fx, fy = self._cell(r_ecef)
         d = self.data.astype(float) / self.scale
         v = ((1 - fx) * (1 - fy) * d[i, j] + fx * (1 - fy) * d[i + 1, j]
              + (1 - fx) * fy * d[i, j + 1] + fx * fy * d[i + 1, j + 1])
@@ -103,8 +119,9 @@ class FieldMap:
 
 
 def build_field_map(radius_m, jd, inclination_deg=90.0, step_deg=0.5, max_degree=13,
-                    quantise=True, model="IGRF-14") -> FieldMap:
-    """Map IGRF unit vectors (ECEF) at one radius and date (Gießelmann 2006, §6.3.4)."""
+                    quantise=True, model="IGRF-14", cell_error=False) -> FieldMap:
+    """Map IGRF unit vectors (ECEF) at one radius and date (Gießelmann 2006, §6.3.4); with
+    ``cell_error`` the map's error covariance per cell beside it (``cell_error_covariance``)."""
     lat_max = 90.0 - abs(90.0 - inclination_deg)
     n_half = int(np.ceil(lat_max / step_deg))
     lats = np.arange(-n_half, n_half + 1) * step_deg
@@ -114,4 +131,45 @@ def build_field_map(radius_m, jd, inclination_deg=90.0, step_deg=0.5, max_degree
     b = igrf_ecef(r.reshape(-1, 3), np.full(r.size // 3, jd), max_degree, model).reshape(r.shape)
     u = b / np.linalg.norm(b, axis=-1, keepdims=True)
     data = np.round(u * 10_000).astype(np.int16) if quantise else u * 10_000
-    return FieldMap(jnp.asarray(data), float(lats[0]), step_deg)
+    fmap = FieldMap(jnp.asarray(data), float(lats[0]), step_deg)
+    if not cell_error:
+        return fmap
+    return dataclasses.replace(fmap, error_covariance=jnp.asarray(cell_error_covariance(
+        fmap, radius_m, jd, max_degree, model)))
+
+
+CELL_SAMPLES = 4
+"""Gauss-Legendre points per side of a cell at which ``cell_error_covariance`` compares the
+map with IGRF."""
+
+
+def cell_error_covariance(fmap: FieldMap, radius_m, jd, max_degree=13, model="IGRF-14",
+                          samples=CELL_SAMPLES) -> np.ndarray:
+    """The map's error per cell as the ground computes it with the map (both known there):
+    e = u_map(r) - u_IGRF(r) of the flight lookup (interpolation, int16 storage and
+    renormalisation) against the unit vector of the full model at the map's radius and date,
+    and its second moment over the cell (its mean over the cell's area in latitude and
+    longitude: where in the cell the track will cross is not known beforehand),
+
+        C_ij = integral_0^1 integral_0^1 e e^T dfx dfy
+             ~ sum_{a,b} w_a w_b e(lat_i + x_a h, lon_j + x_b h) e(...)^T
+
+    by Gauss-Legendre quadrature on [0, 1] (nodes x_a, weights w_a, ``samples`` per side; e
+    is smooth inside a cell, so that the rule converges fast: Abramowitz & Stegun 1964,
+    25.4.29), h the grid step. (n_lat - 1, n_lon, 3, 3) on the ECEF axes [rad^2]; it does not
+    hold a lookup's other errors (the Earth-rotation model it is looked up with, an orbit's
+    radius away from the map's)."""
+    n_lat, n_lon = fmap.data.shape[0] - 1, fmap.data.shape[1] - 1
+    nodes, weights = np.polynomial.legendre.leggauss(samples)
+    frac, weights = (nodes + 1) / 2, weights / 2
+    lat = np.radians(fmap.lat0_deg + (np.arange(n_lat)[:, None] + frac) * fmap.step_deg)
+    lon = np.radians((np.arange(n_lon)[:, None] + frac) * fmap.step_deg)
+    la = lat.reshape(n_lat, 1, samples, 1)
+    lo = lon.reshape(1, n_lon, 1, samples)
+    r = radius_m * np.stack(np.broadcast_arrays(np.cos(la) * np.cos(lo), np.cos(la) * np.sin(lo),
+                                                np.sin(la)), -1).reshape(-1, 3)
+    b = igrf_ecef(r, np.full(len(r), jd), max_degree, model)
+    e = np.asarray(fmap.lookup(jnp.asarray(r))) - b / np.linalg.norm(b, axis=-1, keepdims=True)
+    e = e.reshape(n_lat, n_lon, samples * samples, 3)
+    w = np.outer(weights, weights).ravel()
+    return np.einsum("k,ijka,ijkb->ijab", w, e, e)

@@ -40,15 +40,19 @@ class Ephemeris:
     onboard_sun_eci: np.ndarray  # (N, 3) unit
     onboard_b_eci: np.ndarray  # (N, 3) unit field direction
     onboard_eclipse: np.ndarray  # (N,) 1 in the on-board shadow model's eclipse
+    # (N, 3, 3) rad^2 ECI: the stored covariance of the map cell the on-board position lies in
+    # (fsw.onboard.map_cell_error), None without one
+    onboard_b_error_cov_eci: np.ndarray | None = None
 
     LOOP_FIELDS = ("r_eci", "v_eci", "b_eci", "sun_eci", "illumination", "density", "v_rel_eci",
                    "moon_eci", "albedo_eci", "onboard_r_eci", "onboard_v_eci", "onboard_sun_eci",
-                   "onboard_b_eci", "onboard_eclipse")
+                   "onboard_b_eci", "onboard_eclipse", "onboard_b_error_cov_eci")
 
     def loop_arrays(self) -> dict:
         """The arrays the attitude loop interpolates (float64 numpy; ``pack`` makes them one
-        JAX table)."""
-        return {k: np.asarray(getattr(self, k), float) for k in self.LOOP_FIELDS}
+        JAX table), those the scenario has."""
+        return {k: np.asarray(getattr(self, k), float) for k in self.LOOP_FIELDS
+                if getattr(self, k) is not None}
 
 
 def pack(arrays: dict) -> tuple:
@@ -207,7 +211,9 @@ def build_onboard(scenario, ts, r, v, b_eci, sun_hat, R_ei) -> dict:
     (0.07 deg apart in 2005 by precession, 0.35 deg in 2025): that is part of what the
     on-board models cost. ``fsw.onboard.earth_rotation = "gcrs"`` looks the map up with the
     full GCRS-to-ITRS rotation ``R_ei`` instead (a flight computer with a precession-nutation
-    model), so that the map's own error is all that is left.
+    model), so that the map's own error is all that is left. With ``map_cell_error`` the
+    map's stored error covariance of the cell each on-board position lies in, rotated to ECI
+    (R^T C R), is the on-board ``b_error_cov_eci``.
     """
     cfg = scenario.fsw.onboard
     if cfg.orbit != "truth":
@@ -220,20 +226,26 @@ def build_onboard(scenario, ts, r, v, b_eci, sun_hat, R_ei) -> dict:
         sun_ob = np.asarray(ob.low_precision_sun(jd_utc, cfg.sun_constants))
     else:
         sun_ob = sun_hat
+    cell_cov = None
     if cfg.field == "map":
         fmap = ob.build_field_map(float(np.mean(np.linalg.norm(r_ob, axis=-1))), jd_utc[0],
                                   scenario_inclination_deg(scenario), cfg.map_step_deg,
-                                  model=scenario.environment.igrf_model)
+                                  model=scenario.environment.igrf_model,
+                                  cell_error=cfg.map_cell_error)
         R = (np.asarray(R_ei) if cfg.earth_rotation == "gcrs" else
              np.asarray(ob.ecef_from_eci(ob.gmst(ts.jd_ut1[0] + ts.jd_ut1[1]))))
-        b_ecef = np.asarray(fmap.lookup(jnp.asarray(np.einsum("nij,nj->ni", R, r_ob))))
-        b_ob = np.einsum("nji,nj->ni", R, b_ecef)
+        r_ecef = jnp.asarray(np.einsum("nij,nj->ni", R, r_ob))
+        b_ob = np.einsum("nji,nj->ni", R, np.asarray(fmap.lookup(r_ecef)))
+        if cfg.map_cell_error:
+            cell_cov = np.einsum("nji,njk,nkl->nil", R,
+                                 np.asarray(fmap.lookup_error_covariance(r_ecef)), R)
     else:
         b_ob = b_eci / np.linalg.norm(b_eci, axis=-1, keepdims=True)
     eclipse = in_cylindrical_shadow(np.asarray(r_ob, float), np.asarray(sun_ob, float))
     eclipse = eclipse.astype(float)
     return {"onboard_r_eci": r_ob, "onboard_v_eci": v_ob, "onboard_sun_eci": sun_ob,
-            "onboard_b_eci": b_ob, "onboard_eclipse": eclipse}
+            "onboard_b_eci": b_ob, "onboard_eclipse": eclipse,
+            "onboard_b_error_cov_eci": cell_cov}
 
 
 def _orbit_dipole_eci(r, v, R_ei0, jd0, model="IGRF-14"):

@@ -37,7 +37,9 @@ A(q_true) = A(dq(dtheta)) A(q_hat) (eq. 6.22) and covariance P.
   Shuster 1982's augmentation, as for the gyro bias): the on-board field's direction error e,
   first-order Gauss-Markov with the covariance C_f the ground measures for the map on the ECI
   axes (``onboard_field_error``; not isotropic: most of the error lies in the plane the field
-  turns in), in the magnetometer's prediction A (r + e), H_e = A; the
+  turns in), in the magnetometer's prediction A (r + e), H_e = A; where the map carries its
+  own error per cell (``fsw.onboard.map_cell_error``), C_f is the covariance of the cell the
+  spacecraft is in, C_f(r) (below); the
   magnetometer's bias m [T], a random constant, the reading less m^ as the observation,
   u = (b - m^) / |b - m^|, H_m = (I - u u^T) / |b - m^|.
 - Each update in Joseph form P = (I - K H) P (I - K H)^T + K R K^T, K = P H^T (H P H^T + R)^-1
@@ -182,6 +184,8 @@ class MEKF(Law):
     reports_innovations: bool = static(False)  # knowledge carries nis and updates
     measurements: tuple = static(MEASUREMENTS)  # the ones this spacecraft has and uses
     field_states: bool = static(False)  # the field's error is 3 more states (Gauss-Markov)
+    #: their covariance is the map cell's (refs["b_error_cov_eci"]), not field_model_covariance
+    field_cell_covariance: bool = static(False)
     magnetometer_bias_states: bool = static(False)  # its bias is 3 more states (constant)
     one_frame_covariance: bool = static(False)  # a start takes the frame's own covariance
     rules = MEKF_RULES
@@ -234,7 +238,10 @@ class MEKF(Law):
                       ("axis",))) if self.magnetometer_bias_states else ()),
         )
 
-    ephemeris_needs = ("onboard_r_eci", "onboard_sun_eci", "onboard_b_eci")
+    @property
+    def ephemeris_needs(self):
+        return ("onboard_r_eci", "onboard_sun_eci", "onboard_b_eci") + (
+            ("onboard_b_error_cov_eci",) if self.field_cell_covariance else ())
 
     @classmethod
     def from_config(cls, table, clock, scenario):
@@ -242,7 +249,8 @@ class MEKF(Law):
         gives it (the gyro's ARW and RRW, a bias instability's drift 2 sigma_b^2 / tau added to
         sigma_u^2; the star tracker's arcsec in its frame; the magnetometer's sigma, or
         peak / sqrt(3); the sun heads' and horizon sensor's accuracy; the on-board field's
-        error from ``onboard_field_error``)."""
+        error from ``onboard_field_error``, the map cell's covariance where the map stores
+        it and the table sets no field_model_sigma_deg)."""
         import scipy.stats  # here: a loop without an MEKF needs no scipy
 
         cfg, sensors = table, scenario.sensors
@@ -269,6 +277,7 @@ class MEKF(Law):
             R_st = st.frame @ np.diag(np.asarray(st.sigma_sensor_rad) ** 2) @ st.frame.T
         field_sigma, field_tau, field_cov = onboard_field_error(scenario)
         measurements = tuple(m for m in cfg.measurements if present[m])
+        field_states = "magnetometer" in measurements and field_sigma > 0 and field_tau > 0
         bias_sigma_t = cfg.magnetometer_bias_sigma_nt * 1e-9
         # the moving mean of n chi-square(d) / d samples: below its 99.9 % quantile
         dof = min((NIS_DOF[m] for m in measurements), default=2)
@@ -286,7 +295,9 @@ class MEKF(Law):
             consistent_nis=float(scipy.stats.chi2.ppf(0.999, dof * window) / (dof * window)),
             consistency_window=window, reset_samples=cfg.reset_samples,
             measurements=measurements, one_frame_covariance=one_frame,
-            field_states="magnetometer" in measurements and field_sigma > 0 and field_tau > 0,
+            field_states=field_states,
+            field_cell_covariance=field_states and scenario.fsw.onboard.map_cell_error
+            and cfg.field_model_sigma_deg is None,
             magnetometer_bias_sigma_t=bias_sigma_t,
             magnetometer_bias_states="magnetometer" in measurements and bias_sigma_t > 0,
             reports_innovations=watches_divergence(scenario))
@@ -311,24 +322,37 @@ class MEKF(Law):
             return self.field_model_sigma_rad**2 * jnp.eye(3)
         return self.field_model_covariance
 
-    def initial_covariance(self):
-        """P0, the field error's steady state C_f and the magnetometer bias's prior
-        sigma_m^2 I when they have states."""
+    def field_covariance(self, refs):
+        """C_f where the spacecraft is: the stored covariance of its map cell,
+        refs["b_error_cov_eci"], with ``field_cell_covariance``; else the one of the orbit."""
+        return refs["b_error_cov_eci"] if self.field_cell_covariance else \
+            self._field_covariance
+
+    def initial_covariance(self, field_covariance=None):
+        """P0, the field error's steady state C_f (``field_covariance``, default the orbit's)
+        and the magnetometer bias's prior sigma_m^2 I when they have states."""
         if self.n_states == 6:
             return self.P0
         k = 3 * self.field_states
         extra = jnp.diag(jnp.concatenate([jnp.zeros(k), jnp.full(
             3 * self.magnetometer_bias_states, self.magnetometer_bias_sigma_t**2)]))
         if self.field_states:
-            extra = extra.at[:3, :3].set(self._field_covariance)
+            extra = extra.at[:3, :3].set(self._field_covariance if field_covariance is None
+                                         else field_covariance)
         return jnp.zeros((self.n_states,) * 2).at[:6, :6].set(self.P0).at[6:, 6:].set(extra)
 
     # --- the filter's steps ---------------------------------------------------------------
-    def propagate(self, q, b, e, P, w_meas):
+    def propagate(self, q, b, e, P, w_meas, field_covariance=None):
         """Over [t_k - dt, t_k] on the gyro's sample at t_k (its mean rate over that interval,
         ``adcskit.sensors.gyro``); the field error, if it has states, decays as
-        a = exp(-dt / tau) with process noise C_f (1 - a^2); the magnetometer bias,
-        if it has states, is a random constant (Phi = I, no process noise)."""
+        a = exp(-dt / tau) with process noise C_f (1 - a^2) (C_f: ``field_covariance``,
+        default the orbit's), the discrete first-order Gauss-Markov process whose covariance
+        P_f(k + 1) = a^2 P_f(k) + (1 - a^2) C_f stays C_f where C_f is constant; with the
+        map cell's C_f(r_k) (``field_cell_covariance``) the same driving noise follows the cell
+        (spectral density 2 C_f(r) / tau), so that P_f is the cells' C_f along the track
+        averaged over the last tau / 2 or so; the magnetometer bias, if it has states, is a
+        random constant (Phi = I, no process noise)."""
+        C_f = self._field_covariance if field_covariance is None else field_covariance
         dt = self.sample_time_s
         w = w_meas - b
         half = 0.5 * jnp.linalg.norm(w) * dt
@@ -343,7 +367,7 @@ class MEKF(Law):
                                      jnp.ones(3 * self.magnetometer_bias_states)])
             noise = jnp.zeros((n - 6, n - 6))
             if self.field_states:
-                noise = noise.at[:3, :3].set(self._field_covariance * (1 - a * a))
+                noise = noise.at[:3, :3].set(C_f * (1 - a * a))
             Phi = jnp.zeros((n, n)).at[:6, :6].set(Phi).at[6:, 6:].set(jnp.diag(decay))
             Q = jnp.zeros((n, n)).at[:6, :6].set(Q).at[6:, 6:].set(noise)
             e = decay * e
@@ -404,9 +428,11 @@ class MEKF(Law):
         or with ``one_frame_covariance`` P0 with the frame's own attitude covariance: the
         tracker's R, or the vectors' (sum_i sigma_i^-2 (I - b_i b_i^T))^-1 (Shuster 1981;
         sigma_i^2 half the trace of R_i across b_i, the on-board field's error added for the
-        magnetometer)."""
+        magnetometer; the field error's prior C_f the map cell's with
+        ``field_cell_covariance``)."""
         obs = self.vector_observations(readings, refs)
-        P = self.initial_covariance()
+        C_f = self.field_covariance(refs)
+        P = self.initial_covariance(C_f)
         if len(obs) >= 2:
             names = list(obs)
             b, r, valid, R = (jnp.stack(x) for x in zip(*obs.values(), strict=True))
@@ -416,7 +442,7 @@ class MEKF(Law):
                 # the extra states' prior across the field: half the trace of C_f across
                 # the on-board field r, sigma_m^2 / |B|^2
                 norm = jnp.linalg.norm(readings["b_meas"])
-                C, r_f = self._field_covariance, refs["b_eci"]
+                C, r_f = C_f, refs["b_eci"]
                 across = (jnp.trace(C) - r_f @ C @ r_f) / 2 if self.field_states else 0.0
                 sigma2 = sigma2.at[names.index("magnetometer")].add(
                     across + self.magnetometer_bias_states * (self.magnetometer_bias_sigma_t
@@ -439,7 +465,8 @@ class MEKF(Law):
     def step(self, s, readings, refs):
         ready = s["ready"]
         n = self.n_states
-        x = self.propagate(s["q"], s["b"], s["e"], s["P"], readings["w_meas"])
+        x = self.propagate(s["q"], s["b"], s["e"], s["P"], readings["w_meas"],
+                           self.field_covariance(refs))
         nis_max, ratio = jnp.zeros(()), s["nis_ratio"]
         updates = jnp.zeros((), jnp.int64)  # the updates applied in this step
         per_sensor = {}

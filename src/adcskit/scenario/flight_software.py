@@ -77,11 +77,23 @@ class OnboardModels(Strict):
         "gmst", description="field = map: the Earth rotation the map is looked up with: gmst "
         "(Gießelmann eq. 6.43-6.44, a rotation of date about z) or gcrs (the full "
         "GCRS-to-ITRS rotation, precession-nutation included, the frame of the truth)")
+    map_cell_error: bool = Field(
+        False, description="field = map: the map's own error stored beside it, per cell the "
+        "covariance of its lookup against the full IGRF (computed on the ground with the map, "
+        "adcskit.ephemeris.onboard.cell_error_covariance); the MEKF's field-error states "
+        "take the covariance of the cell the spacecraft is in")
 
     @model_validator(mode="after")
     def _tle(self):
         if self.orbit != "truth":
             require_tle(self, f"orbit '{self.orbit}'")
+        return self
+
+    @model_validator(mode="after")
+    def _cell_error_of_a_map(self):
+        if self.map_cell_error and self.field != "map":
+            raise ValueError(f"map_cell_error = true: the error of an on-board map; expected "
+                             f"field = \"map\", got \"{self.field}\"")
         return self
 
 
