@@ -179,3 +179,69 @@ def test_an_edited_number_changes_no_structure_but_a_switch_or_a_size(name):
             changed.append((".".join(map(str, path)), value))
     assert tried > 40
     assert [p for p, v in changed if v != 0 and p.split(".")[-1] not in SIZES] == []
+
+
+def _wait_for(predicate, proc, timeout_s=300.0):
+    import time
+
+    end = time.monotonic() + timeout_s
+    while not predicate():
+        assert proc.poll() is None, proc.stderr.read()[-2000:]
+        assert time.monotonic() < end, "timed out"
+        time.sleep(0.1)
+
+
+def test_run_watch_reruns_an_edited_base_in_memory_and_survives_a_bad_edit(tmp_path):
+    """``adcskit run FILE --watch``: an edit of the file's base re-runs the scenario in the same
+    process on the program in memory, its results.nc equal to a fresh process's run of the
+    edited files; a bad edit is one error line, writes nothing, and the watch goes on; Ctrl-C
+    ends it with status 0; a preset is refused (exit 2)."""
+    import signal
+
+    import xarray as xr
+
+    base, top, out = tmp_path / "base.toml", tmp_path / "s.toml", tmp_path / "out"
+    base.write_text('base = "compass1-detumble-ideal"\n[fsw.bdot]\ngain = -3000.0\n')
+    top.write_text('base = "base.toml"\n[simulation]\nduration_s = 60.0\n')
+    args = [sys.executable, "-m", "adcskit", "run", "--out", str(out), "-q", "--no-plots",
+            "--no-report"]
+    proc = subprocess.Popen([*args, str(top), "--watch"], stderr=subprocess.PIPE, text=True)
+    lines: list = []
+
+    def summary():
+        try:
+            return json.loads((out / "summary.json").read_text())
+        except (OSError, ValueError):
+            return None
+
+    try:
+        _wait_for(lambda: summary() is not None, proc)
+        first = summary()
+        assert first["timing"]["compile_cache"] != "memory"
+        base.write_text('base = "compass1-detumble-ideal"\n[fsw.bdot]\ngain = -2000.0\n')
+        _wait_for(lambda: (summary() or {}).get("timing", {}).get("compile_cache") == "memory",
+                  proc)
+        edited, edited_summary = xr.load_dataset(out / "results.nc"), summary()
+        top.write_text('base = "base.toml"\n[simulation]\nduration_s = "x"\n')
+        _wait_for(lambda: "simulation.duration_s" in (lines.append(proc.stderr.readline()) or
+                                                      lines[-1]), proc)
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=60) == 0
+    finally:
+        proc.kill()
+    assert lines[-1].startswith("error: simulation.duration_s = 'x'")
+    assert edited_summary["final_body_rate_rad_s"] != first["final_body_rate_rad_s"]
+    np.testing.assert_array_equal(xr.load_dataset(out / "results.nc")["q_bn"].values,
+                                  edited["q_bn"].values)  # the bad edit wrote nothing
+    top.write_text('base = "base.toml"\n[simulation]\nduration_s = 60.0\n')
+    fresh = tmp_path / "fresh"
+    done = subprocess.run([*args[:4], "--out", str(fresh), *args[6:], str(top)],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    again = xr.load_dataset(fresh / "results.nc")
+    for name in ("q_bn", "w_bn_body", "m_cmd"):
+        np.testing.assert_array_equal(edited[name].values, again[name].values)
+    refused = subprocess.run([*args, "compass1-detumble-ideal", "--watch"],
+                             capture_output=True, text=True, timeout=60)
+    assert refused.returncode == 2 and refused.stderr.count("\n") == 1
+    assert "--watch: 'compass1-detumble-ideal' is not a file" in refused.stderr

@@ -123,6 +123,10 @@ def run(
     profile: bool = typer.Option(False, "--profile",
                                  help="print where the process's wall time went (stderr); "
                                  "summary.json has it in any case (timing)"),
+    watch_files: bool = typer.Option(
+        False, "--watch", help="then run again each time the scenario file, or a file its "
+        "base = names, is saved, until Ctrl-C; the compiled program stays in memory, so an "
+        "edited number re-runs without compiling"),
 ):
     """Run a scenario: writes results.nc (NetCDF), summary.json (metrics), PNG plots and a
     self-contained report.html into OUT. Dispersions, if any, are drawn from --seed. An
@@ -130,28 +134,86 @@ def run(
 
     Compiled programs are kept in the user's cache folder (at most 1 GiB) for the next runs:
     ADCSKIT_CACHE_DIR=path moves it, ADCSKIT_CACHE_DIR=off turns it off."""
-    helper = None
-    if not no_plots:  # a second process draws some figures where a core is free for it
-        from adcskit.report.figure_helper import FigureHelper, spare_core
+    from adcskit.scenario.loading import preset_names
 
-        if spare_core():
-            helper = FigureHelper()  # started first: its imports overlap this process's run
+    if watch_files and (scenario in preset_names() or not Path(scenario).is_file()):
+        _fail(f"--watch: {scenario!r} is not a file; expected a scenario TOML file to watch "
+              "(a preset does not change: write one with base = the preset)")
     if PROCESS["command_line"]:
         # the process runs no dask: hidden (``import dask`` raises ImportError) from xarray,
         # which would import dask, dask.array and distributed (0.4-0.5 s) to learn that no
         # array of the run is dask's
         for name in ("dask", "distributed"):
             sys.modules.setdefault(name, None)
-    from adcskit.report.run_report import Stopwatch
 
-    watch = Stopwatch()
+    def once(start=None):
+        helper = None
+        if not no_plots:  # a second process draws some figures where a core is free for it
+            from adcskit.report.figure_helper import FigureHelper, spare_core
+
+            if spare_core():
+                helper = FigureHelper()  # started first: its imports overlap the run
+        from adcskit.report.run_report import Stopwatch
+
+        try:
+            _run_and_write(scenario, out, quiet, seed, controller, no_plots, no_report,
+                           profile, Stopwatch(start), helper)
+        finally:
+            if helper is not None:
+                helper.close()
+
     try:
-        _run_and_write(scenario, out, quiet, seed, controller, no_plots, no_report, profile,
-                       watch, helper)
+        if watch_files:
+            _watch(scenario, once)
+        else:
+            once()
     finally:
-        if helper is not None:
-            helper.close()
         PROCESS["quick_exit"] = True  # every file written (or none): nothing left to tear down
+
+
+def _watch(scenario: str, once) -> None:
+    """``once()``, then ``once(now)`` each time a file of the scenario changes (polled every
+    0.2 s: modification time and size, run once they hold still for a poll, so that a save in
+    several writes is one change) until Ctrl-C, which ends the command with status 0. A run
+    that fails has said why in one line, and the watch goes on; a scenario that does not load
+    leaves the last run's files as they were."""
+    import time
+
+    from adcskit.scenario.loading import scenario_files
+
+    def stamps(files):
+        out = []
+        for f in files:
+            try:
+                st = f.stat()
+                out.append((st.st_mtime_ns, st.st_size))
+            except OSError:
+                out.append(None)
+        return out
+
+    def attempt(start=None):
+        try:
+            once(start)
+        except typer.Exit:  # a bad edit or a diverged run: said in one line
+            pass
+        files = scenario_files(scenario)  # an edit may have named another base
+        typer.echo(f"watching {', '.join(str(f) for f in files)}: Ctrl-C stops", err=True)
+        return files, stamps(files)
+
+    try:
+        files, seen = attempt()
+        while True:
+            time.sleep(0.2)
+            now = stamps(files)
+            if now != seen:
+                while True:  # until the save is over
+                    time.sleep(0.2)
+                    now, settled = stamps(files), now
+                    if now == settled:
+                        break
+                files, seen = attempt(time.perf_counter())
+    except KeyboardInterrupt:
+        typer.echo("stopped watching", err=True)
 
 
 def _run_and_write(scenario, out, quiet, seed, controller, no_plots, no_report, profile, watch,

@@ -150,6 +150,26 @@ def check_toml_bounds(text: str, origin: str) -> None:
                        MAX_ARRAY_ITEMS)
 
 
+def scenario_files(source: "str | Path") -> list[Path]:
+    """The TOML files a scenario is read from: ``source`` (a file, not a preset) and the files
+    its ``base`` keys name in turn (relative to the file that names each; a preset ends the
+    chain), resolved: what ``adcskit run --watch`` watches. A file that cannot be read or
+    parsed ends the chain too (loading the scenario says why)."""
+    files = [Path(source).resolve()]
+    while len(files) <= MAX_BASE_CHAIN:
+        try:
+            base = _parse(read_text_file(files[-1], "scenario file"), str(files[-1])).get("base")
+        except ScenarioError:
+            break
+        if not (isinstance(base, str) and base.endswith(".toml")):
+            break
+        path = (files[-1].parent / base).resolve()
+        if path in files:  # a cycle: loading refuses it
+            break
+        files.append(path)
+    return files
+
+
 def _parse(text: str, origin: str) -> dict:
     check_toml_bounds(text, origin)
     try:
