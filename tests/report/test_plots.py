@@ -57,3 +57,47 @@ def test_helpers_return_figures_and_draw_into_given_axes():
     with pytest.raises(ValueError, match="expected 2"):
         plots.plot_attitude(ds, frame="compass1-orbit", ax=[one])
     plt.close("all")
+
+
+def _inside(inner, outer, tol_px=1.0) -> bool:
+    return (inner.x0 >= outer.x0 - tol_px and inner.y0 >= outer.y0 - tol_px
+            and inner.x1 <= outer.x1 + tol_px and inner.y1 <= outer.y1 + tol_px)
+
+
+@pytest.mark.parametrize("preset", ["cubesat-3u", "compass1-detumble"])
+def test_every_figure_of_a_run_keeps_its_text_on_the_page_and_off_the_next_panel(preset,
+                                                                                  tmp_path):
+    """Each figure ``adcskit run`` writes (time stacks with twin and secondary axes, offset
+    texts, titles; the ground track), as written: what each panel draws (tick labels, axis
+    labels, title, legend, twin and orbit axes) lies inside the figure and reaches into no
+    other row's axes."""
+    import json
+
+    from adcskit import run
+    from adcskit.report.figure_helper import draw_figure
+    from adcskit.report.run_report import _figure_jobs
+    from adcskit.results.metrics import summary
+    from adcskit.scenario import scenario_from_dict
+
+    sc = scenario_from_dict({"base": preset, "simulation": {"duration_s": 1200.0}})
+    ds = run(sc)
+    summ = json.loads(json.dumps(summary(ds, sc), default=float))
+    jobs = _figure_jobs(ds, sc, summ)
+    assert len(jobs) >= 4
+    for name, (function, kwargs) in jobs.items():
+        draw_figure(ds, (name, function, kwargs, tmp_path / name))
+        fig = getattr(plots, function)(ds, **kwargs)  # the same figure, kept open
+        fig.set_dpi(plots.DPI)
+        fig.canvas.draw()
+        r = fig.canvas.get_renderer()
+        grid = [ax for ax in fig.axes if ax.get_subplotspec() is not None]
+        for ax in grid:
+            deco = ax.get_tightbbox(r)  # what it draws: labels, ticks, title, legend, ...
+            assert _inside(deco, fig.bbox), (name, ax.get_ylabel(), deco, fig.bbox)
+            for other in grid:
+                if other.get_subplotspec().rowspan.start == ax.get_subplotspec().rowspan.start:
+                    continue
+                area = other.get_window_extent(r)
+                overlap = min(deco.y1, area.y1) - max(deco.y0, area.y0)
+                assert overlap <= 1.0, (name, ax.get_ylabel(), other.get_ylabel(), overlap)
+        plt.close(fig)

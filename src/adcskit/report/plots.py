@@ -16,25 +16,59 @@ def _figure(n_panels: int, ax, figsize, sharex=True):
         if len(axes) != n_panels:
             raise ValueError(f"ax: {len(axes)} axes given; expected {n_panels}")
         return axes[0].figure, axes
-    fig, axes = plt.subplots(n_panels, 1, figsize=figsize, sharex=sharex,
-                             constrained_layout=True, squeeze=False)
+    fig, axes = plt.subplots(n_panels, 1, figsize=figsize, sharex=sharex, squeeze=False)
     return fig, list(axes[:, 0])
 
 
 #: the resolution of the written figures [dots per inch]
 DPI = 110
+#: the space between a figure's edge, or a panel's decorations, and the next thing [points]
+PAD_PT = 4.0
+
+
+def _stack_layout(fig) -> None:
+    """Margins and the gap between the panels of a one-column figure from one measurement of
+    what each panel draws outside its axes: its tick labels and offset text, axis labels,
+    title (above a top axis when it has one) and twin or secondary axes. The figure's edge and
+    the next panel keep ``PAD_PT`` from them. matplotlib's constrained layout measures the same
+    things over several passes (with the drawing, 0.6 s of a 1 s figure); this is one pass."""
+    r = fig.canvas.get_renderer()
+    width, height = fig.bbox.width, fig.bbox.height
+    pad = PAD_PT * fig.dpi / 72
+    left = right = 0.0
+    rows: dict = {}  # row -> (extent above, extent below) of its panels [px]
+    n_rows = 1
+    for ax in fig.axes:
+        spec = ax.get_subplotspec()
+        if spec is None:
+            continue
+        n_rows = spec.get_gridspec().nrows
+        box = ax.get_position().transformed(fig.transFigure)
+        kids = [b for b in (c.get_tightbbox(r) for c in ax.child_axes) if b is not None]
+        parts = [b for b in (ax.yaxis.get_tightbbox(r), ax.xaxis.get_tightbbox(r), *kids)
+                 if b is not None and b.width > 0 and b.height > 0]
+        if ax.get_title():  # drawn above the top axis, if any, by its pad
+            t = ax.title.get_window_extent(r)
+            lift = max([b.y1 for b in kids] + [box.y1]) - box.y1
+            parts.append(type(t).from_bounds(t.x0, t.y0 + lift, t.width, t.height))
+        left = max([left] + [box.x0 - b.x0 for b in parts])
+        right = max([right] + [b.x1 - box.x1 for b in parts])
+        above, below = rows.get(spec.rowspan.start, (0.0, 0.0))
+        rows[spec.rowspan.start] = (max([above] + [b.y1 - box.y1 for b in parts]),
+                                    max([below] + [box.y0 - b.y0 for b in parts]))
+    extents = [rows.get(i, (0.0, 0.0)) for i in range(n_rows)]
+    top, bottom = extents[0][0] + pad, extents[-1][1] + pad
+    gap = max([extents[i][1] + extents[i + 1][0] for i in range(n_rows - 1)] + [0.0]) + 2 * pad
+    panel = (height - top - bottom - gap * (n_rows - 1)) / n_rows
+    fig.subplots_adjust(left=(left + pad) / width, right=1 - (right + pad) / width,
+                        bottom=bottom / height, top=1 - top / height, hspace=gap / panel)
 
 
 def _finish(fig, path, owned: bool):
-    if path is not None and owned:
-        # one layout pass: matplotlib's savefig draws a figure with a layout engine twice (a
-        # draw without output for the layout, then the drawing); the layout computed at the
-        # file's resolution first draws it once, to the same pixels
-        engine = fig.get_layout_engine()
-        if engine is not None:
-            fig.set_dpi(DPI)
-            engine.execute(fig)
-            fig.set_layout_engine("none")
+    if owned:
+        if path is not None:
+            fig.set_dpi(DPI)  # laid out at the file's resolution
+        _stack_layout(fig)
     if path is not None:  # a PNG at zlib level 1: 35 ms to encode a figure, 80 ms at 6 (of 310)
         png = str(path).lower().endswith(".png")
         fig.savefig(path, dpi=DPI, **({"pil_kwargs": {"compress_level": 1}} if png else {}))
