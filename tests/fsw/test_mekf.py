@@ -230,3 +230,45 @@ def test_unit_vector_updates_pull_the_estimate_to_the_truth():
     axis = np.asarray(A @ b_ref)  # the field line in body axes
     assert abs(err @ axis) > 0.1 * math.radians(1.0)  # about the field: unobserved
     assert axis @ P[:3, :3] @ axis > 0.5 * 1e-4  # its variance stays near P0 (1e-4 rad^2)
+
+
+def test_magnetometer_jacobian_is_the_finite_difference():
+    """H of the magnetometer with field-error, bias and scale states (15 states) against
+    central differences of y = u(b_meas(truth); m^, s^) - A(q^) (r + e^), the truth the
+    estimate moved by dx along each error state (dq(dtheta) q^, b^ + db, e^ + de):
+    b_meas = (1 + s) * (A (r + e) |B|) + m, across the direction (what a unit vector sees;
+    along it, |r + e| = 1 to first order only). The Sun's H has no extra-state block, and the
+    common scale along 1 + s^ does not turn the direction: H_s (1 + s^) = 0."""
+    f = mekf(measurements=("magnetometer", "sun"), field_states=True,
+             field_model_correlation_s=600.0, magnetometer_bias_states=True,
+             magnetometer_scale_states=True)
+    assert f.n_states == 15 and f._field == slice(0, 3)
+    assert f._magnetometer_bias == slice(3, 6) and f._magnetometer_scale == slice(6, 9)
+    q = quaternion_from_axis_angle(jnp.array([1.0, -2.0, 0.5]), 0.9)
+    r = jnp.array([0.3, -0.5, 0.81])
+    r = r / jnp.linalg.norm(r)
+    e = jnp.array([2e-3, -1e-3, 3e-3, 4e-7, -2e-7, 3e-7, 0.012, -0.01, 0.004])  # field, m, s
+    B = 3e-5
+    est = adcskit.fsw.estimation
+
+    def residual(dx):
+        q_true = est.quaternion_multiply(est._small_rotation(dx[:3]), q)
+        e_true = e + dx[6:]
+        b_body = est.attitude_matrix(q_true) @ (r + e_true[:3]) * B
+        b_meas = (1 + e_true[6:]) * b_body + e_true[3:6]
+        u = f.corrected_magnetometer(b_meas, e)
+        return u / jnp.linalg.norm(u) - est.attitude_matrix(q) @ (r + e[:3]), b_meas
+
+    _, b_meas = residual(jnp.zeros(15))
+    Ar, H = f.vector_model("magnetometer", q, e, r, b_meas)
+    u = np.asarray(Ar) / np.linalg.norm(Ar)
+    across = np.eye(3) - np.outer(u, u)  # A (r + e) is unit to first order only: along it, y
+    np.testing.assert_allclose(across @ residual(jnp.zeros(15))[0], 0.0, atol=1e-15)
+    scale = np.array([1e-6] * 6 + [1e-6] * 3 + [1e-11] * 3 + [1e-6] * 3)  # per state
+    fd = np.stack([(residual(jnp.asarray(np.eye(15)[j] * h))[0]
+                    - residual(jnp.asarray(-np.eye(15)[j] * h))[0]) / (2 * h)
+                   for j, h in enumerate(scale)], 1)
+    np.testing.assert_allclose(across @ np.asarray(H), across @ fd, atol=1e-6 * np.abs(fd).max())
+    np.testing.assert_allclose(np.asarray(H[:, 12:] @ (1 + e[6:])), 0.0, atol=1e-15)
+    _, H_sun = f.vector_model("sun", q, e, jnp.array([0.0, 0.0, 1.0]), b_meas)
+    assert H_sun.shape == (3, 15) and np.all(np.asarray(H_sun[:, 6:]) == 0.0)

@@ -121,3 +121,69 @@ def test_a_magnetometer_bias_is_estimated_as_three_more_states():
     assert "magnetometer_bias_est" not in without
     used = without["est_updated_magnetometer"].values.astype(bool) & tracked
     assert without["est_nis_magnetometer"].values[used].mean() > 5.0
+
+
+MAGNETOMETER_SCALE = (0.012, -0.010, 0.004)  # 1 % of ~30000 nT: 3 sigma of the 100 nT noise
+SCALE_SIGMA = 0.02  # the prior of each axis
+
+
+def _scaled(duration_s, sigma, scale=MAGNETOMETER_SCALE):
+    data = tomllib.loads(to_toml(load_scenario("cubesat-3u-mekf")))
+    data["simulation"]["duration_s"] = duration_s
+    data["sensors"]["magnetometer"]["scale_factor"] = list(scale)
+    data["fsw"]["mekf"]["magnetometer_scale_sigma"] = sigma
+    return adcskit.run(scenario_from_dict(data))
+
+
+def _blind_within_3_sigma(ds):
+    """Per axis, the fraction of the samples where the tracker is blind (after the first
+    minute) with the attitude error within 3 sigma, and the magnetometer's NIS there."""
+    blind = ~ds["st_valid"].values.astype(bool) & ds["est_valid"].values.astype(bool) & (
+        ds["time"].values > 60)
+    err, sigma = ds["att_error_est_deg"].values[blind], ds["sigma_att_deg"].values[blind]
+    used = ds["est_updated_magnetometer"].values.astype(bool) & blind
+    return np.mean(np.abs(err) <= 3 * sigma, 0), ds["est_nis_magnetometer"].values[used]
+
+
+def test_a_magnetometer_scale_error_is_estimated_as_three_more_states():
+    """fsw.mekf.magnetometer_scale_sigma: the scale-factor error s of b_meas = (1 + s) * b +
+    noise as random-constant states (H_s = (I - u u^T) diag(u / (1 + s^))). Against the one
+    simulated: each axis within 3 sigma at 95 % of the tracked samples; the attitude within 3
+    sigma at 99 % of the samples while the tracker is blind (magnetometer and one sun head);
+    the magnetometer's NIS at its 2 dof in both phases; the common scale, which does not turn
+    the direction, keeps its prior: each axis's sigma at the end is the prior's share along
+    1 + s^, sigma_s (1 + s^_i) / |1 + s^| (the differences learned, within 10 % of it); without
+    the states the same sensor's NIS is far above 2 while the tracker holds the attitude."""
+    ds = _scaled(1200.0, SCALE_SIGMA)
+    est, sigma = ds["magnetometer_scale_est"].values, ds["sigma_magnetometer_scale_est"].values
+    truth = np.asarray(MAGNETOMETER_SCALE)
+    tracked = ds["st_valid"].values.astype(bool)
+    assert tracked[-300:].all()
+    assert np.all(np.mean(np.abs(est[tracked] - truth) <= 3 * sigma[tracked], 0) >= 0.95)
+    within, nis = _blind_within_3_sigma(ds)
+    assert np.all(within >= 0.99), within
+    assert abs(nis.mean() - 2.0) < 4 * 2.0 / np.sqrt(nis.size), nis.mean()
+    used = ds["est_updated_magnetometer"].values.astype(bool) & tracked
+    nis = ds["est_nis_magnetometer"].values[used]
+    assert abs(nis.mean() - 2.0) < 4 * 2.0 / np.sqrt(used.sum()), nis.mean()
+    common = SCALE_SIGMA * (1 + est[-1]) / np.linalg.norm(1 + est[-1])
+    assert np.all(sigma[-1] >= 0.99 * common) and np.all(sigma[-1] <= 1.1 * common), (
+        sigma[-1], common)
+    without = _scaled(1200.0, 0.0)
+    assert "magnetometer_scale_est" not in without
+    used = without["est_updated_magnetometer"].values.astype(bool) & tracked
+    assert without["est_nis_magnetometer"].values[used].mean() > 5.0
+
+
+def test_scale_states_without_a_scale_error_stay_consistent_while_the_tracker_is_blind():
+    """The states with nothing to find (no scale simulated): the attitude within 3 sigma at
+    99 % of the blind samples and the scale estimate within 3 sigma of zero at 99 % of all
+    (H_s on the measured direction, whose noise enters diag(u) and correlates with the
+    innovation, took the attitude to 7 sigma here)."""
+    ds = _scaled(700.0, SCALE_SIGMA, scale=(0.0, 0.0, 0.0))
+    within, nis = _blind_within_3_sigma(ds)
+    assert np.all(within >= 0.99), within
+    assert abs(nis.mean() - 2.0) < 4 * 2.0 / np.sqrt(nis.size), nis.mean()
+    est, sigma = ds["magnetometer_scale_est"].values, ds["sigma_magnetometer_scale_est"].values
+    valid = ds["est_valid"].values.astype(bool)
+    assert np.all(np.mean(np.abs(est[valid]) <= 3 * sigma[valid], 0) >= 0.99)

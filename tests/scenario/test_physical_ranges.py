@@ -90,6 +90,7 @@ TINY_IS_FINE = {
     "fsw.lqr.parasitic_dipole_am2[]": "a dipole of 1e-300 A m^2: none",
     "fsw.lqr.nadir_cone_deg": "a cone of 1e-300 deg: no outage about the boresight",
     "fsw.mekf.magnetometer_bias_sigma_nt": "a prior of 1e-300 nT: a bias known to be zero",
+    "fsw.mekf.magnetometer_scale_sigma": "a prior of 1e-300: a scale factor known to be exact",
     "fsw.pointing.ki_nm_per_s": "an integral gain of 1e-300: none",
     "fsw.pointing.null_space_gain_per_s": "a gain of 1e-300 1/s: no null-space motion",
     "fsw.pointing.dumping.gain_per_s": "a gain of 1e-300 1/s: no dumping",

@@ -41,7 +41,16 @@ A(q_true) = A(dq(dtheta)) A(q_hat) (eq. 6.22) and covariance P.
   own error per cell (``fsw.onboard.map_cell_error``), C_f is the covariance of the cell the
   spacecraft is in, C_f(r) (below); the
   magnetometer's bias m [T], a random constant, the reading less m^ as the observation,
-  u = (b - m^) / |b - m^|, H_m = (I - u u^T) / |b - m^|.
+  u = (b - m^) / |b - m^|, H_m = (I - u u^T) / |b - m^|; its per-axis scale-factor error s
+  (the sensor's b_meas = (1 + s) * b + m + noise, ``adcskit.sensors.magnetometer``), a random
+  constant too: the reading corrected, b_c = (b - m^) / (1 + s^) per axis, u = b_c / |b_c|,
+  H_s = (I - u u^T) diag(u / (1 + s^)) and H_m = (I - u u^T) diag(1 / (1 + s^)) / |b_c|
+  (first order in the errors of m^ and s^; Lefferts, Markley & Shuster 1982; Markley &
+  Crassidis 2014, ch. 6), u in H_m and H_s the predicted direction A(q^) r / |A(q^) r|, the
+  EKF's Jacobian at the estimate (on the measured direction, the noise in diag(u) correlates
+  with the innovation's own and biases the scale's update, most where a field component is
+  small). Only the direction is observed: an error along 1 + s^ (a scale common to the
+  three axes) does not turn it, H_s (1 + s^) = 0, and keeps its prior.
 - Each update in Joseph form P = (I - K H) P (I - K H)^T + K R K^T, K = P H^T (H P H^T + R)^-1
   (eq. 6.35), then the reset q^ = dq(dtheta) q^ (normalised), b^ = b^ + db (eq. 6.29).
 - Initialisation from one frame: the star tracker's quaternion, or QUEST of the unit vectors
@@ -177,6 +186,7 @@ class MEKF(Law):
     reset_nis: float
     field_model_correlation_s: float = 0.0  # 0: white (in R); > 0: augmented GM states
     magnetometer_bias_sigma_t: float = 0.0  # prior sigma of its bias per axis [T]
+    magnetometer_scale_sigma: float = 0.0  # prior sigma of its scale-factor error per axis
     field_model_covariance: jnp.ndarray | None = None  # (3, 3) ECI [rad^2]; None: sigma^2 I
     consistent_nis: float = math.inf  # bound of the moving mean of NIS / dof
     consistency_window: int = 40  # updates in the moving mean of NIS / dof
@@ -187,12 +197,14 @@ class MEKF(Law):
     #: their covariance is the map cell's (refs["b_error_cov_eci"]), not field_model_covariance
     field_cell_covariance: bool = static(False)
     magnetometer_bias_states: bool = static(False)  # its bias is 3 more states (constant)
+    magnetometer_scale_states: bool = static(False)  # its scale factor too
     one_frame_covariance: bool = static(False)  # a start takes the frame's own covariance
     rules = MEKF_RULES
 
     @property
     def n_states(self) -> int:
-        return 6 + 3 * self.field_states + 3 * self.magnetometer_bias_states
+        return (6 + 3 * self.field_states + 3 * self.magnetometer_bias_states
+                + 3 * self.magnetometer_scale_states)
 
     @property
     def _field(self) -> slice:
@@ -204,6 +216,18 @@ class MEKF(Law):
         """Where the magnetometer bias's estimate sits in ``e`` [T]."""
         first = 3 * self.field_states
         return slice(first, first + 3 * self.magnetometer_bias_states)
+
+    @property
+    def _magnetometer_scale(self) -> slice:
+        """Where the magnetometer scale-factor error's estimate sits in ``e``."""
+        first = 3 * self.field_states + 3 * self.magnetometer_bias_states
+        return slice(first, first + 3 * self.magnetometer_scale_states)
+
+    def corrected_magnetometer(self, b_meas, e):
+        """The reading less the bias estimate and divided by (1 + the scale estimate), per
+        axis, where they have states: b_c = (b - m^) / (1 + s^)."""
+        b = b_meas - e[self._magnetometer_bias] if self.magnetometer_bias_states else b_meas
+        return b / (1.0 + e[self._magnetometer_scale]) if self.magnetometer_scale_states else b
 
     @property
     def signals(self):
@@ -236,6 +260,10 @@ class MEKF(Law):
                       ("axis",)),
                Signal("sigma_magnetometer_bias_est", "T", "its standard deviations (1 sigma)",
                       ("axis",))) if self.magnetometer_bias_states else ()),
+            *((Signal("magnetometer_scale_est", "1", "MEKF magnetometer scale-factor-error "
+                      "estimate, its axes", ("axis",)),
+               Signal("sigma_magnetometer_scale_est", "1", "its standard deviations (1 sigma)",
+                      ("axis",))) if self.magnetometer_scale_states else ()),
         )
 
     @property
@@ -279,6 +307,7 @@ class MEKF(Law):
         measurements = tuple(m for m in cfg.measurements if present[m])
         field_states = "magnetometer" in measurements and field_sigma > 0 and field_tau > 0
         bias_sigma_t = cfg.magnetometer_bias_sigma_nt * 1e-9
+        scale_sigma = cfg.magnetometer_scale_sigma
         # the moving mean of n chi-square(d) / d samples: below its 99.9 % quantile
         dof = min((NIS_DOF[m] for m in measurements), default=2)
         window = cfg.consistency_window
@@ -300,6 +329,8 @@ class MEKF(Law):
             and cfg.field_model_sigma_deg is None,
             magnetometer_bias_sigma_t=bias_sigma_t,
             magnetometer_bias_states="magnetometer" in measurements and bias_sigma_t > 0,
+            magnetometer_scale_sigma=scale_sigma,
+            magnetometer_scale_states="magnetometer" in measurements and scale_sigma > 0,
             reports_innovations=watches_divergence(scenario))
 
     def init(self):
@@ -329,13 +360,16 @@ class MEKF(Law):
             self._field_covariance
 
     def initial_covariance(self, field_covariance=None):
-        """P0, the field error's steady state C_f (``field_covariance``, default the orbit's)
-        and the magnetometer bias's prior sigma_m^2 I when they have states."""
+        """P0, the field error's steady state C_f (``field_covariance``, default the orbit's),
+        the magnetometer bias's prior sigma_m^2 I and its scale factor's sigma_s^2 I when
+        they have states."""
         if self.n_states == 6:
             return self.P0
         k = 3 * self.field_states
         extra = jnp.diag(jnp.concatenate([jnp.zeros(k), jnp.full(
-            3 * self.magnetometer_bias_states, self.magnetometer_bias_sigma_t**2)]))
+            3 * self.magnetometer_bias_states, self.magnetometer_bias_sigma_t**2)] + (
+            [jnp.full(3, self.magnetometer_scale_sigma**2)] if self.magnetometer_scale_states
+            else [])))
         if self.field_states:
             extra = extra.at[:3, :3].set(self._field_covariance if field_covariance is None
                                          else field_covariance)
@@ -350,8 +384,8 @@ class MEKF(Law):
         P_f(k + 1) = a^2 P_f(k) + (1 - a^2) C_f stays C_f where C_f is constant; with the
         map cell's C_f(r_k) (``field_cell_covariance``) the same driving noise follows the cell
         (spectral density 2 C_f(r) / tau), so that P_f is the cells' C_f along the track
-        averaged over the last tau / 2 or so; the magnetometer bias, if it has states, is a
-        random constant (Phi = I, no process noise)."""
+        averaged over the last tau / 2 or so; the magnetometer bias and scale factor, if they
+        have states, are random constants (Phi = I, no process noise)."""
         C_f = self._field_covariance if field_covariance is None else field_covariance
         dt = self.sample_time_s
         w = w_meas - b
@@ -364,7 +398,8 @@ class MEKF(Law):
             n = self.n_states
             a = jnp.exp(-dt / self.field_model_correlation_s) if self.field_states else 1.0
             decay = jnp.concatenate([jnp.full(3 * self.field_states, a),
-                                     jnp.ones(3 * self.magnetometer_bias_states)])
+                                     jnp.ones(3 * self.magnetometer_bias_states
+                                              + 3 * self.magnetometer_scale_states)])
             noise = jnp.zeros((n - 6, n - 6))
             if self.field_states:
                 noise = noise.at[:3, :3].set(C_f * (1 - a * a))
@@ -395,16 +430,16 @@ class MEKF(Law):
     def vector_observations(self, readings, refs, e=None):
         """{name: (measured unit vector, reference, valid, R (3, 3) [rad^2])} of the
         scenario's sensors: the magnetometer's sigma_B / |B| (with the field's error when it
-        is white; its reading less the bias estimate of ``e`` when the bias has states) and
+        is white; its reading corrected by the bias and scale estimates of ``e`` where they
+        have states, ``corrected_magnetometer``) and
         the horizon sensor's accuracy, each at least the floor, the sun
         assembly's own covariance (``sensors.sun_sensor``) with the floor's variance along
         the Sun line (the direction it has no error in, where S needs some)."""
         obs = {}
         floor2 = self.vector_sigma_floor_rad**2
         if "magnetometer" in self.measurements:
-            b = readings["b_meas"]
-            if self.magnetometer_bias_states and e is not None:
-                b = b - e[self._magnetometer_bias]
+            b = readings["b_meas"] if e is None else self.corrected_magnetometer(
+                readings["b_meas"], e)
             norm = jnp.linalg.norm(b)
             white = 0.0 if self.field_states else self.field_model_sigma_rad**2
             var = (self.magnetometer_sigma_t / jnp.where(norm > 0, norm, 1.0)) ** 2 + white
@@ -423,6 +458,35 @@ class MEKF(Law):
                               jnp.maximum(self.horizon_sigma_rad**2, floor2) * jnp.eye(3))
         return obs
 
+    def vector_model(self, name, q, e, r_ref, b_meas):
+        """(A r, H) of a unit-vector sensor's observation y = u - A r: H = [[(A r) x], 0, ...]
+        and, for the magnetometer, the extra states' blocks: the field error's A, and of
+        u = b_c / |b_c|, b_c = (b - m^) / (1 + s^) (``corrected_magnetometer``), the bias's
+        (I - u u^T) diag(1 / (1 + s^)) / |b_c| and the scale's (I - u u^T) diag(u / (1 + s^)),
+        u there the predicted direction A r / |A r| (the measured one would carry the noise
+        into diag(u), correlated with the innovation's own: a bias of the scale's update)."""
+        A = attitude_matrix(q)
+        magnetometer = name == "magnetometer"
+        field = self.field_states and magnetometer
+        Ar = mv(A, r_ref + e[self._field]) if field else mv(A, r_ref)
+        blocks = [cross_matrix(Ar), jnp.zeros((3, 3))]
+        if self.field_states:
+            blocks.append(A if field else jnp.zeros((3, 3)))
+        extra = 3 * (self.magnetometer_bias_states + self.magnetometer_scale_states)
+        if magnetometer and extra:
+            u = unit(Ar)
+            across = jnp.eye(3) - jnp.outer(u, u)
+            per_axis = 1.0 / (1.0 + e[self._magnetometer_scale]) \
+                if self.magnetometer_scale_states else 1.0
+            if self.magnetometer_bias_states:
+                norm = jnp.linalg.norm(self.corrected_magnetometer(b_meas, e))
+                blocks.append(across * per_axis / jnp.where(norm > 0, norm, 1.0))
+            if self.magnetometer_scale_states:
+                blocks.append(across * (u * per_axis))
+        elif extra:
+            blocks.append(jnp.zeros((3, extra)))
+        return Ar, jnp.concatenate(blocks, 1)
+
     def single_frame(self, readings, refs, st_fresh):
         """(q, P, ok): the star tracker's quaternion, or QUEST of the unit vectors; P is P0,
         or with ``one_frame_covariance`` P0 with the frame's own attitude covariance: the
@@ -438,12 +502,18 @@ class MEKF(Law):
             b, r, valid, R = (jnp.stack(x) for x in zip(*obs.values(), strict=True))
             # per axis across the vector: half the trace of (I - b b^T) R (I - b b^T)
             sigma2 = (jnp.trace(R, axis1=1, axis2=2) - jnp.einsum("ki,kij,kj->k", b, R, b)) / 2
-            if self.field_states or self.magnetometer_bias_states:
+            if self.field_states or self.magnetometer_bias_states or \
+                    self.magnetometer_scale_states:
                 # the extra states' prior across the field: half the trace of C_f across
-                # the on-board field r, sigma_m^2 / |B|^2
+                # the on-board field r, sigma_m^2 / |B|^2, and of the scale's
+                # (I - u u^T) diag(u) sigma_s^2 diag(u) (I - u u^T): sigma_s^2 (1 - sum u^4) / 2
                 norm = jnp.linalg.norm(readings["b_meas"])
                 C, r_f = C_f, refs["b_eci"]
                 across = (jnp.trace(C) - r_f @ C @ r_f) / 2 if self.field_states else 0.0
+                if self.magnetometer_scale_states:
+                    u = readings["b_meas"] / jnp.where(norm > 0, norm, 1.0)
+                    across = across + self.magnetometer_scale_sigma**2 * (
+                        1 - jnp.sum(u**4)) / 2
                 sigma2 = sigma2.at[names.index("magnetometer")].add(
                     across + self.magnetometer_bias_states * (self.magnetometer_bias_sigma_t
                                                               / jnp.where(norm > 0, norm, 1.0))
@@ -492,21 +562,8 @@ class MEKF(Law):
             x = apply("star_tracker", use, x, y, H, self.R_star_tracker)
         for name, (v_meas, r_ref, valid, R) in self.vector_observations(
                 readings, refs, x[2]).items():
-            q, _, e, _ = x
-            A = attitude_matrix(q)
-            magnetometer = name == "magnetometer"
-            field = self.field_states and magnetometer
-            Ar = mv(A, r_ref + e[self._field]) if field else mv(A, r_ref)
-            # y = u - A r, u the reading less the bias estimate, |u| = 1: du / dm =
-            # (I - u u^T) / |b - m|, the field error's dA r / de = A
-            norm = jnp.linalg.norm(readings["b_meas"] - e[self._magnetometer_bias]) \
-                if magnetometer and self.magnetometer_bias_states else 1.0
-            blocks = [cross_matrix(Ar), jnp.zeros((3, 3))] + (
-                [A if field else jnp.zeros((3, 3))] if self.field_states else []) + (
-                [(jnp.eye(3) - jnp.outer(v_meas, v_meas)) / jnp.where(norm > 0, norm, 1.0)
-                 if magnetometer else jnp.zeros((3, 3))]
-                if self.magnetometer_bias_states else [])
-            x = apply(name, ready & valid, x, v_meas - Ar, jnp.concatenate(blocks, 1), R)
+            Ar, H = self.vector_model(name, x[0], x[2], r_ref, readings["b_meas"])
+            x = apply(name, ready & valid, x, v_meas - Ar, H, R)
         q, b, e, P = x
         high = jnp.where(nis_max > self.reset_nis, s["high_nis"] + 1, 0)
         finite = jnp.all(jnp.isfinite(q)) & jnp.all(jnp.isfinite(P)) & jnp.all(jnp.isfinite(b))
@@ -552,6 +609,10 @@ class MEKF(Law):
             k = self._magnetometer_bias
             out.update(magnetometer_bias_est=s["e"][k],
                        sigma_magnetometer_bias_est=jnp.sqrt(jnp.diagonal(s["P"])[6:][k]))
+        if self.magnetometer_scale_states:
+            k = self._magnetometer_scale
+            out.update(magnetometer_scale_est=s["e"][k],
+                       sigma_magnetometer_scale_est=jnp.sqrt(jnp.diagonal(s["P"])[6:][k]))
         return out
 
 

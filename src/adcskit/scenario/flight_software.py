@@ -251,6 +251,10 @@ class MEKFTable(Strict):
     magnetometer_bias_sigma_nt: within(0.0, 1e6) = Field(
         0.0, description="prior 1 sigma per axis of the magnetometer's bias [nT], estimated as "
         "three more filter states (random constants, as the gyro's bias); 0: none assumed")
+    magnetometer_scale_sigma: within(0.0, 1.0) = Field(
+        0.0, description="prior 1 sigma per axis of the magnetometer's scale-factor error "
+        "(sensors.magnetometer.scale_factor: 0.01 is 1 %), estimated as three more filter "
+        "states (random constants); 0: none assumed")
     consistency_window: Annotated[int, Field(ge=2, le=100_000)] = 40
     """updates in the moving mean of NIS / dof that says the filter is consistent
     (estimate-converged waits for it)"""
