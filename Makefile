@@ -22,10 +22,13 @@ demo: $(STAMP)
 MYPY_FILES := src/adcskit/component.py src/adcskit/controller.py src/adcskit/loop.py \
 	src/adcskit/components.py src/adcskit/build.py src/adcskit/scenario/laws.py
 
+# the suite in two processes, the unit tests and then the slow ones (validation, campaigns):
+# each process's memory holds what its own modules left behind, not the whole suite's
 test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/mypy $(MYPY_FILES)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -m "not slow"
+	$(BIN)/python -m pytest -q -m slow
 
 # the edit-test loop: the unit tests, without the long validation and campaigns (marked slow)
 test-fast: $(STAMP)
