@@ -18,7 +18,7 @@ round differently in the last place; nor would division and norms.)
 import jax.numpy as jnp
 import numpy as np
 
-from adcskit._linalg import mv
+from adcskit._linalg import mm, mv
 
 
 def _xp(a):
@@ -120,6 +120,14 @@ def quaternion_from_matrix(A):
     q = xp.take_along_axis(cands, idx[..., None, None], -2)[..., 0, :]
     q = q / xp.linalg.norm(q, axis=-1, keepdims=True)
     return q * xp.where(q[..., 3:] < 0, -1.0, 1.0)
+
+
+def error_angle_deg(A_bn, A_rn):
+    """The three-axis error [deg] of the attitude A_BN against the reference A_RN (one sample,
+    in the loop): the angle of the rotation A_BR = A_BN A_RN^T, 2 atan2(|q_e,1:3|, |q_e,4|)
+    with q_e its quaternion (exact at all angles, unlike 2 acos q_e4 near zero)."""
+    q_e = quaternion_from_matrix(mm(A_bn, A_rn.T))
+    return jnp.degrees(2 * jnp.arctan2(jnp.linalg.norm(q_e[:3]), jnp.abs(q_e[3])))
 
 
 def normalize(q):

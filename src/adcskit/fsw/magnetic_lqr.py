@@ -20,6 +20,7 @@ from adcskit.component import LoopClock, Signal
 from adcskit.controller import Law
 from adcskit.dynamics.quaternion import (
     attitude_matrix,
+    error_angle_deg,
     quaternion_derivative,
     quaternion_from_matrix,
 )
@@ -122,11 +123,10 @@ class MagneticLQR(Law):
             available = ok & (refs["eclipse"] < 0.5) & sun_seen
         mode = jnp.where(available, 1, 2)
         # after an outage the derivative restarts from the next valid estimate
-        q_e = quaternion_from_matrix(attitude_matrix(readings["q_true"]) @ A_on.T)
         s_new = {"mode": mode, "q_prev": jnp.where(available, q_bo, s["q_prev"]),
                  "samples": jnp.where(available, s["samples"] + 1, 0), "q_est": q_bo,
-                 "attitude_error_deg": jnp.degrees(2 * jnp.arctan2(jnp.linalg.norm(q_e[:3]),
-                                                                   jnp.abs(q_e[3])))}
+                 "attitude_error_deg": error_angle_deg(attitude_matrix(readings["q_true"]),
+                                                       A_on)}
         return s_new, {"m_req": jnp.where(available, m, 0.0)}
 
     def estimates(self, s):

@@ -60,7 +60,11 @@ from adcskit._pytree import pytree_dataclass, static
 from adcskit.component import Signal
 from adcskit.constants import RAD_S_PER_RPM
 from adcskit.controller import Law
-from adcskit.dynamics.quaternion import attitude_matrix, quaternion_from_matrix
+from adcskit.dynamics.quaternion import (
+    attitude_matrix,
+    error_angle_deg,
+    quaternion_from_matrix,
+)
 from adcskit.fsw.guidance import Guidance
 from adcskit.scenario.laws import POINTING, estimate_feeds_controller
 from adcskit.synthesis.pointing_gains import modal_gains
@@ -320,14 +324,12 @@ class PointingController(Law):
                 cmd["wheel_torque"] = jnp.where(failed >= j, allocation.torques(L, speed),
                                                 cmd["wheel_torque"])
         A_true = attitude_matrix(readings["q_true"])
-        q_true_e = quaternion_from_matrix(mm(A_true, A_rn.T))
         s_new = {"t": t + self.sample_time_s,
                  "integral": s["integral"] + jnp.where(valid, self.sample_time_s * q_e[:3],
                                                        0.0),
                  "dumping": dumping, "knowledge": kstate,
                  "pointing_error_deg": self.guidance.boresight_error_deg(A_true, refs, t),
-                 "attitude_error_deg": jnp.degrees(2 * jnp.arctan2(
-                     jnp.linalg.norm(q_true_e[:3]), jnp.abs(q_true_e[3]))),
+                 "attitude_error_deg": error_angle_deg(A_true, A_rn),
                  "q_ref": quaternion_from_matrix(A_rn), "dipole_dumping": m, "mode": s["mode"]}
         return s_new, cmd
 
