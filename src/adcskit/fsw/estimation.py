@@ -366,10 +366,10 @@ class MEKF(Law):
         if self.n_states == 6:
             return self.P0
         k = 3 * self.field_states
-        extra = jnp.diag(jnp.concatenate([jnp.zeros(k), jnp.full(
-            3 * self.magnetometer_bias_states, self.magnetometer_bias_sigma_t**2)] + (
-            [jnp.full(3, self.magnetometer_scale_sigma**2)] if self.magnetometer_scale_states
-            else [])))
+        extra = jnp.diag(jnp.concatenate([
+            jnp.zeros(k),
+            jnp.full(3 * self.magnetometer_bias_states, self.magnetometer_bias_sigma_t**2),
+            jnp.full(3 * self.magnetometer_scale_states, self.magnetometer_scale_sigma**2)]))
         if self.field_states:
             extra = extra.at[:3, :3].set(self._field_covariance if field_covariance is None
                                          else field_covariance)
