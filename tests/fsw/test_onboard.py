@@ -158,3 +158,65 @@ def test_cell_error_falls_as_the_fourth_power_of_the_grid_step():
         band = (south >= -60.0) & (south + h <= 60.0)
         traces.append(np.trace(np.asarray(m.error_covariance)[band], axis1=-2, axis2=-1).mean())
     assert traces[0] / traces[1] == pytest.approx(16.0, rel=0.10)
+
+
+def _lat_lon(r):
+    """Geocentric latitude and longitude [rad] of ECEF positions."""
+    return np.arcsin(r[:, 2] / np.linalg.norm(r, axis=-1)), np.arctan2(r[:, 1], r[:, 0])
+
+
+def test_least_squares_nodes_of_a_longitude_wave_are_its_l2_projection():
+    """Analytic case: u = (cos k lon, sin k lon, 1), k = 3, on a 10 deg grid. Along longitude
+    the projection onto periodic linear elements has the circulant mass matrix (h / 6)(1, 4,
+    1) and the loads h sinc^2(theta / 2) cos(k lon_j) (theta = k h), so its nodes are
+    A cos(k lon_j), A = 3 sinc^2(theta / 2) / (2 + cos theta); along latitude a constant is
+    its own projection. A ~ 1 + theta^2 / 12 > 1: the peaks that a sampled map's chords
+    cut are restored. The tolerance, 1e-9, is far above the 4-point Gauss rule's error
+    (~1e-11 at theta = 0.52)."""
+    k, h = 3, 10.0
+    theta = k * np.radians(h)
+    amplitude = 3 * np.sinc(theta / 2 / np.pi) ** 2 / (2 + np.cos(theta))
+
+    def wave(r):
+        _, lon = _lat_lon(r)
+        return np.stack([np.cos(k * lon), np.sin(k * lon), np.ones_like(lon)], -1)
+
+    d = onboard.least_squares_nodes(wave, 7.0e6, -80.0, h, 17)
+    lon = np.radians(np.arange(37) * h)
+    expected = np.stack([amplitude * np.cos(k * lon), amplitude * np.sin(k * lon),
+                         np.ones_like(lon)], -1)
+    assert d.shape == (17, 37, 3)
+    np.testing.assert_allclose(d, np.broadcast_to(expected, d.shape), atol=1e-9)
+
+
+def test_least_squares_nodes_reproduce_a_field_of_the_maps_own_elements():
+    """A field that is itself bilinear on the grid (random node values, periodic in
+    longitude, interpolated by scipy) is its own projection: the nodes come back exact."""
+    from scipy.interpolate import RegularGridInterpolator
+
+    rng = np.random.default_rng(7)
+    h, lat0, n_lat = 15.0, -75.0, 11
+    nodes = rng.normal(size=(n_lat, 24, 3))
+    periodic = np.concatenate([nodes, nodes[:, :1]], 1)
+    grid = RegularGridInterpolator((lat0 + h * np.arange(n_lat), h * np.arange(25)), periodic)
+
+    def bilinear(r):
+        lat, lon = _lat_lon(r)
+        return grid(np.stack([np.degrees(lat), np.mod(np.degrees(lon), 360.0)], -1))
+
+    np.testing.assert_allclose(onboard.least_squares_nodes(bilinear, 7.0e6, lat0, h, n_lat),
+                               periodic, atol=1e-10)
+
+
+def test_a_least_squares_map_errs_less_than_the_sampled_one():
+    """The projection minimises the cells' mean squared lookup error over all node values, the
+    sampled nodes included: on a 5 deg IGRF map (unquantised, so that storage is not in it)
+    its mean error covariance trace is below the sampled map's; measured there 0.18 of it (the
+    2.5 deg map of cubesat-3u-no-tracker: 0.0085 against 0.021 deg RMS along its orbit)."""
+    jd, radius = sum(erfa.cal2jd(2025, 3, 21)), 6378.137e3 + 520e3
+    trace = {}
+    for nodes in ("sampled", "least-squares"):
+        m = onboard.build_field_map(radius, jd, 97.45, 5.0, quantise=False, cell_error=True,
+                                    nodes=nodes)
+        trace[nodes] = np.trace(np.asarray(m.error_covariance), axis1=-2, axis2=-1).mean()
+    assert trace["least-squares"] < trace["sampled"]

@@ -75,3 +75,15 @@ def test_mode_names_from_the_signal_description():
                                                           "detumble, 1 sun-safe, 2 nadir"})}))\
         == {0: "detumble", 1: "sun-safe", 2: "nadir"}
     assert mode_names(xr.Dataset()) == {0: "all"}
+
+
+def test_runs_in_a_mode_counts_each_run_once_and_runs_max_the_most_at_one_time():
+    """Runs that pass through a mode one after another: 20 runs in sun-safe, each for 40 of the
+    1000 times, starting 25 times apart, so at most two are in it at once."""
+    ds = dataset(np.random.default_rng(2))
+    mode = np.ones((RUNS, TIMES), int)
+    for run in range(RUNS):
+        mode[run, 25 * run:25 * run + 40] = 0
+    entry = consistency_by_mode(ds.assign(mode=(("run", "time"), mode, ds["mode"].attrs)))[
+        "sun-safe"]
+    assert entry["runs"] == RUNS and entry["runs_max"] == 2 and entry["samples"] == 40 * RUNS

@@ -91,7 +91,7 @@ NEUTRAL = {"dynamics.wheel_gyroscopic": True, "environment.igrf_model": "IGRF-14
            "sensors.magnetometer.noise_axes": "independent", "sensors.horizon.noise_axes":
            "independent", "sensors.sun.noise_axes": "independent",
            "sensors.sun.noise_on": "slit-angles", "fsw.onboard.earth_rotation": "gmst",
-           "fsw.onboard.map_cell_error": False,
+           "fsw.onboard.map_cell_error": False, "fsw.onboard.map_nodes": "sampled",
            "requirements": []}  # what adcskit verify checks: never read by a run
 
 

@@ -27,11 +27,7 @@ def study(name):
 
 #: (preset, mode) cells measured short of the criteria (docs/validation.md says why): strict,
 #: so that the day one passes the marker has to go
-SHORT: dict = {
-    ("cubesat-3u-no-tracker", "sun-safe"): "z within 3 sigma 98.7 % (17 of 1318 samples, 11 "
-    "in one run's excursion): the map's error repeats at each longitude cell (~200 s), which a "
-    "first-order Gauss-Markov state does not hold; with the true field on board 99.6 %",
-}
+SHORT: dict = {}
 
 
 CELLS = [("cubesat-3u", m) for m in ("detumble", "sun-safe", "nadir")] + [
@@ -46,7 +42,7 @@ def test_run_averaged_nees_in_its_band_and_errors_within_three_sigma(name, mode)
     assert name in CONSISTENCY_PRESETS
     _, by_mode = study(name)
     entry = by_mode[mode]
-    assert entry["runs_max"] == RUNS and entry["times"] > 50
+    assert entry["runs"] == RUNS and entry["times"] > 50
     assert entry["fraction_in_band"] >= IN_BAND, entry
     assert min(entry["within_3_sigma"]) >= WITHIN_3_SIGMA, entry
 

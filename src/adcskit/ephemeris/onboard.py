@@ -119,23 +119,90 @@ class FieldMap:
 
 
 def build_field_map(radius_m, jd, inclination_deg=90.0, step_deg=0.5, max_degree=13,
-                    quantise=True, model="IGRF-14", cell_error=False) -> FieldMap:
-    """Map IGRF unit vectors (ECEF) at one radius and date (Gießelmann 2006, §6.3.4); with
-    ``cell_error`` the map's error covariance per cell beside it (``cell_error_covariance``)."""
+                    quantise=True, model="IGRF-14", cell_error=False,
+                    nodes="sampled") -> FieldMap:
+    """Map IGRF unit vectors (ECEF) at one radius and date (Gießelmann 2006, §6.3.4): the
+    model's unit vector at each node (``nodes="sampled"``, the thesis's map), or the nodes
+    that make the flight lookup closest to the model over the cells (``"least-squares"``,
+    ``least_squares_nodes``); with ``cell_error`` the map's error covariance per cell beside
+    it (``cell_error_covariance``)."""
     lat_max = 90.0 - abs(90.0 - inclination_deg)
     n_half = int(np.ceil(lat_max / step_deg))
     lats = np.arange(-n_half, n_half + 1) * step_deg
-    lons = np.arange(0.0, 360.0 + step_deg / 2, step_deg)
-    la, lo = np.meshgrid(np.radians(lats), np.radians(lons), indexing="ij")
-    r = radius_m * np.stack([np.cos(la) * np.cos(lo), np.cos(la) * np.sin(lo), np.sin(la)], -1)
-    b = igrf_ecef(r.reshape(-1, 3), np.full(r.size // 3, jd), max_degree, model).reshape(r.shape)
-    u = b / np.linalg.norm(b, axis=-1, keepdims=True)
+    if nodes == "least-squares":
+        def unit_field(r):
+            b = igrf_ecef(r, np.full(len(r), jd), max_degree, model)
+            return b / np.linalg.norm(b, axis=-1, keepdims=True)
+        u = least_squares_nodes(unit_field, radius_m, float(lats[0]), step_deg, len(lats))
+    else:
+        lons = np.arange(0.0, 360.0 + step_deg / 2, step_deg)
+        r = radius_m * _unit_position(*np.meshgrid(np.radians(lats), np.radians(lons),
+                                                   indexing="ij"))
+        b = igrf_ecef(r.reshape(-1, 3), np.full(r.size // 3, jd), max_degree,
+                      model).reshape(r.shape)
+        u = b / np.linalg.norm(b, axis=-1, keepdims=True)
     data = np.round(u * 10_000).astype(np.int16) if quantise else u * 10_000
     fmap = FieldMap(jnp.asarray(data), float(lats[0]), step_deg)
     if not cell_error:
         return fmap
     return dataclasses.replace(fmap, error_covariance=jnp.asarray(cell_error_covariance(
         fmap, radius_m, jd, max_degree, model)))
+
+
+def _unit_position(lat, lon):
+    """Unit position vectors (ECEF) at geocentric latitudes and longitudes [rad]."""
+    return np.stack(np.broadcast_arrays(np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon),
+                                        np.sin(lat)), -1)
+
+
+def _cell_quadrature(lat0_deg, step_deg, n_cells_lat, n_cells_lon, samples):
+    """Gauss-Legendre points of every cell: (lat, lon) [rad] as (n_lat, n_lon, s, s) arrays,
+    the fractions (s,) of the rule on [0, 1] and its weights (s,) (Abramowitz & Stegun 1964,
+    25.4.29)."""
+    x, w = np.polynomial.legendre.leggauss(samples)
+    frac = (x + 1) / 2
+    lat = np.radians(lat0_deg + (np.arange(n_cells_lat)[:, None] + frac) * step_deg)
+    lon = np.radians((np.arange(n_cells_lon)[:, None] + frac) * step_deg)
+    return (lat.reshape(n_cells_lat, 1, samples, 1), lon.reshape(1, n_cells_lon, 1, samples),
+            frac, w / 2)
+
+
+def least_squares_nodes(unit_field, radius_m, lat0_deg, step_deg, n_lat, samples=4):
+    """The node vectors d of a bilinear map whose interpolant is closest to a field over the
+    cells: the L2 projection onto the bilinear elements of the grid (de Boor 1978, A Practical
+    Guide to Splines, ch. XIV, least-squares approximation by splines),
+
+        min_d sum_ij integral_0^1 integral_0^1 |sum_c N_c(fx, fy) d_c - u(fx, fy)|^2 dfx dfy,
+
+    N_c the four bilinear weights of a cell's corners, the integrals by the Gauss-Legendre
+    rule of ``cell_error_covariance`` (``samples`` per side), longitude periodic. Its normal
+    equations (M^T W M) d = M^T W u (M the interpolation weights at the quadrature points, W
+    theirs) are the elements' mass matrix: symmetric positive definite and sparse (nine
+    nodes a row), solved directly per component. A sampled map's bilinear interpolation
+    errs by about -(h^2 / 8) u'' across each cell, one sign from cell to cell where the
+    field's curvature keeps its sign; the projection leaves an error orthogonal to every
+    N_c, of either sign inside each cell. ``unit_field(r_ecef (n, 3)) -> (n, 3)``; returns
+    (n_lat, n_lon + 1, 3), the last column repeating the first, before storage and the
+    lookup's renormalisation."""
+    from scipy import sparse
+    from scipy.sparse.linalg import spsolve
+
+    n_lon = int(round(360.0 / step_deg))
+    la, lo, frac, w = _cell_quadrature(lat0_deg, step_deg, n_lat - 1, n_lon, samples)
+    r = radius_m * _unit_position(la, lo).reshape(-1, 3)
+    u = unit_field(r)
+    i, j, a, b = (g.ravel() for g in np.meshgrid(np.arange(n_lat - 1), np.arange(n_lon),
+                                                 np.arange(samples), np.arange(samples),
+                                                 indexing="ij"))
+    fx, fy = frac[a], frac[b]
+    corners = np.stack([i * n_lon + j, (i + 1) * n_lon + j, i * n_lon + (j + 1) % n_lon,
+                        (i + 1) * n_lon + (j + 1) % n_lon], -1)
+    weights = np.stack([(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy], -1)
+    M = sparse.csr_matrix((weights.ravel(), (np.repeat(np.arange(len(i)), 4), corners.ravel())),
+                          shape=(len(i), n_lat * n_lon))
+    MtW = M.T.multiply(w[a] * w[b]).tocsc()
+    d = spsolve((MtW @ M).tocsc(), MtW @ u).reshape(n_lat, n_lon, 3)
+    return np.concatenate([d, d[:, :1]], 1)
 
 
 CELL_SAMPLES = 4
@@ -160,14 +227,8 @@ def cell_error_covariance(fmap: FieldMap, radius_m, jd, max_degree=13, model="IG
     hold a lookup's other errors (the Earth-rotation model it is looked up with, an orbit's
     radius away from the map's)."""
     n_lat, n_lon = fmap.data.shape[0] - 1, fmap.data.shape[1] - 1
-    nodes, weights = np.polynomial.legendre.leggauss(samples)
-    frac, weights = (nodes + 1) / 2, weights / 2
-    lat = np.radians(fmap.lat0_deg + (np.arange(n_lat)[:, None] + frac) * fmap.step_deg)
-    lon = np.radians((np.arange(n_lon)[:, None] + frac) * fmap.step_deg)
-    la = lat.reshape(n_lat, 1, samples, 1)
-    lo = lon.reshape(1, n_lon, 1, samples)
-    r = radius_m * np.stack(np.broadcast_arrays(np.cos(la) * np.cos(lo), np.cos(la) * np.sin(lo),
-                                                np.sin(la)), -1).reshape(-1, 3)
+    la, lo, _, weights = _cell_quadrature(fmap.lat0_deg, fmap.step_deg, n_lat, n_lon, samples)
+    r = radius_m * _unit_position(la, lo).reshape(-1, 3)
     b = igrf_ecef(r, np.full(len(r), jd), max_degree, model)
     e = np.asarray(fmap.lookup(jnp.asarray(r))) - b / np.linalg.norm(b, axis=-1, keepdims=True)
     e = e.reshape(n_lat, n_lon, samples * samples, 3)

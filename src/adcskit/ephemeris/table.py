@@ -231,7 +231,7 @@ def build_onboard(scenario, ts, r, v, b_eci, sun_hat, R_ei) -> dict:
         fmap = ob.build_field_map(float(np.mean(np.linalg.norm(r_ob, axis=-1))), jd_utc[0],
                                   scenario_inclination_deg(scenario), cfg.map_step_deg,
                                   model=scenario.environment.igrf_model,
-                                  cell_error=cfg.map_cell_error)
+                                  cell_error=cfg.map_cell_error, nodes=cfg.map_nodes)
         R = (np.asarray(R_ei) if cfg.earth_rotation == "gcrs" else
              np.asarray(ob.ecef_from_eci(ob.gmst(ts.jd_ut1[0] + ts.jd_ut1[1]))))
         r_ecef = jnp.asarray(np.einsum("nij,nj->ni", R, r_ob))

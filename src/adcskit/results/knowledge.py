@@ -109,7 +109,8 @@ def run_averaged_nees(hist: dict, index: int):
 
 def consistency_from_history(hist: dict, names: dict) -> dict:
     """Per mode (``names``: index -> name): the run-averaged NEES at each sample over the runs
-    in that mode with a valid estimate, its mean and the fraction of samples inside the
+    in that mode with a valid estimate (``runs``: how many were in it at some time,
+    ``runs_max``: the most at one time), its mean and the fraction of samples inside the
     two-sided 95 % band of as many runs (``nees_band``), the per-axis fraction of samples
     whose attitude error is within 3 sigma, and per sensor the mean NIS of its updates against
     its degrees of freedom and the lag-one autocorrelation of its whitened innovations (at the
@@ -127,7 +128,7 @@ def consistency_from_history(hist: dict, names: dict) -> dict:
             at = counts[times] == n
             inside[at] = (mean[at] >= lo) & (mean[at] <= hi)
         entry = {"samples": int(sel.sum()), "times": int(times.sum()),
-                 "runs_max": int(counts.max()), "nees_mean": float(mean.mean()),
+                 "runs": int(sel.any(1).sum()), "runs_max": int(counts.max()), "nees_mean": float(mean.mean()),
                  "nees_dof": 6, "nees_band_all_runs": list(nees_band(int(counts.max()))),
                  "fraction_in_band": float(inside.mean()),
                  "within_3_sigma": hist["within_3_sigma"][sel].mean(0).tolist(), "sensors": {}}

@@ -84,6 +84,11 @@ class OnboardModels(Strict):
         "covariance of its lookup against the full IGRF (computed on the ground with the map, "
         "adcskit.ephemeris.onboard.cell_error_covariance); the MEKF's field-error states "
         "take the covariance of the cell the spacecraft is in")
+    map_nodes: Literal["sampled", "least-squares"] = Field(
+        "sampled", description="field = map: the map's node vectors: the IGRF's unit vector "
+        "at each node (sampled, Gießelmann §6.3.4), or the nodes whose bilinear lookup is "
+        "closest to the IGRF over the cells (least-squares: the same memory, 2.5x less error "
+        "on a 2.5 deg grid, adcskit.ephemeris.onboard.least_squares_nodes)")
 
     @model_validator(mode="after")
     def _tle(self):
@@ -92,10 +97,17 @@ class OnboardModels(Strict):
         return self
 
     @model_validator(mode="after")
-    def _cell_error_of_a_map(self):
+    def _options_of_a_map(self):
         if self.map_cell_error and self.field != "map":
             raise ValueError(f"map_cell_error = true: the error of an on-board map; expected "
                              f"field = \"map\", got \"{self.field}\"")
+        if self.map_nodes != "sampled" and self.field != "map":
+            raise ValueError(f"map_nodes = \"{self.map_nodes}\": the nodes of an on-board map; "
+                             f"expected field = \"map\", got \"{self.field}\"")
+        if (self.map_nodes == "least-squares" and self.map_step_deg is not None
+                and abs(360.0 / self.map_step_deg - round(360.0 / self.map_step_deg)) > 1e-9):
+            raise ValueError(f"map_step_deg = {self.map_step_deg}: a least-squares map closes "
+                             f"on itself in longitude; expected a step that divides 360 deg")
         return self
 
 
