@@ -279,7 +279,7 @@ class MEKF(Law):
         peak / sqrt(3); the sun heads' and horizon sensor's accuracy; the on-board field's
         error from ``onboard_field_error``, the map cell's covariance where the map stores
         it and the table sets no field_model_sigma_deg)."""
-        import scipy.stats  # here: a loop without an MEKF needs no scipy
+        from adcskit._chi_square import chi2_quantile
 
         cfg, sensors = table, scenario.sensors
         gyro = sensors.gyro
@@ -321,7 +321,7 @@ class MEKF(Law):
             horizon_sigma_rad=math.radians(sensors.horizon.accuracy_deg) if sensors.horizon
             else 0.0, vector_sigma_floor_rad=math.radians(cfg.vector_sigma_floor_deg),
             reset_nis=cfg.reset_nis,
-            consistent_nis=float(scipy.stats.chi2.ppf(0.999, dof * window) / (dof * window)),
+            consistent_nis=float(chi2_quantile(0.999, dof * window) / (dof * window)),
             consistency_window=window, reset_samples=cfg.reset_samples,
             measurements=measurements, one_frame_covariance=one_frame,
             field_states=field_states,

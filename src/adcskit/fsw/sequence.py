@@ -39,8 +39,9 @@ the test at a false-alarm probability of at most alpha when
 
     max NIS > F_m^-1((1 - alpha)^(1/n))
 
-(scipy.stats.chi2.ppf; for n = 1 and alpha = 1e-4, 21.1, the MEKF's own reset level), and the
-transition fires after ``for_s`` of consecutive failed samples (alpha^N for independent steps).
+(``adcskit._chi_square.chi2_quantile``; for n = 1 and alpha = 1e-4, 21.1, the MEKF's own reset
+level), and the transition fires after ``for_s`` of consecutive failed samples (alpha^N for
+independent steps).
 
 Logged: ``mode`` (the index of the active mode), ``transition`` (the index of the last
 transition that fired, in the order of the modes' lists, -1 before any) and the commands'
@@ -75,10 +76,10 @@ COMMAND_STATES = ("pending", "waiting", "running", "done", "dropped", "expired",
 def divergence_thresholds(false_alarm: float, dof: int = NIS_DOF,
                           max_updates: int = MAX_UPDATES) -> np.ndarray:
     """F_m^-1((1 - alpha)^(1/n)) for n = 0 .. max_updates updates (n = 0: inf, no test)."""
-    from scipy.stats import chi2
+    from adcskit._chi_square import chi2_quantile
 
     n = np.arange(1, max_updates + 1)
-    return np.concatenate([[np.inf], chi2.ppf((1 - false_alarm) ** (1 / n), dof)])
+    return np.concatenate([[np.inf], chi2_quantile((1 - false_alarm) ** (1 / n), dof)])
 
 
 def wheel_faults(readings):

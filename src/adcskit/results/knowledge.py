@@ -33,11 +33,11 @@ def nees(ds) -> np.ndarray:
 
 def nees_band(n_runs: int, dof: int = 6, level: float = 0.95) -> tuple[float, float]:
     """The two-sided chi-square band of the run-averaged NEES."""
-    import scipy.stats  # here: importing it costs half a second that most runs never need
+    from adcskit._chi_square import chi2_quantile
 
     tail = (1 - level) / 2
-    return (scipy.stats.chi2.ppf(tail, n_runs * dof) / n_runs,
-            scipy.stats.chi2.ppf(1 - tail, n_runs * dof) / n_runs)
+    return (chi2_quantile(tail, n_runs * dof) / n_runs,
+            chi2_quantile(1 - tail, n_runs * dof) / n_runs)
 
 
 def mode_names(ds) -> dict:
@@ -128,7 +128,8 @@ def consistency_from_history(hist: dict, names: dict) -> dict:
             at = counts[times] == n
             inside[at] = (mean[at] >= lo) & (mean[at] <= hi)
         entry = {"samples": int(sel.sum()), "times": int(times.sum()),
-                 "runs": int(sel.any(1).sum()), "runs_max": int(counts.max()), "nees_mean": float(mean.mean()),
+                 "runs": int(sel.any(1).sum()), "runs_max": int(counts.max()),
+                 "nees_mean": float(mean.mean()),
                  "nees_dof": 6, "nees_band_all_runs": list(nees_band(int(counts.max()))),
                  "fraction_in_band": float(inside.mean()),
                  "within_3_sigma": hist["within_3_sigma"][sel].mean(0).tolist(), "sensors": {}}
