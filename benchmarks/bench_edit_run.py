@@ -37,6 +37,8 @@ from pathlib import Path
 
 HEAVY = ("cubesat-3u", "cubesat-3u-mekf", "cubesat-6u-target", "microsat-mission-full-plant",
          "compass1-lqr-outage")
+#: what ``adcskit run`` imports beyond the standard library and adcskit itself
+LIBRARIES = ("jax", "xarray", "h5netcdf", "scipy.special", "matplotlib.pyplot")
 PARTS = ("import", "scenario", "ephemeris", "compile", "loop", "results", "metrics", "writing",
          "plots", "report")
 
@@ -171,6 +173,8 @@ def main():
         rows.append(("import adcskit (best of 3)", imp, 0.5, ""))
         helps = min(timed([sys.executable, "-m", "adcskit", "--help"], off) for _ in range(3))
         rows.append(("adcskit --help (best of 3)", helps, 0.5, ""))
+        libraries = min(timed([sys.executable, "-c", f"import {', '.join(LIBRARIES)}"], off)
+                        for _ in range(3))
     from adcskit.scenario import preset_names
 
     names = preset_names() if args.presets == ["all"] else args.presets
@@ -195,7 +199,11 @@ def main():
            f"{floor:.2f} s against the target of 3 s; its compile ({w['compile']:.2f} s) came "
            f"from XLA's cache ({warm_t.get('compile_cache')}), "
            + ("traced" if warm_t.get("compile_traced", True) else "untraced (its lowering kept)")
-           + f"; its plots took {w['plots']:.2f} s. The cold run's compile ({c['compile']:.2f} s) "
+           + f"; its plots took {w['plots']:.2f} s. The libraries a run needs "
+           f"({', '.join(LIBRARIES)}) take {libraries:.2f} s to import in a fresh process (best "
+           f"of 3), and with the loop, the simulation itself ({w['loop']:.2f} s), that is "
+           f"{libraries + w['loop']:.2f} s before the compiled program is loaded, a result "
+           f"written or a figure drawn. The cold run's compile ({c['compile']:.2f} s) "
            "is the tracing and XLA's compilation of the loop (table below: XLA's share is the "
            "larger).")
     compile_rows = ["| preset | tracing [s] | XLA compile [s] | total [s] |", "|---|---|---|---|"]
