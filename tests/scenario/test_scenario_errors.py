@@ -119,6 +119,15 @@ CASES = {
         {**MINIMAL, "fsw": {"controller": "none", "onboard": {"map_cell_error": True}}},
         "fsw.onboard", "map_cell_error = true: the error of an on-board map; expected "
         "field = \"map\", got \"truth\""),
+    "a map's fitted nodes without a map": (
+        {**MINIMAL, "fsw": {"controller": "none", "onboard": {"map_nodes": "least-squares"}}},
+        "fsw.onboard", "map_nodes = \"least-squares\": the nodes of an on-board map; expected "
+        "field = \"map\", got \"truth\""),
+    "a least-squares map that does not close in longitude": (
+        {**MINIMAL, "fsw": {"controller": "none", "onboard": {
+            "field": "map", "map_step_deg": 7.0, "map_nodes": "least-squares"}}},
+        "fsw.onboard", "map_step_deg = 7.0: a least-squares map closes on itself in longitude; "
+        "expected a step that divides 360 deg"),
     # issue 33: refused at load, not 30 s into the run
     "epoch past the field model": ({**MINIMAL, "epoch_utc": "2031-01-01T00:00:00Z",
                                     "fsw": {"controller": "none"}}, "epoch_utc",
