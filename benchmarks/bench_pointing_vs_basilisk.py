@@ -13,7 +13,12 @@ Figures: Basilisk's ExecuteSimulation time only (imports and set-up excluded, wh
 it), best of --reps; adcskit's compiled execution, best of --reps (compile time apart); a
 --campaign-runs campaign of dispersed initial rates through ``run_campaign`` with one worker
 process per core, everything included (start-up, compilation, metrics, files, report), as a
-throughput ratio against Basilisk's serial single run.
+throughput ratio against Basilisk's serial single run. And the wait a user has: the wall time
+of a whole process, Basilisk's script (its imports, set-up and run; it writes nothing) against
+``adcskit run`` on the same case in a fresh Python: cold (an empty compilation cache of its
+own), warm (the second process, the cache filled), both writing results.nc, summary.json,
+plots and report.html, and warm with ``--no-plots --no-report`` (results.nc and summary.json
+only), best of --reps for Basilisk.
 
     .venv/bin/python benchmarks/bench_pointing_vs_basilisk.py [--campaign-runs 1000]
 
@@ -23,8 +28,11 @@ Prints one table and writes benchmarks/results/pointing_vs_basilisk_timing.json.
 import argparse
 import copy
 import json
+import os
 import subprocess
 import sys
+import tempfile
+import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -57,14 +65,39 @@ def scenario_dict(variant: str, dispersed: bool = False) -> dict:
 
 
 def basilisk(python: str, reps: int) -> dict:
-    runs = []
+    runs, walls = [], []
     for _ in range(reps):
+        t0 = time.perf_counter()
         out = subprocess.run([python, str(HERE / "basilisk_pointing.py"), "--duration-s",
                               str(DURATION_S), "--timing"], capture_output=True, text=True,
                              check=True)
+        walls.append(time.perf_counter() - t0)
         runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
     return {"exec_s": min(r["exec_s"] for r in runs), "exec_s_all": [r["exec_s"] for r in runs],
+            "process_s": min(walls), "process_s_all": walls,
             "final_error_deg": runs[0]["final_error_deg"]}
+
+
+def adcskit_process(variant: str) -> dict:
+    """Wall time of whole ``adcskit run`` processes on the case (written as a TOML file): cold
+    (an empty compilation cache), warm (the same cache, the next process), and warm with
+    ``--no-plots --no-report``."""
+    from adcskit.scenario import scenario_from_dict, to_toml
+
+    with tempfile.TemporaryDirectory(prefix="adcskit-bench-") as tmp:
+        toml = Path(tmp) / f"{variant}.toml"
+        toml.write_text(to_toml(scenario_from_dict(scenario_dict(variant))))
+        env = {**os.environ, "ADCSKIT_CACHE_DIR": str(Path(tmp) / "cache")}
+
+        def process(*flags):
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "adcskit", "run", str(toml), "-q", "-o",
+                            str(Path(tmp) / "out"), *flags], env=env, check=True,
+                           capture_output=True)
+            return time.perf_counter() - t0
+
+        return {"cold_s": process(), "warm_s": process(),
+                "warm_no_plots_s": process("--no-plots", "--no-report")}
 
 
 def adcskit_single(variant: str, reps: int) -> dict:
@@ -100,14 +133,16 @@ def main():
     out = {"basilisk": bsk, "duration_s": DURATION_S}
     for variant in args.variants:
         single = adcskit_single(variant, args.reps)
-        row = {"single": single, "single_speedup": bsk["exec_s"] / single["exec_s"]}
+        row = {"single": single, "single_speedup": bsk["exec_s"] / single["exec_s"],
+               "process": adcskit_process(variant)}
         if args.campaign_runs:
             camp = adcskit_campaign(variant, args.campaign_runs, args.chunk)
             row["campaign"] = camp
             row["campaign_throughput_ratio"] = (bsk["exec_s"] * camp["runs"]) / camp["total_s"]
         out[variant] = row
     print(json.dumps(out, indent=1))
-    print(f"\nBasilisk exec {bsk['exec_s']:.3f} s (final error {bsk['final_error_deg']:.2g} deg)")
+    print(f"\nBasilisk exec {bsk['exec_s']:.3f} s (final error {bsk['final_error_deg']:.2g} deg), "
+          f"its whole process {bsk['process_s']:.2f} s")
     print("variant  adcskit single  speedup  campaign             ratio")
     for variant in args.variants:
         r = out[variant]
@@ -116,6 +151,11 @@ def main():
         ratio = f"{r['campaign_throughput_ratio']:6.1f}x" if "campaign" in r else "-"
         print(f"{variant:7s}  {r['single']['exec_s']:10.3f} s  {r['single_speedup']:6.1f}x  "
               f"{camp:>18s}  {ratio}")
+    print("variant  process: cold      warm      warm, no plots/report   Basilisk's process")
+    for variant in args.variants:
+        p = out[variant]["process"]
+        print(f"{variant:7s}  {p['cold_s']:10.2f} s  {p['warm_s']:6.2f} s  "
+              f"{p['warm_no_plots_s']:10.2f} s  {bsk['process_s']:20.2f} s")
     (HERE / "results").mkdir(exist_ok=True)
     (HERE / "results" / "pointing_vs_basilisk_timing.json").write_text(
         json.dumps(out, indent=1) + "\n")

@@ -16,8 +16,8 @@ import adcskit
 
 SRC = Path(adcskit.__file__).parent
 LAYERS = [
-    {"adcskit._linalg", "adcskit._pytree", "adcskit.constants", "adcskit.field_models",
-     "adcskit.geometry"},
+    {"adcskit._chi_square", "adcskit._linalg", "adcskit._pytree", "adcskit.constants",
+     "adcskit.field_models", "adcskit.geometry"},
     {"adcskit.scenario"},
     {"adcskit.ephemeris"},
     {"adcskit.synthesis"},  # gain synthesis, LQR, Floquet: the laws compute default gains

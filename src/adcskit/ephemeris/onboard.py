@@ -12,8 +12,10 @@ are in ``adcskit.geometry``.
 - ``FieldMap``: IGRF unit vectors in ECEF on a latitude/longitude grid at one radius and date,
   stored as int16 (unit vector * 10^4, error <= 5e-5 per component: about 0.005 deg, eq.
   6.36-6.38), latitudes limited to +-(90 - |90 - i|) deg (eq. 6.35), bilinear interpolation;
-  optionally with its own error per cell (``cell_error_covariance``), computed on the ground
-  with the map and stored beside it.
+  its nodes the IGRF's unit vectors there (the thesis's map) or fitted so that the lookup is
+  closest to the IGRF over the cells (``least_squares_nodes``); optionally with its own error
+  per cell (``cell_error_covariance``), computed on the ground with the map and stored beside
+  it.
 """
 
 import dataclasses
