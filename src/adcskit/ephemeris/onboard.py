@@ -181,11 +181,11 @@ def least_squares_nodes(unit_field, radius_m, lat0_deg, step_deg, n_lat, samples
     equations (M^T W M) d = M^T W u (M the interpolation weights at the quadrature points, W
     theirs) are the elements' mass matrix: symmetric positive definite and sparse (nine
     nodes a row), solved directly per component. A sampled map's bilinear interpolation
-    errs by about -(h^2 / 8) u'' across each cell, one sign from cell to cell where the
-    field's curvature keeps its sign; the projection leaves an error orthogonal to every
-    N_c, of either sign inside each cell. ``unit_field(r_ecef (n, 3)) -> (n, 3)``; returns
-    (n_lat, n_lon + 1, 3), the last column repeating the first, before storage and the
-    lookup's renormalisation."""
+    errs by about -(h^2 / 2)(fx (1 - fx) u_xx + fy (1 - fy) u_yy) across each cell, of one
+    sign from cell to cell where the field's curvature keeps its sign; the projection leaves
+    an error orthogonal to every N_c, of either sign inside each cell.
+    ``unit_field(r_ecef (n, 3)) -> (n, 3)``; returns (n_lat, n_lon + 1, 3), the last column
+    repeating the first, before storage and the lookup's renormalisation."""
     from scipy import sparse
     from scipy.sparse.linalg import spsolve
 
