@@ -131,24 +131,28 @@ def build_field_map(radius_m, jd, inclination_deg=90.0, step_deg=0.5, max_degree
     lat_max = 90.0 - abs(90.0 - inclination_deg)
     n_half = int(np.ceil(lat_max / step_deg))
     lats = np.arange(-n_half, n_half + 1) * step_deg
+    def unit_field(r):
+        return _igrf_unit(r, jd, max_degree, model)
+
     if nodes == "least-squares":
-        def unit_field(r):
-            b = igrf_ecef(r, np.full(len(r), jd), max_degree, model)
-            return b / np.linalg.norm(b, axis=-1, keepdims=True)
         u = least_squares_nodes(unit_field, radius_m, float(lats[0]), step_deg, len(lats))
     else:
         lons = np.arange(0.0, 360.0 + step_deg / 2, step_deg)
         r = radius_m * _unit_position(*np.meshgrid(np.radians(lats), np.radians(lons),
                                                    indexing="ij"))
-        b = igrf_ecef(r.reshape(-1, 3), np.full(r.size // 3, jd), max_degree,
-                      model).reshape(r.shape)
-        u = b / np.linalg.norm(b, axis=-1, keepdims=True)
+        u = unit_field(r.reshape(-1, 3)).reshape(r.shape)
     data = np.round(u * 10_000).astype(np.int16) if quantise else u * 10_000
     fmap = FieldMap(jnp.asarray(data), float(lats[0]), step_deg)
     if not cell_error:
         return fmap
     return dataclasses.replace(fmap, error_covariance=jnp.asarray(cell_error_covariance(
         fmap, radius_m, jd, max_degree, model)))
+
+
+def _igrf_unit(r_ecef, jd, max_degree, model):
+    """The model's unit field vectors (ECEF) at positions (n, 3) on one date."""
+    b = igrf_ecef(r_ecef, np.full(len(r_ecef), jd), max_degree, model)
+    return b / np.linalg.norm(b, axis=-1, keepdims=True)
 
 
 def _unit_position(lat, lon):
@@ -231,8 +235,7 @@ def cell_error_covariance(fmap: FieldMap, radius_m, jd, max_degree=13, model="IG
     n_lat, n_lon = fmap.data.shape[0] - 1, fmap.data.shape[1] - 1
     la, lo, _, weights = _cell_quadrature(fmap.lat0_deg, fmap.step_deg, n_lat, n_lon, samples)
     r = radius_m * _unit_position(la, lo).reshape(-1, 3)
-    b = igrf_ecef(r, np.full(len(r), jd), max_degree, model)
-    e = np.asarray(fmap.lookup(jnp.asarray(r))) - b / np.linalg.norm(b, axis=-1, keepdims=True)
+    e = np.asarray(fmap.lookup(jnp.asarray(r))) - _igrf_unit(r, jd, max_degree, model)
     e = e.reshape(n_lat, n_lon, samples * samples, 3)
     w = np.outer(weights, weights).ravel()
     return np.einsum("k,ijka,ijkb->ijab", w, e, e)
